@@ -40,7 +40,8 @@
 //!   reference path ([`reference`] documents its cost model).
 //!
 //! Frames are REP-103 (robot: x forward, y left, z up), units metres, seconds, radians. The crate
-//! does no I/O: [`render_frame`] and [`render_range_image`] give images for a caller to save.
+//! does no I/O: [`render_frame`], [`render_map_layers`] (several paths and a legend) and
+//! [`render_range_image`] give images for a caller to save.
 
 mod camera;
 mod error;
@@ -66,6 +67,6 @@ pub use scenarios::{
     CampusParams, CornerParams, CrosswalkParams, CurbParams, FlowerBedParams, classes_on_segment, generate,
 };
 pub use texture::Material;
-pub use topdown::{class_colour, render_frame, render_map, render_range_image};
+pub use topdown::{MapLayer, class_colour, render_frame, render_map, render_map_layers, render_range_image};
 pub use truth::MapSpec;
 pub use world::{ScenarioKind, World, WorldConfig};
