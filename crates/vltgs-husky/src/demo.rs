@@ -1,0 +1,209 @@
+//! `vltgs demo`: the whole pipeline on the four scenario scenes, with pictures and a score table.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use vltgs_core::{Path2, Point2};
+use vltgs_sim::{MapLayer, render_map_layers};
+use vltgs_vlm::{Oracle, Selection, Selector};
+
+use crate::HuskyError;
+use crate::control::{Outcome, resolve};
+use crate::perception::{Goal, GoalResolver, Perception, Prepared};
+use crate::robot::Robot;
+use crate::scene::Scene;
+
+/// How a candidate scores against the scene's ground truth.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CandidateScore {
+    /// The candidate's number.
+    pub id: u32,
+    /// Fraction of its waypoints on semantically traversable cells (the paper's metric), 0..1.
+    pub traversability: f64,
+    /// Continuous Fréchet distance to the reference path cut to the candidate's arc length
+    /// (both from the robot's origin), metres.
+    pub frechet_m: f64,
+}
+
+impl CandidateScore {
+    /// The oracle's ranking: traversability first (1 % of it outweighs 1 m of Fréchet distance),
+    /// then closeness to the human-like reference.
+    pub fn oracle_score(&self) -> f64 {
+        100.0 * self.traversability - self.frechet_m
+    }
+}
+
+/// Scores `path` (robot frame, origin excluded) against the ground truth.
+pub fn score_path(id: u32, path: &Path2, scene: &Scene) -> Result<CandidateScore, HuskyError> {
+    let traversability = vltgs_metrics::traversability(path, &scene.semantic_map)?;
+    let origin = Point2::origin();
+    let own = path.with_start(origin);
+    let reference = scene.reference_path.with_start(origin);
+    let cut = vltgs_metrics::path::truncate(&reference, own.length())?;
+    let frechet_m = vltgs_metrics::frechet(&own, &cut)?;
+    Ok(CandidateScore { id, traversability, frechet_m })
+}
+
+/// One scenario of the demo.
+#[derive(Debug, Clone)]
+pub struct DemoScenario {
+    /// The scene's name (`"curb seed 0"`).
+    pub name: String,
+    /// What the selector saw.
+    pub prepared: Prepared,
+    /// The selector's name.
+    pub selector: String,
+    /// Its answer, or why there was none.
+    pub answer: Result<Selection, String>,
+    /// The id the demo tracks (the answer, or the heuristic when the answer failed).
+    pub chosen: Option<u32>,
+    /// Whether `chosen` is a fallback.
+    pub fallback: bool,
+    /// The ground-truth oracle's pick (never shown to the selector).
+    pub oracle: Option<u32>,
+    /// Every candidate's score.
+    pub scores: Vec<CandidateScore>,
+    /// The reference path's own traversability (1 unless the map and path disagree).
+    pub reference_traversability: f64,
+    /// Files written.
+    pub files: Vec<PathBuf>,
+}
+
+impl DemoScenario {
+    /// The score of a candidate.
+    pub fn score(&self, id: Option<u32>) -> Option<&CandidateScore> {
+        id.and_then(|id| self.scores.iter().find(|s| s.id == id))
+    }
+}
+
+/// Colours of the top-down picture.
+const CANDIDATE: [u8; 3] = [120, 150, 230];
+const CHOSEN: [u8; 3] = [20, 60, 255];
+const ORACLE: [u8; 3] = [20, 200, 60];
+const REFERENCE: [u8; 3] = [230, 30, 30];
+
+fn with_origin(path: &Path2) -> Vec<Point2> {
+    let mut pts = vec![Point2::origin()];
+    pts.extend_from_slice(path.points());
+    pts
+}
+
+fn save_png(img: &image::RgbImage, path: &Path) -> Result<(), HuskyError> {
+    img.save(path).map_err(|source| HuskyError::Image { path: path.to_path_buf(), source })
+}
+
+/// Runs one scene: the first frame through generator, pool, overlay and `selector`; scores every
+/// candidate; writes `camera.png` (the selection highlighted), `sent.jpg` (exactly what the
+/// selector saw) and `topdown.png` into `out` (created).
+pub fn run_scene(
+    scene: &mut Scene,
+    perception: &mut Perception,
+    selector: &dyn Selector,
+    budget: Duration,
+    out: &Path,
+) -> Result<DemoScenario, HuskyError> {
+    std::fs::create_dir_all(out).map_err(|e| HuskyError::file(out, e))?;
+    perception.reset();
+    let frame = scene
+        .replay
+        .sense(f64::INFINITY)?
+        .frame
+        .ok_or_else(|| HuskyError::Recording { what: scene.name.clone(), reason: "no frame".into() })?;
+    let goal = GoalResolver::new(Goal::Gps(scene.goal_fix)).in_robot_frame(&frame)?;
+    perception.push(&frame)?;
+    let prepared = perception.prepare(&frame, goal)?;
+    let result = selector.select_within(&prepared.query, budget);
+    let outcome = resolve(&prepared, &result, Duration::ZERO, Duration::MAX, false);
+    let (chosen, fallback) = match &outcome {
+        Outcome::Applied(c) => (Some(c.id), false),
+        Outcome::Fallback { choice, .. } => (Some(choice.id), true),
+        Outcome::Kept { .. } => (None, false),
+    };
+    let scores =
+        prepared.candidates.iter().map(|c| score_path(c.id as u32, &c.path, scene)).collect::<Result<Vec<_>, _>>()?;
+    let offered: Vec<&CandidateScore> = scores.iter().filter(|s| prepared.query.contains(s.id)).collect();
+    let oracle = Oracle::new(offered.iter().map(|s| (s.id, s.oracle_score())));
+    let oracle_id = oracle.select_within(&prepared.query, budget).ok().map(|s| s.id);
+    let reference_traversability = vltgs_metrics::traversability(&scene.reference_path, &scene.semantic_map)?;
+
+    let mut files = Vec::new();
+    let paths: Vec<Path2> = prepared.candidates.iter().map(|c| c.path.clone()).collect();
+    let selected_index = chosen.and_then(|id| prepared.candidates.iter().position(|c| c.id == id as usize));
+    let camera = perception.draw(frame.image.as_deref(), &paths, selected_index)?;
+    let p = out.join("camera.png");
+    save_png(&camera.image, &p)?;
+    files.push(p);
+    let p = out.join("sent.jpg");
+    std::fs::write(&p, &prepared.jpeg.bytes).map_err(|e| HuskyError::file(&p, e))?;
+    files.push(p);
+
+    let mut layers: Vec<MapLayer> = Vec::new();
+    for (i, c) in prepared.candidates.iter().enumerate() {
+        let label = (i == 0).then(|| "CANDIDATES".to_string());
+        layers.push(MapLayer { points: with_origin(&c.path), colour: CANDIDATE, width_px: 2.0, label });
+    }
+    layers.push(MapLayer::new(with_origin(&scene.reference_path), REFERENCE, 3.0, "REFERENCE"));
+    if let Some(c) = oracle_id.and_then(|id| prepared.candidate(id)) {
+        layers.push(MapLayer::new(with_origin(&c.path), ORACLE, 4.0, format!("ORACLE #{}", c.id)));
+    }
+    if let Some(c) = chosen.and_then(|id| prepared.candidate(id)) {
+        let who = if fallback { "FALLBACK" } else { "SELECTED" };
+        layers.push(MapLayer::new(with_origin(&c.path), CHOSEN, 4.0, format!("{who} #{}", c.id)));
+    }
+    let top = render_map_layers(&scene.semantic_map, &layers, Some(goal), 2);
+    let p = out.join("topdown.png");
+    save_png(&top, &p)?;
+    files.push(p);
+
+    Ok(DemoScenario {
+        name: scene.name.clone(),
+        prepared,
+        selector: selector.name(),
+        answer: result.map_err(|e| e.to_string()),
+        chosen,
+        fallback,
+        oracle: oracle_id,
+        scores,
+        reference_traversability,
+        files,
+    })
+}
+
+fn cell(s: Option<&CandidateScore>) -> String {
+    match s {
+        Some(s) => format!("#{:<2} {:>5.0} % {:>6.2} m", s.id, 100.0 * s.traversability, s.frechet_m),
+        None => format!("{:<20}", "-"),
+    }
+}
+
+/// The summary table (Markdown) of a demo run.
+pub fn summary_table(results: &[DemoScenario]) -> String {
+    let mut t = String::new();
+    let selector = results.first().map_or("-", |r| r.selector.as_str());
+    let _ = writeln!(
+        t,
+        "Selector: {selector}. Oracle: ground truth (traversability, then Fréchet), never shown to the selector."
+    );
+    let _ = writeln!(
+        t,
+        "Each cell: candidate, traversability on the semantic map, Fréchet to the reference over the same arc length.\n"
+    );
+    let _ = writeln!(t, "| scenario | candidates | selector's pick | oracle's pick | best Fréchet | generator |");
+    let _ = writeln!(t, "|---|---|---|---|---|---|");
+    for r in results {
+        let best = r.scores.iter().map(|s| s.frechet_m).fold(f64::INFINITY, f64::min);
+        let pick = if r.fallback { format!("{} (fallback)", cell(r.score(r.chosen))) } else { cell(r.score(r.chosen)) };
+        let _ = writeln!(
+            t,
+            "| {} | {} | {} | {} | {:.2} m | {:.0} ms |",
+            r.name,
+            r.prepared.candidates.len(),
+            pick,
+            cell(r.score(r.oracle)),
+            best,
+            r.prepared.generate_time.as_secs_f64() * 1e3
+        );
+    }
+    t
+}

@@ -1,0 +1,92 @@
+//! The crate's one error type.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong while wiring and running the loop.
+#[derive(Debug, thiserror::Error)]
+pub enum HuskyError {
+    /// The profile TOML does not parse, has an unknown key or a value of the wrong type.
+    #[error("robot profile{}: {message}", source_name(.path))]
+    ProfileSyntax {
+        /// The file, when read from one.
+        path: Option<PathBuf>,
+        /// What toml said (it names the key and the line).
+        message: String,
+    },
+    /// A profile value is out of range.
+    #[error("robot profile key `{key}` = {value}: expected {expected}")]
+    ProfileValue {
+        /// Dotted key, e.g. `dwa.v_max`.
+        key: &'static str,
+        /// The value found.
+        value: String,
+        /// What is allowed.
+        expected: &'static str,
+    },
+    /// A file could not be read or written.
+    #[error("{}: {source}", .path.display())]
+    File {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A recording is missing something the loop needs.
+    #[error("recording {what}: {reason}")]
+    Recording {
+        /// Which recording or topic.
+        what: String,
+        /// What is missing or wrong.
+        reason: String,
+    },
+    /// The goal cannot be placed in the robot frame.
+    #[error("goal: {0}")]
+    Goal(String),
+    /// The trajectory generator failed.
+    #[error("trajectory generator: {0}")]
+    Cvae(#[from] vltgs_cvae::CvaeError),
+    /// Pooling or ordering candidates failed.
+    #[error("candidates: {0}")]
+    Candidates(#[from] vltgs_candidates::CandidateError),
+    /// Drawing the overlay failed.
+    #[error("overlay: {0}")]
+    Overlay(#[from] vltgs_overlay::OverlayError),
+    /// The selector failed (kept for logs: the loop falls back rather than stop).
+    #[error("selector: {0}")]
+    Vlm(#[from] vltgs_vlm::VlmError),
+    /// The controller rejected its input.
+    #[error("DWA: {0}")]
+    Dwa(#[from] vltgs_dwa::DwaError),
+    /// A recording could not be read or written.
+    #[error("ROS 2 I/O: {0}")]
+    Io(#[from] vltgs_io::IoError),
+    /// The simulator refused a request.
+    #[error("simulator: {0}")]
+    Sim(#[from] vltgs_sim::SimError),
+    /// A metric could not be computed.
+    #[error("metrics: {0}")]
+    Metrics(#[from] vltgs_metrics::MetricsError),
+    /// Core geometry refused a value.
+    #[error("geometry: {0}")]
+    Core(#[from] vltgs_core::CoreError),
+    /// An image could not be encoded or written.
+    #[error("image {}: {source}", .path.display())]
+    Image {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: image::ImageError,
+    },
+}
+
+fn source_name(path: &Option<PathBuf>) -> String {
+    path.as_ref().map(|p| format!(" {}", p.display())).unwrap_or_default()
+}
+
+impl HuskyError {
+    pub(crate) fn file(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        HuskyError::File { path: path.into(), source }
+    }
+}

@@ -1,0 +1,252 @@
+//! Algorithm 1 up to the selector: generator → candidate pool → dedup/order/number → overlay →
+//! selection query. Synchronous and deterministic; the runners decide on which thread it runs.
+
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use image::RgbImage;
+use vltgs_candidates::{Candidate, CandidateBuffer, ShortlistConfig};
+use vltgs_core::{GeoFix, LocalTangentPlane, Path2, Point2, PointCloud, Pose2, Twist2};
+use vltgs_cvae::Generator;
+use vltgs_overlay::{EncodedImage, Overlay, OverlayRenderer, encode_jpeg};
+use vltgs_vlm::{ImageData, PromptTemplate, SelectionQuery};
+
+use crate::{HuskyError, Profile};
+
+/// What the loop sees at one LiDAR frame.
+#[derive(Debug, Clone)]
+pub struct SensorFrame {
+    /// Time of the newest scan, seconds on the source's clock.
+    pub stamp_s: f64,
+    /// The last scans, oldest first, each in the LiDAR frame.
+    pub scans: Vec<Arc<PointCloud>>,
+    /// The last velocity samples at 10 Hz, oldest first.
+    pub velocities: Vec<Twist2>,
+    /// The robot's odometry pose at `stamp_s`.
+    pub odom_from_robot: Pose2,
+    /// The camera image nearest in time, if any.
+    pub image: Option<Arc<RgbImage>>,
+    /// The robot's GNSS fix, if any.
+    pub fix: Option<GeoFix>,
+}
+
+/// Where the robot should go.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Goal {
+    /// A point in the odometry frame, metres.
+    Odom(Point2),
+    /// A GNSS fix, placed through a local tangent plane at the robot's first fix.
+    Gps(GeoFix),
+}
+
+/// Places a [`Goal`] in the current robot frame.
+///
+/// A GPS goal goes fix → ENU metres on a tangent plane at the first robot fix → robot frame,
+/// with the robot's heading taken from odometry. That assumes the odometry frame's x axis
+/// points east (REP-105 with an ENU-aligned `odom`, as robot_localization's
+/// `navsat_transform` publishes it, and as vltgs-sim's world frame is).
+#[derive(Debug, Clone)]
+pub struct GoalResolver {
+    goal: Goal,
+    plane: Option<LocalTangentPlane>,
+}
+
+impl GoalResolver {
+    /// A resolver for `goal`.
+    pub fn new(goal: Goal) -> Self {
+        GoalResolver { goal, plane: None }
+    }
+
+    /// The goal.
+    pub fn goal(&self) -> Goal {
+        self.goal
+    }
+
+    /// The goal in the robot frame of `frame`, metres.
+    pub fn in_robot_frame(&mut self, frame: &SensorFrame) -> Result<Point2, HuskyError> {
+        match self.goal {
+            Goal::Odom(p) => Ok(frame.odom_from_robot.inverse().transform_point(&p)),
+            Goal::Gps(goal) => {
+                let fix = frame.fix.ok_or_else(|| {
+                    HuskyError::Goal("a GPS goal needs the robot's own fix (none received yet)".into())
+                })?;
+                let plane = self.plane.get_or_insert_with(|| LocalTangentPlane::new(fix));
+                let e = plane.to_enu(&fix);
+                let enu_from_robot = Pose2::new(e.east, e.north, frame.odom_from_robot.theta);
+                Ok(plane.to_robot(&goal, &enu_from_robot))
+            }
+        }
+    }
+}
+
+/// Everything that was shown to the selector for one frame.
+#[derive(Debug, Clone)]
+pub struct Prepared {
+    /// The frame's stamp, seconds.
+    pub stamp_s: f64,
+    /// Odometry at the frame: the candidates are in this robot frame.
+    pub odom_from_robot: Pose2,
+    /// The goal in this robot frame, metres.
+    pub goal: Point2,
+    /// The K paths the generator proposed for this frame (robot frame).
+    pub generated: Vec<Path2>,
+    /// The numbered candidates (id 0 ends closest to the goal).
+    pub candidates: Vec<Candidate>,
+    /// The annotated camera image.
+    pub overlay: Overlay,
+    /// The overlay as sent (JPEG).
+    pub jpeg: EncodedImage,
+    /// The query for the selector: only candidates whose number is visible in the image.
+    pub query: SelectionQuery,
+    /// Generator time.
+    pub generate_time: Duration,
+    /// Pool + shortlist + overlay + JPEG time.
+    pub prepare_time: Duration,
+}
+
+impl Prepared {
+    /// The candidate with this id.
+    pub fn candidate(&self, id: u32) -> Option<&Candidate> {
+        self.candidates.iter().find(|c| c.id == id as usize)
+    }
+
+    /// What the shortest-to-goal heuristic picks among the visible candidates (all when none
+    /// is visible).
+    pub fn heuristic_id(&self) -> Option<u32> {
+        vltgs_vlm::closest(self.query.candidates()).map(|c| c.id)
+    }
+}
+
+/// The generator, the candidate pool and the overlay renderer.
+#[derive(Debug)]
+pub struct Perception {
+    generator: Arc<Generator>,
+    buffer: CandidateBuffer,
+    shortlist: ShortlistConfig,
+    renderer: OverlayRenderer,
+    prompt: PromptTemplate,
+    jpeg_quality: u8,
+    max_width: u32,
+    last_generated: Vec<Path2>,
+    last_generate_time: Duration,
+}
+
+impl Perception {
+    /// The perception of `profile` with `generator` (shared: it is read-only) and the prompt.
+    pub fn new(generator: Arc<Generator>, profile: &Profile, prompt: PromptTemplate) -> Result<Self, HuskyError> {
+        let renderer =
+            OverlayRenderer::new(profile.camera_model()?).with_max_width(profile.camera.overlay_max_width)?;
+        Ok(Perception {
+            generator,
+            buffer: CandidateBuffer::new(profile.buffer_config())?,
+            shortlist: profile.shortlist_config(),
+            renderer,
+            prompt,
+            jpeg_quality: profile.camera.jpeg_quality,
+            max_width: profile.camera.overlay_max_width,
+            last_generated: Vec::new(),
+            last_generate_time: Duration::ZERO,
+        })
+    }
+
+    /// The generator.
+    pub fn generator(&self) -> &Generator {
+        &self.generator
+    }
+
+    /// Forgets pooled candidates (after a jump in odometry, or between unrelated recordings).
+    pub fn reset(&mut self) {
+        self.buffer.clear();
+    }
+
+    /// Runs the generator on the frame and pools its paths; gives the K paths (robot frame).
+    pub fn push(&mut self, frame: &SensorFrame) -> Result<&[Path2], HuskyError> {
+        let cfg = self.generator.config();
+        if frame.scans.len() < cfg.scans || frame.velocities.len() < cfg.velocity_samples {
+            return Err(HuskyError::Recording {
+                what: format!("frame at {:.3} s", frame.stamp_s),
+                reason: format!(
+                    "{} scans and {} velocities, the generator needs {} and {}",
+                    frame.scans.len(),
+                    frame.velocities.len(),
+                    cfg.scans,
+                    cfg.velocity_samples
+                ),
+            });
+        }
+        let scans: Vec<PointCloud> =
+            frame.scans[frame.scans.len() - cfg.scans..].iter().map(|s| s.as_ref().clone()).collect();
+        let velocities = &frame.velocities[frame.velocities.len() - cfg.velocity_samples..];
+        let start = Instant::now();
+        let paths = self.generator.generate(&scans, velocities)?;
+        self.last_generate_time = start.elapsed();
+        self.buffer.push(frame.stamp_s, frame.odom_from_robot, paths.clone())?;
+        self.last_generated = paths;
+        Ok(&self.last_generated)
+    }
+
+    /// Pools, shortlists and draws the candidates for the frame last pushed, and builds the
+    /// selector's query. Without a camera image the paths are drawn on a grey frame (a VLM then
+    /// sees only the lines: say so to it, or use a recording with images).
+    pub fn prepare(&self, frame: &SensorFrame, goal: Point2) -> Result<Prepared, HuskyError> {
+        let start = Instant::now();
+        let pool = self.buffer.candidates(frame.stamp_s, &frame.odom_from_robot)?;
+        let candidates = pool.shortlist(goal, &self.shortlist)?;
+        let paths: Vec<Path2> = candidates.iter().map(|c| c.path.clone()).collect();
+        let overlay = self.draw(frame.image.as_deref(), &paths, None)?;
+        let jpeg = encode_jpeg(&overlay.image, self.jpeg_quality)?;
+        let visible: Vec<usize> = overlay.labels.iter().filter(|l| l.center.is_some()).map(|l| l.candidate).collect();
+        let offered: Vec<&Candidate> = if visible.is_empty() {
+            candidates.iter().collect()
+        } else {
+            visible.iter().map(|&i| &candidates[i]).collect()
+        };
+        let query_candidates: Vec<vltgs_vlm::Candidate> = offered
+            .iter()
+            .map(|c| vltgs_vlm::Candidate { id: c.id as u32, goal_distance_m: c.goal_distance })
+            .collect();
+        let instruction = self.prompt.render(&query_candidates);
+        let data = ImageData::new(jpeg.bytes.clone(), jpeg.mime)?;
+        let query = SelectionQuery::new(data, query_candidates, instruction)?;
+        Ok(Prepared {
+            stamp_s: frame.stamp_s,
+            odom_from_robot: frame.odom_from_robot,
+            goal,
+            generated: self.last_generated.clone(),
+            candidates,
+            overlay,
+            jpeg,
+            query,
+            generate_time: self.last_generate_time,
+            prepare_time: start.elapsed(),
+        })
+    }
+
+    /// Draws `paths` (robot frame) on `image` (grey when `None`), `selected` in the selection
+    /// colour, at the size sent to the selector. An image of another size than the profile's
+    /// camera is taken as the same lens at that size.
+    pub fn draw(
+        &self,
+        image: Option<&RgbImage>,
+        paths: &[Path2],
+        selected: Option<usize>,
+    ) -> Result<Overlay, HuskyError> {
+        let intr = *self.renderer.camera().intrinsics();
+        let grey;
+        let image: &RgbImage = match image {
+            Some(img) => img,
+            None => {
+                grey = RgbImage::from_pixel(intr.width, intr.height, image::Rgb([128, 128, 128]));
+                &grey
+            }
+        };
+        if image.dimensions() == (intr.width, intr.height) {
+            return Ok(self.renderer.render(image, paths, selected)?);
+        }
+        let camera = self.renderer.camera().resized(image.width(), image.height())?;
+        Ok(OverlayRenderer::new(camera)
+            .with_style(self.renderer.style().clone())?
+            .with_max_width(self.max_width)?
+            .render(image, paths, selected)?)
+    }
+}

@@ -1,0 +1,464 @@
+//! The robot profile: everything about one robot the loop needs, as TOML with Husky defaults.
+//!
+//! Every section and key is optional: a file overrides only what it names, the rest keeps the
+//! Husky default ([`Profile::husky`]). Unknown keys are errors (a typo must not silently keep a
+//! default), and so are values out of range; both name the key.
+
+use std::path::Path;
+use std::time::Duration;
+
+use serde::{Deserialize, Serialize};
+use vltgs_candidates::{BufferConfig, DedupConfig, ShortlistConfig};
+use vltgs_core::Pose2;
+use vltgs_dwa::{DwaConfig, Footprint};
+use vltgs_io::TopicMap;
+use vltgs_overlay::{CameraModel, Intrinsics, PlumbBob, camera_from_mount};
+
+use crate::HuskyError;
+
+/// A robot profile. [`Default`] is [`Profile::husky`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Profile {
+    /// Free text naming the robot.
+    pub name: String,
+    /// The LiDAR mount.
+    pub lidar: LidarProfile,
+    /// The camera's intrinsics and mount.
+    pub camera: CameraProfile,
+    /// Controller limits and rate.
+    pub dwa: DwaProfile,
+    /// ROS 2 topic names.
+    pub topics: TopicProfile,
+    /// The selector (VLM or offline).
+    pub selector: SelectorProfile,
+    /// Pooling and de-duplication of candidates (Algorithm 1's t and d_t).
+    pub candidates: CandidateProfile,
+}
+
+/// Where the LiDAR sits on `base_link` (REP-103, metres, radians).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LidarProfile {
+    /// `[x, y, z]` of the sensor origin in `base_link`, metres.
+    pub xyz: [f64; 3],
+    /// Yaw of the sensor in `base_link`, degrees.
+    pub yaw_deg: f64,
+}
+
+/// A pinhole camera (plumb_bob distortion) and its mount on `base_link`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CameraProfile {
+    /// Image width, pixels.
+    pub width: u32,
+    /// Image height, pixels.
+    pub height: u32,
+    /// Focal lengths and principal point `[fx, fy, cx, cy]`, pixels.
+    pub fx_fy_cx_cy: [f64; 4],
+    /// plumb_bob `[k1, k2, p1, p2, k3]`.
+    pub distortion: [f64; 5],
+    /// `[x, y, z]` of the lens in `base_link`, metres.
+    pub xyz: [f64; 3],
+    /// Downward pitch of the optical axis, degrees (positive looks down).
+    pub pitch_down_deg: f64,
+    /// Yaw of the optical axis, degrees (positive looks left).
+    pub yaw_deg: f64,
+    /// The overlay sent to the VLM is at most this wide, pixels.
+    pub overlay_max_width: u32,
+    /// JPEG quality of the overlay sent to the VLM, 1..=100.
+    pub jpeg_quality: u8,
+}
+
+/// DWA limits and rate; the remaining DWA numbers are [`DwaConfig::husky`]'s.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DwaProfile {
+    /// Control rate, Hz (the paper's 20 Hz).
+    pub rate_hz: f64,
+    /// Top forward speed, m/s.
+    pub v_max: f64,
+    /// Top yaw rate, rad/s.
+    pub omega_max: f64,
+    /// Linear acceleration limit, m/s².
+    pub accel: f64,
+    /// Angular acceleration limit, rad/s².
+    pub alpha: f64,
+    /// Footprint `[length, width]` centred on `base_link`, metres.
+    pub footprint: [f64; 2],
+    /// Obstacle clearance counted as collision, metres.
+    pub safety_margin: f64,
+    /// Rollout horizon, seconds.
+    pub horizon_s: f64,
+}
+
+/// ROS 2 topics, and how `cmd_vel` is typed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TopicProfile {
+    /// `sensor_msgs/PointCloud2` of the LiDAR.
+    pub lidar: String,
+    /// Camera image (`sensor_msgs/CompressedImage` or `Image`).
+    pub camera: String,
+    /// `nav_msgs/Odometry`.
+    pub odometry: String,
+    /// `sensor_msgs/NavSatFix` of the robot.
+    pub gps: String,
+    /// Velocity command.
+    pub command: String,
+    /// Publish `cmd_vel` as `geometry_msgs/TwistStamped` (Clearpath Jazzy) instead of `Twist`.
+    pub command_stamped: bool,
+}
+
+/// Which selector answers, and its time limits.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SelectorProfile {
+    /// `heuristic` (offline, shortest to goal) or a `vltgs_vlm::ProviderKind` name
+    /// (`openai`, `ollama`, `anthropic`, `gemini`).
+    pub provider: String,
+    /// Model name (VLM providers only).
+    pub model: String,
+    /// Base URL (empty: the provider's public endpoint).
+    pub base_url: String,
+    /// Overall limit of one selection, retries included, seconds. An answer not back by then
+    /// is late: the current path is kept.
+    pub deadline_s: f64,
+    /// Answers about a frame older than this are dropped, seconds.
+    pub max_answer_age_s: f64,
+}
+
+/// Algorithm 1's pooling and de-duplication.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CandidateProfile {
+    /// Generations pooled (the paper's t).
+    pub generations: usize,
+    /// Generations older than this are dropped, seconds.
+    pub max_age_s: f64,
+    /// Hausdorff de-duplication threshold (the paper's d_t), metres.
+    pub dedup_threshold_m: f64,
+    /// At most this many numbered candidates are drawn (0: no cap).
+    pub max_count: usize,
+}
+
+impl Default for Profile {
+    fn default() -> Self {
+        Self::husky()
+    }
+}
+
+impl Default for LidarProfile {
+    fn default() -> Self {
+        // vltgs-sim's VLP-16 mount: on the top plate above base_link.
+        LidarProfile { xyz: [0.0, 0.0, 0.70], yaw_deg: 0.0 }
+    }
+}
+
+impl Default for CameraProfile {
+    fn default() -> Self {
+        // A RealSense D435i colour stream at 640x480 (69° HFOV) on the front bumper, the same
+        // camera vltgs-sim renders (`Camera::d435i_640x480`), so fixtures and drives match.
+        let fx = 320.0 / (34.5f64.to_radians()).tan();
+        CameraProfile {
+            width: 640,
+            height: 480,
+            fx_fy_cx_cy: [fx, fx, 320.0, 240.0],
+            distortion: [0.0; 5],
+            xyz: [0.35, 0.0, 0.65],
+            pitch_down_deg: 8.0,
+            yaw_deg: 0.0,
+            overlay_max_width: 1024,
+            jpeg_quality: 85,
+        }
+    }
+}
+
+impl Default for DwaProfile {
+    fn default() -> Self {
+        let d = DwaConfig::husky();
+        let (length, width) = match d.footprint {
+            Footprint::Rectangle { front, rear, half_width } => (front + rear, 2.0 * half_width),
+            Footprint::Circle { radius } => (2.0 * radius, 2.0 * radius),
+        };
+        DwaProfile {
+            rate_hz: 20.0,
+            v_max: d.limits.v_max,
+            omega_max: d.limits.omega_max,
+            accel: d.limits.accel,
+            alpha: d.limits.alpha,
+            footprint: [length, width],
+            safety_margin: d.safety_margin,
+            horizon_s: d.horizon,
+        }
+    }
+}
+
+impl Default for TopicProfile {
+    fn default() -> Self {
+        let t = TopicMap::husky();
+        TopicProfile {
+            lidar: t.lidar,
+            camera: t.camera,
+            odometry: t.odometry,
+            gps: t.gps,
+            command: t.command,
+            command_stamped: false,
+        }
+    }
+}
+
+impl Default for SelectorProfile {
+    fn default() -> Self {
+        SelectorProfile {
+            provider: "heuristic".into(),
+            model: String::new(),
+            base_url: String::new(),
+            deadline_s: 8.0,
+            max_answer_age_s: 10.0,
+        }
+    }
+}
+
+impl Default for CandidateProfile {
+    fn default() -> Self {
+        let b = BufferConfig::default();
+        CandidateProfile {
+            generations: b.generations,
+            max_age_s: b.max_age_s,
+            dedup_threshold_m: vltgs_candidates::DEFAULT_DEDUP_THRESHOLD_M,
+            max_count: ShortlistConfig::default().max_count.unwrap_or(0),
+        }
+    }
+}
+
+fn check(key: &'static str, value: f64, ok: bool, expected: &'static str) -> Result<(), HuskyError> {
+    if value.is_finite() && ok {
+        Ok(())
+    } else {
+        Err(HuskyError::ProfileValue { key, value: value.to_string(), expected })
+    }
+}
+
+impl Profile {
+    /// A Clearpath Husky A200 with a Velodyne VLP-16 on top and a RealSense D435i at the front,
+    /// as vltgs-sim models it; DWA limits of [`DwaConfig::husky`] at 20 Hz; the Husky topics of
+    /// [`TopicMap::husky`]; the offline heuristic selector; t = 2, d_t = 1 m.
+    pub fn husky() -> Self {
+        Profile {
+            name: "Clearpath Husky A200 (VLP-16, D435i)".into(),
+            lidar: LidarProfile::default(),
+            camera: CameraProfile::default(),
+            dwa: DwaProfile::default(),
+            topics: TopicProfile::default(),
+            selector: SelectorProfile::default(),
+            candidates: CandidateProfile::default(),
+        }
+    }
+
+    /// Parses a profile; keys not given keep the Husky default.
+    pub fn from_toml_str(text: &str) -> Result<Self, HuskyError> {
+        let profile: Profile =
+            toml::from_str(text).map_err(|e| HuskyError::ProfileSyntax { path: None, message: e.to_string() })?;
+        profile.validate()?;
+        Ok(profile)
+    }
+
+    /// Reads a profile file.
+    pub fn load(path: impl AsRef<Path>) -> Result<Self, HuskyError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|e| HuskyError::file(path, e))?;
+        Self::from_toml_str(&text).map_err(|e| match e {
+            HuskyError::ProfileSyntax { message, .. } => {
+                HuskyError::ProfileSyntax { path: Some(path.to_path_buf()), message }
+            }
+            other => other,
+        })
+    }
+
+    /// The profile as TOML (every key, for a user to edit).
+    pub fn to_toml_string(&self) -> String {
+        // Every field is a plain number, string, bool or fixed array: serialising cannot fail.
+        toml::to_string_pretty(self).unwrap_or_default()
+    }
+
+    /// Checks every value, naming the first bad key.
+    pub fn validate(&self) -> Result<(), HuskyError> {
+        let d = &self.dwa;
+        check("dwa.rate_hz", d.rate_hz, d.rate_hz >= 1.0 && d.rate_hz <= 200.0, "1..=200 Hz")?;
+        check("dwa.v_max", d.v_max, d.v_max > 0.0 && d.v_max <= 10.0, "0 < v_max <= 10 m/s")?;
+        check("dwa.omega_max", d.omega_max, d.omega_max > 0.0, "> 0 rad/s")?;
+        check("dwa.accel", d.accel, d.accel > 0.0, "> 0 m/s²")?;
+        check("dwa.alpha", d.alpha, d.alpha > 0.0, "> 0 rad/s²")?;
+        for v in d.footprint {
+            check("dwa.footprint", v, v > 0.0 && v < 10.0, "[length, width], each in (0, 10) m")?;
+        }
+        check("dwa.safety_margin", d.safety_margin, d.safety_margin >= 0.0, ">= 0 m")?;
+        check("dwa.horizon_s", d.horizon_s, d.horizon_s > 0.0 && d.horizon_s <= 20.0, "0 < horizon <= 20 s")?;
+        let c = &self.camera;
+        check("camera.width", c.width as f64, c.width > 0 && c.width <= 8192, "1..=8192 px")?;
+        check("camera.height", c.height as f64, c.height > 0 && c.height <= 8192, "1..=8192 px")?;
+        let [fx, fy, cx, cy] = c.fx_fy_cx_cy;
+        check("camera.fx_fy_cx_cy", fx, fx > 0.0 && fy > 0.0 && cx.is_finite() && cy.is_finite(), "fx, fy > 0")?;
+        for v in c.distortion.iter().chain(&c.xyz).chain(&self.lidar.xyz) {
+            check("camera.distortion / camera.xyz / lidar.xyz", *v, v.abs() < 100.0, "finite")?;
+        }
+        check("camera.pitch_down_deg", c.pitch_down_deg, c.pitch_down_deg.abs() < 90.0, "in (-90, 90) degrees")?;
+        check("camera.yaw_deg", c.yaw_deg, c.yaw_deg.abs() <= 180.0, "in [-180, 180] degrees")?;
+        check("lidar.yaw_deg", self.lidar.yaw_deg, self.lidar.yaw_deg.abs() <= 180.0, "in [-180, 180] degrees")?;
+        check("camera.overlay_max_width", c.overlay_max_width as f64, c.overlay_max_width >= 64, ">= 64 px")?;
+        check("camera.jpeg_quality", c.jpeg_quality as f64, (1..=100).contains(&c.jpeg_quality), "1..=100")?;
+        let s = &self.selector;
+        check("selector.deadline_s", s.deadline_s, s.deadline_s > 0.0 && s.deadline_s <= 600.0, "0 < s <= 600")?;
+        check("selector.max_answer_age_s", s.max_answer_age_s, s.max_answer_age_s > 0.0, "> 0 s")?;
+        if s.provider != "heuristic" && s.provider.parse::<vltgs_vlm::ProviderKind>().is_err() {
+            return Err(HuskyError::ProfileValue {
+                key: "selector.provider",
+                value: format!("{:?}", s.provider),
+                expected: "heuristic, openai, ollama, anthropic or gemini",
+            });
+        }
+        let k = &self.candidates;
+        check("candidates.generations", k.generations as f64, (1..=16).contains(&k.generations), "1..=16")?;
+        check("candidates.max_age_s", k.max_age_s, k.max_age_s > 0.0, "> 0 s")?;
+        check("candidates.dedup_threshold_m", k.dedup_threshold_m, k.dedup_threshold_m >= 0.0, ">= 0 m")?;
+        for (key, topic) in [
+            ("topics.lidar", &self.topics.lidar),
+            ("topics.camera", &self.topics.camera),
+            ("topics.odometry", &self.topics.odometry),
+            ("topics.command", &self.topics.command),
+        ] {
+            if !topic.starts_with('/') || topic.len() < 2 {
+                return Err(HuskyError::ProfileValue {
+                    key,
+                    value: format!("{topic:?}"),
+                    expected: "an absolute topic name",
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Control period, seconds.
+    pub fn control_period(&self) -> Duration {
+        Duration::from_secs_f64(1.0 / self.dwa.rate_hz)
+    }
+
+    /// The DWA configuration: [`DwaConfig::husky`] with this profile's limits, rate and LiDAR mount.
+    pub fn dwa_config(&self) -> DwaConfig {
+        let mut c = DwaConfig::husky();
+        let d = &self.dwa;
+        c.limits.v_max = d.v_max;
+        c.limits.omega_max = d.omega_max;
+        c.limits.accel = d.accel;
+        c.limits.alpha = d.alpha;
+        c.footprint = Footprint::rectangle(d.footprint[0], d.footprint[1]);
+        c.safety_margin = d.safety_margin;
+        c.horizon = d.horizon_s;
+        c.control_period = 1.0 / d.rate_hz;
+        c.lidar.robot_from_lidar = self.base_from_lidar();
+        c.lidar.lidar_height = self.lidar.xyz[2];
+        c
+    }
+
+    /// `base_from_lidar` in the plane.
+    pub fn base_from_lidar(&self) -> Pose2 {
+        Pose2::new(self.lidar.xyz[0], self.lidar.xyz[1], self.lidar.yaw_deg.to_radians())
+    }
+
+    /// The camera model for overlays.
+    pub fn camera_model(&self) -> Result<CameraModel, HuskyError> {
+        let c = &self.camera;
+        let [fx, fy, cx, cy] = c.fx_fy_cx_cy;
+        let [k1, k2, p1, p2, k3] = c.distortion;
+        let camera_from_robot =
+            camera_from_mount(c.xyz[0], c.xyz[1], c.xyz[2], 0.0, c.pitch_down_deg.to_radians(), c.yaw_deg.to_radians());
+        Ok(CameraModel::new(
+            Intrinsics { fx, fy, cx, cy, width: c.width, height: c.height },
+            PlumbBob { k1, k2, p1, p2, k3 },
+            camera_from_robot,
+        )?)
+    }
+
+    /// The topic map for recordings and the live robot.
+    pub fn topic_map(&self) -> TopicMap {
+        let t = &self.topics;
+        TopicMap {
+            lidar: t.lidar.clone(),
+            camera: t.camera.clone(),
+            odometry: t.odometry.clone(),
+            gps: t.gps.clone(),
+            command: t.command.clone(),
+        }
+    }
+
+    /// Pooling configuration.
+    pub fn buffer_config(&self) -> BufferConfig {
+        BufferConfig {
+            generations: self.candidates.generations,
+            max_age_s: self.candidates.max_age_s,
+            ..BufferConfig::default()
+        }
+    }
+
+    /// Dedup / order / numbering configuration.
+    pub fn shortlist_config(&self) -> ShortlistConfig {
+        ShortlistConfig {
+            dedup: DedupConfig::with_threshold(self.candidates.dedup_threshold_m),
+            max_count: (self.candidates.max_count > 0).then_some(self.candidates.max_count),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn husky_round_trips_through_toml() {
+        let p = Profile::husky();
+        let text = p.to_toml_string();
+        assert_eq!(Profile::from_toml_str(&text).unwrap(), p);
+        assert!((p.dwa_config().control_period - 0.05).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_partial_file_overrides_only_its_keys() {
+        let p = Profile::from_toml_str("[dwa]\nv_max = 0.5\n[topics]\ncommand_stamped = true\n").unwrap();
+        assert_eq!(p.dwa.v_max, 0.5);
+        assert!(p.topics.command_stamped);
+        assert_eq!(p.dwa.rate_hz, 20.0);
+        assert_eq!(p.camera, CameraProfile::default());
+    }
+
+    #[test]
+    fn errors_name_the_key() {
+        let e = Profile::from_toml_str("[dwa]\nv_maxx = 0.5\n").unwrap_err().to_string();
+        assert!(e.contains("v_maxx"), "{e}");
+        let e = Profile::from_toml_str("[dwa]\nv_max = -1.0\n").unwrap_err().to_string();
+        assert!(e.contains("dwa.v_max"), "{e}");
+        let e = Profile::from_toml_str("[camera]\nwidth = \"wide\"\n").unwrap_err().to_string();
+        assert!(e.contains("width"), "{e}");
+        let e = Profile::from_toml_str("[selector]\nprovider = \"magic\"\n").unwrap_err().to_string();
+        assert!(e.contains("selector.provider"), "{e}");
+    }
+
+    #[test]
+    fn camera_matches_the_simulator() {
+        let sim = vltgs_sim::Camera::d435i_640x480();
+        let p = Profile::husky();
+        assert_eq!((p.camera.width, p.camera.height), (sim.intrinsics.width, sim.intrinsics.height));
+        assert!(
+            (p.camera.fx_fy_cx_cy[0] - sim.intrinsics.fx).abs() < 1e-6,
+            "{} {}",
+            p.camera.fx_fy_cx_cy[0],
+            sim.intrinsics.fx
+        );
+        assert!((p.camera.pitch_down_deg.to_radians() - sim.pitch_down).abs() < 1e-12);
+        // A ground point 5 m ahead lands on the same pixel in both models.
+        let model = p.camera_model().unwrap();
+        let a = model.project(&nalgebra::Point3::new(5.0, 0.5, 0.0)).unwrap();
+        let b = sim.project_base([5.0, 0.5, 0.0]).unwrap();
+        assert!((a.x - b[0]).abs() < 1.0 && (a.y - b[1]).abs() < 1.0, "{a:?} {b:?}");
+    }
+}

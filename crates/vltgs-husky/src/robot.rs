@@ -1,0 +1,150 @@
+//! Sources of sensor data and sinks of velocity commands behind one small trait.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use image::RgbImage;
+use vltgs_core::{PointCloud, Pose2, Twist2};
+use vltgs_io::{Recording, SyncConfig, TopicMap};
+
+use crate::HuskyError;
+use crate::perception::SensorFrame;
+
+/// What a robot reports at one control cycle.
+#[derive(Debug, Clone, Default)]
+pub struct Sensed {
+    /// Odometry now (`odom_from_robot`).
+    pub odom_from_robot: Pose2,
+    /// The newest LiDAR scan (LiDAR frame), for the controller.
+    pub scan: Option<Arc<PointCloud>>,
+    /// A LiDAR frame that completed since the last call (3 scans, velocities, image, fix).
+    pub frame: Option<SensorFrame>,
+    /// The source has nothing more to give (end of a recording, end of a route).
+    pub finished: bool,
+}
+
+/// A robot: the loop reads it and drives it. `now_s` is the loop's clock in seconds from the
+/// start of the run (wall time for live robots and replays, simulated time in the simulator).
+pub trait Robot {
+    /// What arrived up to `now_s`.
+    fn sense(&mut self, now_s: f64) -> Result<Sensed, HuskyError>;
+    /// Drive `command` from `now_s` until the next command.
+    fn command(&mut self, now_s: f64, command: Twist2) -> Result<(), HuskyError>;
+    /// The camera image now, for sources that render images only on demand (the simulator);
+    /// sources whose frames carry images return `None`.
+    fn camera_image(&mut self) -> Result<Option<Arc<RgbImage>>, HuskyError> {
+        Ok(None)
+    }
+}
+
+/// A recording replayed on the loop's clock: frames are released when their time comes (relative
+/// to the first frame), commands are collected, and the robot does not move under them.
+#[derive(Debug)]
+pub struct ReplayRobot {
+    frames: Vec<SensorFrame>,
+    next: usize,
+    start_ns: u64,
+    linger_s: f64,
+    pose: Pose2,
+    scan: Option<Arc<PointCloud>>,
+    commands: Vec<(f64, Twist2)>,
+}
+
+impl ReplayRobot {
+    /// Reads every frame of a recording (3 scans and 10 velocities each, as [`SyncConfig`]'s
+    /// defaults) with the topics of `topics`.
+    pub fn open(path: impl AsRef<Path>, topics: &TopicMap) -> Result<Self, HuskyError> {
+        let path = path.as_ref();
+        let rec = Recording::open(path)?;
+        Self::from_recording(&rec, topics, &path.display().to_string())
+    }
+
+    /// Frames of an opened recording; `name` is used in errors.
+    pub fn from_recording(rec: &Recording, topics: &TopicMap, name: &str) -> Result<Self, HuskyError> {
+        let mut frames = Vec::new();
+        let mut start_ns = None;
+        for f in rec.frames(topics, SyncConfig::default())? {
+            let f = f?;
+            let t0 = *start_ns.get_or_insert(f.stamp_ns);
+            let image = match &f.image {
+                Some(img) => Some(Arc::new(img.value.to_rgb()?)),
+                None => None,
+            };
+            frames.push(SensorFrame {
+                stamp_s: (f.stamp_ns.saturating_sub(t0)) as f64 * 1e-9,
+                scans: f.scans.iter().map(|s| s.value.clone()).collect(),
+                velocities: f.velocities.iter().map(|v| v.value).collect(),
+                odom_from_robot: f.pose.map_or(Pose2::IDENTITY, |p| p.value),
+                image,
+                fix: f.fix.map(|x| x.value),
+            });
+        }
+        if frames.is_empty() {
+            return Err(HuskyError::Recording {
+                what: name.to_string(),
+                reason: format!(
+                    "no complete frame (3 scans on {} and 10 odometry samples on {})",
+                    topics.lidar, topics.odometry
+                ),
+            });
+        }
+        Ok(ReplayRobot {
+            frames,
+            next: 0,
+            start_ns: start_ns.unwrap_or(0),
+            linger_s: 0.0,
+            pose: Pose2::IDENTITY,
+            scan: None,
+            commands: Vec::new(),
+        })
+    }
+
+    /// Keep reporting the last frame's scan for `seconds` after it before finishing (so that
+    /// the last selection can come back and the controller can act on it).
+    pub fn with_linger(mut self, seconds: f64) -> Self {
+        self.linger_s = seconds.max(0.0);
+        self
+    }
+
+    /// The frames.
+    pub fn frames(&self) -> &[SensorFrame] {
+        &self.frames
+    }
+
+    /// Stamp of the first frame, ns since the epoch (the loop's time 0).
+    pub fn start_ns(&self) -> u64 {
+        self.start_ns
+    }
+
+    /// The commands received, with the loop time they were sent at.
+    pub fn commands(&self) -> &[(f64, Twist2)] {
+        &self.commands
+    }
+}
+
+impl Robot for ReplayRobot {
+    fn sense(&mut self, now_s: f64) -> Result<Sensed, HuskyError> {
+        let mut frame = None;
+        // A loop that falls behind gets the newest frame, as from a live robot.
+        while self.next < self.frames.len() && self.frames[self.next].stamp_s <= now_s {
+            frame = Some(self.frames[self.next].clone());
+            self.next += 1;
+        }
+        if let Some(f) = &frame {
+            self.pose = f.odom_from_robot;
+            self.scan = f.scans.last().cloned();
+        }
+        let last = self.frames.last().map_or(0.0, |f| f.stamp_s);
+        Ok(Sensed {
+            odom_from_robot: self.pose,
+            scan: self.scan.clone(),
+            frame,
+            finished: self.next >= self.frames.len() && now_s >= last + self.linger_s,
+        })
+    }
+
+    fn command(&mut self, now_s: f64, command: Twist2) -> Result<(), HuskyError> {
+        self.commands.push((now_s, command));
+        Ok(())
+    }
+}

@@ -1,0 +1,99 @@
+//! `vltgs demo`: the whole VL-TGS pipeline on the four fixture scenes, offline by default.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result};
+use vltgs_cvae::Generator;
+use vltgs_husky::demo::{run_scene, summary_table};
+use vltgs_husky::scene::{SCENARIOS, Scene};
+use vltgs_husky::{Perception, Profile, SelectorProfile, build_selector};
+use vltgs_vlm::PromptTemplate;
+
+/// Arguments of `vltgs demo`.
+#[derive(Debug, clap::Args)]
+#[command(after_help = "Offline by default: the selector is the shortest-to-goal heuristic (candidate 0), and the\n\
+ground-truth oracle's pick is shown beside it. With --vlm-base-url and --vlm-model a real\n\
+vision-language model picks (the key comes from OPENAI_API_KEY / ANTHROPIC_API_KEY / GEMINI_API_KEY\n\
+when set). Writes <out>/<scenario>/{camera.png, sent.jpg, topdown.png} and <out>/summary.md.")]
+pub struct DemoArgs {
+    /// Output directory.
+    #[arg(long, default_value = "vltgs-demo")]
+    out: PathBuf,
+    /// Directory of the scene recordings (default: the repository's fixtures/scenes).
+    #[arg(long)]
+    scenes: Option<PathBuf>,
+    /// Base URL of a VLM server (e.g. http://localhost:8000/v1).
+    #[arg(long, requires = "vlm_model")]
+    vlm_base_url: Option<String>,
+    /// Model name for the VLM.
+    #[arg(long)]
+    vlm_model: Option<String>,
+    /// API protocol: openai (default; vLLM, llama.cpp, LM Studio), ollama, anthropic, gemini.
+    #[arg(long, default_value = "openai")]
+    vlm_provider: String,
+    /// A robot profile TOML (default: the Husky).
+    #[arg(long)]
+    profile: Option<PathBuf>,
+}
+
+/// Runs `vltgs demo`.
+pub fn run(args: &DemoArgs) -> Result<()> {
+    let started = Instant::now();
+    let mut profile = match &args.profile {
+        Some(p) => Profile::load(p)?,
+        None => Profile::husky(),
+    };
+    if let Some(model) = &args.vlm_model {
+        profile.selector = SelectorProfile {
+            provider: args.vlm_provider.clone(),
+            model: model.clone(),
+            base_url: args.vlm_base_url.clone().unwrap_or_default(),
+            ..profile.selector
+        };
+        profile.validate()?;
+    }
+    let selector = build_selector(&profile.selector)?;
+    let budget = Duration::from_secs_f64(profile.selector.deadline_s);
+    let generator = Arc::new(Generator::embedded().context("cannot load the embedded trajectory generator")?);
+    let mut perception = Perception::new(generator, &profile, PromptTemplate::default())?;
+    let scenes =
+        args.scenes.clone().unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/scenes")));
+    std::fs::create_dir_all(&args.out).with_context(|| format!("cannot create {}", args.out.display()))?;
+    let offline = profile.selector.provider == "heuristic";
+    println!(
+        "selector: {}{}",
+        selector.name(),
+        if offline { " (offline: shortest path to the goal, no VLM)" } else { "" }
+    );
+    let mut results = Vec::new();
+    for kind in SCENARIOS {
+        let path = scenes.join(format!("{}.mcap", kind.name()));
+        let mut scene = Scene::open(&path).with_context(|| format!("cannot read scene {}", path.display()))?;
+        let out = args.out.join(kind.name());
+        let r = run_scene(&mut scene, &mut perception, selector.as_ref(), budget, &out)
+            .with_context(|| format!("scenario {}", kind.name()))?;
+        match &r.answer {
+            Ok(a) => println!(
+                "{:<18} {} candidates, {} picked {} in {:.0} ms ({:?})",
+                r.name,
+                r.prepared.candidates.len(),
+                r.selector,
+                a.id,
+                a.latency.as_secs_f64() * 1e3,
+                a.raw_answer
+            ),
+            Err(e) => println!("{:<18} {} failed ({e}); heuristic fallback {:?}", r.name, r.selector, r.chosen),
+        }
+        results.push(r);
+    }
+    let table = summary_table(&results);
+    let summary = args.out.join("summary.md");
+    std::fs::write(&summary, &table).with_context(|| format!("cannot write {}", summary.display()))?;
+    println!("\n{table}");
+    println!("pictures: {}/<scenario>/camera.png, sent.jpg, topdown.png", args.out.display());
+    println!("summary:  {}", summary.display());
+    println!("done in {:.1} s", started.elapsed().as_secs_f64());
+    Ok(())
+}
