@@ -115,4 +115,11 @@ pub enum CvaeError {
         /// Waypoint index.
         step: usize,
     },
+    /// A training-dataset record or shard that cannot be decoded, or a sample the trainer cannot
+    /// use.
+    #[error("training data: {0}")]
+    Dataset(String),
+    /// Training diverged or its optimizer state could not be saved or restored.
+    #[error("training: {0}")]
+    Training(String),
 }

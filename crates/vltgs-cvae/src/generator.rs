@@ -14,6 +14,9 @@ use crate::{CvaeError, weights};
 
 /// burn's flex backend seeds one process-wide generator: hold this while seeding and drawing so
 /// that two seeded builds on different threads cannot interleave their draws.
+/// The shipped weights (see [`Generator::embedded`]).
+const EMBEDDED_WEIGHTS: &[u8] = include_bytes!("../weights/mtg-small.bpk");
+
 static SEEDED_INIT: Mutex<()> = Mutex::new(());
 
 /// Reads every float parameter once, which makes burn draw its lazy initial values.
@@ -108,6 +111,13 @@ impl Generator {
         Ok(Self::assemble(model, config, device))
     }
 
+    /// The trained `small` network shipped inside the crate (`weights/mtg-small.bpk`, trained on
+    /// simulated campus data; `docs/TRAINING.md` says how, and how well it does). Nothing is read
+    /// from disk or the network.
+    pub fn embedded() -> Result<Self, CvaeError> {
+        Self::from_bytes(EMBEDDED_WEIGHTS)
+    }
+
     /// Loads a weight file and checks that it was made for `expected`.
     pub fn from_bytes_for(bytes: impl Into<Vec<u8>>, expected: &MtgConfig) -> Result<Self, CvaeError> {
         let generator = Self::from_bytes(bytes)?;
@@ -135,9 +145,26 @@ impl Generator {
         Ok(Self::assemble(model, config, device))
     }
 
+    /// Sets the decoder's last bias so that, before training, each step moves `step_m` metres
+    /// straight ahead (cumulative networks; the trainer's prior, see `train::TrainConfig`).
+    #[cfg(feature = "train")]
+    pub(crate) fn with_forward_step_prior(mut self, step_m: f64) -> Self {
+        let b = (step_m.clamp(-0.95, 0.95)).atanh() as f32;
+        let bias = Tensor::<1>::from_data(TensorData::new(vec![b, 0.0], [2]), &self.device);
+        let lin = &mut self.model.decoder.step3;
+        lin.bias = Some(burn::module::Param::from_tensor(bias));
+        self
+    }
+
     /// The self-describing weight file (burnpack with the configuration and format version).
     pub fn to_bytes(&self) -> Result<Vec<u8>, CvaeError> {
         weights::to_bytes(&self.model, &self.config)
+    }
+
+    /// The weight file with the tensors stored as half floats: half the size, read back as
+    /// `f32` by [`Generator::from_bytes`] (how the embedded weights ship).
+    pub fn to_bytes_half(&self) -> Result<Vec<u8>, CvaeError> {
+        weights::to_bytes_with(&self.model, &self.config, true)
     }
 
     /// Writes the weight file.

@@ -54,6 +54,8 @@ mod error;
 mod generator;
 pub(crate) mod model;
 mod range_image;
+#[cfg(feature = "train")]
+pub mod train;
 mod weights;
 
 pub use config::MtgConfig;

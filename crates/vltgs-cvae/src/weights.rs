@@ -3,7 +3,8 @@
 
 use burn::prelude::*;
 use burn::store::burn_pack::{Bytes, Reader};
-use burn::store::{BurnpackStore, ModuleSnapshot};
+use burn::store::{BurnpackStore, FloatCastAdapter, ModuleSnapshot};
+use burn::tensor::DType;
 
 use crate::CvaeError;
 use crate::config::MtgConfig;
@@ -20,13 +21,26 @@ const CONFIG_KEY: &str = "vltgs-cvae.config";
 /// The format version written; files with another version are refused.
 pub const FORMAT_VERSION: u32 = 1;
 
+/// Metadata key of the stored float precision (`"f32"` or `"f16"`).
+const PRECISION_KEY: &str = "vltgs-cvae.precision";
+
 /// Serialises a network and its configuration into one self-describing burnpack.
 pub(crate) fn to_bytes(model: &Mtg, config: &MtgConfig) -> Result<Vec<u8>, CvaeError> {
+    to_bytes_with(model, config, false)
+}
+
+/// [`to_bytes`], with the tensors stored as IEEE half floats when `half` (half the size; the
+/// weights are read back as `f32`).
+pub(crate) fn to_bytes_with(model: &Mtg, config: &MtgConfig, half: bool) -> Result<Vec<u8>, CvaeError> {
     let json = serde_json::to_string(config).map_err(|e| CvaeError::Config(e.to_string()))?;
     let mut store = BurnpackStore::from_bytes(None)
         .metadata(KIND_KEY, KIND)
         .metadata(VERSION_KEY, FORMAT_VERSION.to_string())
-        .metadata(CONFIG_KEY, json);
+        .metadata(CONFIG_KEY, json)
+        .metadata(PRECISION_KEY, if half { "f16" } else { "f32" });
+    if half {
+        store = store.with_to_adapter(FloatCastAdapter::to(DType::F16));
+    }
     model.save_into(&mut store).map_err(|e| CvaeError::Weights(e.to_string()))?;
     let bytes = store.get_bytes().map_err(|e| CvaeError::Weights(e.to_string()))?;
     Ok(bytes.to_vec())
@@ -59,7 +73,7 @@ pub(crate) fn from_bytes(bytes: Vec<u8>, device: &Device) -> Result<(Mtg, MtgCon
     let bytes = Bytes::from_bytes_vec(bytes);
     let config = read_config(&bytes)?;
     let mut model = Mtg::init(&config, device);
-    let mut store = BurnpackStore::from_bytes(Some(bytes));
+    let mut store = BurnpackStore::from_bytes(Some(bytes)).with_from_adapter(FloatCastAdapter::to(DType::F32));
     model.load_from(&mut store).map_err(|e| CvaeError::Weights(e.to_string()))?;
     Ok((model, config))
 }

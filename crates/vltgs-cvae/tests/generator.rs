@@ -173,3 +173,29 @@ fn generator_moves_between_threads() {
     fn send_sync<T: Send + Sync>() {}
     send_sync::<Generator>();
 }
+
+#[test]
+fn half_precision_files_are_half_the_size_and_load_as_f32() {
+    let g = tiny();
+    let full = g.to_bytes().unwrap();
+    let half = g.to_bytes_half().unwrap();
+    assert!(half.len() * 10 < full.len() * 6, "{} vs {} bytes", half.len(), full.len());
+    let back = Generator::from_bytes(half).unwrap();
+    assert_eq!(back.config(), g.config());
+    let (s, v) = (scans(), common::velocities());
+    let (a, b) = (g.generate(&s, &v).unwrap(), back.generate(&s, &v).unwrap());
+    for (p, q) in a.iter().zip(&b) {
+        for (x, y) in p.points().iter().zip(q.points()) {
+            assert!((x - y).norm() < 0.02, "{x} vs {y}");
+        }
+    }
+}
+
+#[test]
+fn embedded_weights_load_as_the_small_network() {
+    let g = Generator::embedded().unwrap();
+    assert_eq!(g.config(), &MtgConfig::small());
+    let paths = g.generate(&vec![common::synthetic_scan(6.0); 3], &common::velocities()).unwrap();
+    assert_eq!(paths.len(), 5);
+    assert!(paths.iter().all(|p| p.len() == 16 && largest_step(p) <= 1.0 + 1e-6));
+}
