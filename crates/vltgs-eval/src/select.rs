@@ -1,0 +1,222 @@
+//! Selectors: the second half of every method, and the images a VLM is shown.
+
+use std::sync::Arc;
+use std::time::Duration;
+
+use image::RgbImage;
+use serde::{Deserialize, Serialize};
+use vltgs_core::{Path2, Point2};
+use vltgs_overlay::{
+    CameraModel, GroundProjection, Intrinsics, OverlayRenderer, PlumbBob, camera_from_mount, encode_jpeg,
+};
+use vltgs_vlm::{Candidate, Heuristic, ImageData, Oracle, PromptTemplate, SelectionQuery, Selector};
+
+use crate::methods::{CandidateSet, goal_distance, join_marks};
+use crate::score::traversability_over;
+use crate::{EvalError, EvalFrame};
+
+/// How a method picks one candidate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SelectorKind {
+    /// The candidate ending closest to the goal (MTG's rule), ties to the lower id.
+    Heuristic,
+    /// The candidate with the highest semantic ground-truth traversability (the same number the
+    /// benchmark scores it by), ties to the lower id, i.e. the one closer to the goal for
+    /// goal-ordered candidates: the ceiling of what selection can do with these candidates.
+    Oracle,
+    /// A vision-language model over HTTP, shown the annotated camera image.
+    Vlm,
+}
+
+impl SelectorKind {
+    /// `heuristic`, `oracle` or `vlm`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            SelectorKind::Heuristic => "heuristic",
+            SelectorKind::Oracle => "oracle",
+            SelectorKind::Vlm => "vlm",
+        }
+    }
+}
+
+impl std::str::FromStr for SelectorKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "heuristic" => Ok(SelectorKind::Heuristic),
+            "oracle" => Ok(SelectorKind::Oracle),
+            "vlm" => Ok(SelectorKind::Vlm),
+            _ => Err(format!("unknown selector '{s}' (heuristic, oracle or vlm)")),
+        }
+    }
+}
+
+/// The CoNVOI-style instruction: the image shows numbered points, the answer is a sequence.
+pub const CONVOI_PROMPT: &str = "I am a wheeled robot that cannot go over high bumps. This is the image I am seeing right now. The numbered points mark obstacle-free spots on the ground. Pick the points I should drive through, in order, to navigate safely towards the goal, like what humans do. Remember that I must walk on pavements, avoid rough, bumpy terrains, and follow the rules. I cannot go over/under the curbs. Provide the answer in this form: {'trajectory': [first, second]}";
+
+/// A VLM and how to ask it.
+#[derive(Clone)]
+pub struct VlmSetup {
+    /// The model (e.g. a `vltgs_vlm::HttpSelector`).
+    pub selector: Arc<dyn Selector>,
+    /// The instruction for line candidates (default: the paper's).
+    pub prompt: PromptTemplate,
+    /// Time allowed per answer, retries included.
+    pub deadline: Duration,
+}
+
+impl std::fmt::Debug for VlmSetup {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("VlmSetup").field("selector", &self.selector.name()).field("deadline", &self.deadline).finish()
+    }
+}
+
+/// The overlay camera for a simulator camera (pinhole, no distortion, same mount).
+pub fn camera_model(camera: &vltgs_sim::Camera) -> Result<CameraModel, EvalError> {
+    let k = &camera.intrinsics;
+    let intrinsics = Intrinsics { fx: k.fx, fy: k.fy, cx: k.cx, cy: k.cy, width: k.width, height: k.height };
+    let [x, y, z] = camera.base_from_camera_xyz;
+    Ok(CameraModel::new(intrinsics, PlumbBob::NONE, camera_from_mount(x, y, z, 0.0, camera.pitch_down, camera.yaw))?)
+}
+
+/// What the VLM would be shown for `set` on `frame`: the numbered lines (the paper's overlay,
+/// numbered from 0) or, for CoNVOI-style sets, the numbered marks. `selected` is drawn green.
+pub fn annotated_image(frame: &EvalFrame, set: &CandidateSet, selected: Option<usize>) -> Result<RgbImage, EvalError> {
+    let renderer = OverlayRenderer::new(camera_model(&frame.frame.camera)?);
+    if set.marks.is_empty() {
+        return Ok(renderer.render(&frame.frame.image, &set.paths, selected)?.image);
+    }
+    let dots: Vec<Path2> = set.marks.iter().map(|m| Path2::new(vec![*m])).collect::<Result<_, _>>()?;
+    let renderer =
+        renderer.with_projection(GroundProjection { include_origin: false, ..GroundProjection::default() })?;
+    Ok(renderer.render(&frame.frame.image, &dots, None)?.image)
+}
+
+/// The chosen candidate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Chosen {
+    /// Its path (robot frame, origin excluded).
+    pub path: Path2,
+    /// Its index in the set (`None` when a VLM named a CoNVOI sequence the set did not list).
+    pub index: Option<usize>,
+}
+
+/// Picks one candidate of `set` on `frame` with `kind`.
+pub fn choose(
+    kind: SelectorKind,
+    frame: &EvalFrame,
+    set: &CandidateSet,
+    vlm: Option<&VlmSetup>,
+) -> Result<Chosen, EvalError> {
+    let goal = frame.frame.goal;
+    let candidates: Vec<Candidate> = set
+        .paths
+        .iter()
+        .enumerate()
+        .map(|(k, p)| Candidate { id: k as u32, goal_distance_m: goal_distance(p, &goal) })
+        .collect();
+    let pick = |selector: &dyn Selector, candidates: Vec<Candidate>| -> Result<u32, EvalError> {
+        // offline selectors never look at the image
+        let image = ImageData::new(vec![0u8; 1], "image/png")?;
+        let query = SelectionQuery::new(image, candidates, "offline selection")?;
+        Ok(selector.select_within(&query, Duration::from_secs(1))?.id)
+    };
+    let index = match kind {
+        SelectorKind::Heuristic => pick(&Heuristic, candidates)? as usize,
+        SelectorKind::Oracle => {
+            let reference = frame.frame.reference_path.with_start(Point2::origin()).length();
+            let scores = set
+                .paths
+                .iter()
+                .enumerate()
+                .map(|(k, p)| {
+                    let own = p.with_start(Point2::origin()).length();
+                    Ok((k as u32, traversability_over(p, own.min(reference), &frame.frame.semantic_map)?))
+                })
+                .collect::<Result<Vec<_>, EvalError>>()?;
+            pick(&Oracle::new(scores), candidates)? as usize
+        }
+        SelectorKind::Vlm => return ask_vlm(vlm.ok_or(EvalError::NoVlm)?, frame, set, candidates),
+    };
+    Ok(Chosen { path: set.paths[index].clone(), index: Some(index) })
+}
+
+fn ask_vlm(
+    vlm: &VlmSetup,
+    frame: &EvalFrame,
+    set: &CandidateSet,
+    candidates: Vec<Candidate>,
+) -> Result<Chosen, EvalError> {
+    let jpeg = encode_jpeg(&annotated_image(frame, set, None)?, 85)?;
+    let image = ImageData::new(jpeg.bytes, jpeg.mime)?;
+    if set.marks.is_empty() {
+        let prompt = vlm.prompt.render(&candidates);
+        let query = SelectionQuery::new(image, candidates, prompt)?;
+        let index = vlm.selector.select_within(&query, vlm.deadline)?.id as usize;
+        return Ok(Chosen { path: set.paths[index].clone(), index: Some(index) });
+    }
+    let goal = frame.frame.goal;
+    let marks: Vec<Candidate> = set
+        .marks
+        .iter()
+        .enumerate()
+        .map(|(k, m)| Candidate { id: k as u32, goal_distance_m: (m - goal).norm() })
+        .collect();
+    let query = SelectionQuery::new(image, marks, CONVOI_PROMPT)?;
+    let selection = vlm.selector.select_within(&query, vlm.deadline)?;
+    let mut chosen = mark_ids(&selection.raw_answer, set.marks.len());
+    if chosen.is_empty() {
+        chosen.push(selection.id as usize);
+    }
+    let mut by_range = chosen.clone();
+    by_range.sort_by(|&a, &b| set.marks[a].coords.norm().total_cmp(&set.marks[b].coords.norm()));
+    let index = set.sequences.iter().position(|s| *s == by_range);
+    let points: Vec<Point2> = chosen.iter().map(|&i| set.marks[i]).collect();
+    Ok(Chosen { path: join_marks(&points)?, index })
+}
+
+/// The distinct mark ids in the first `[...]` list after "trajectory" in a CoNVOI-style
+/// answer, in the order given; unknown ids are dropped.
+pub fn mark_ids(answer: &str, count: usize) -> Vec<usize> {
+    let Some(start) = answer.find("trajectory") else { return Vec::new() };
+    let rest = &answer[start..];
+    let (Some(open), Some(close)) = (rest.find('['), rest.find(']')) else { return Vec::new() };
+    if close < open {
+        return Vec::new();
+    }
+    let mut ids = Vec::new();
+    for tok in rest[open + 1..close].split(|c: char| !c.is_ascii_digit()).filter(|t| !t.is_empty()) {
+        if let Ok(i) = tok.parse::<usize>()
+            && i < count
+            && !ids.contains(&i)
+        {
+            ids.push(i);
+        }
+    }
+    ids
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mark_lists_are_read_in_order_without_unknown_ids() {
+        assert_eq!(mark_ids("Sure. {'trajectory': [3, 1]}", 5), vec![3, 1]);
+        assert_eq!(mark_ids("{\"trajectory\": [7, 2, 2]}", 5), vec![2]);
+        assert!(mark_ids("no idea", 5).is_empty());
+        assert!(mark_ids("trajectory ] [", 5).is_empty());
+    }
+
+    #[test]
+    fn the_overlay_camera_projects_like_the_simulator() {
+        let cam = vltgs_sim::Camera::default();
+        let model = camera_model(&cam).unwrap();
+        for p in [[3.0, 0.0, 0.0], [6.0, 1.5, 0.0], [10.0, -2.0, 0.3]] {
+            let a = cam.project_base(p).unwrap();
+            let b = model.project(&nalgebra::Point3::new(p[0], p[1], p[2])).unwrap();
+            assert!((a[0] - b.x).abs() < 1.0 && (a[1] - b.y).abs() < 1.0, "{a:?} {b:?}");
+        }
+    }
+}

@@ -1,0 +1,149 @@
+//! `table.md`: the report laid out like the paper's Table I, with the improvements and ablations.
+
+use std::fmt::Write;
+
+use crate::bench::BenchReport;
+
+fn title(s: &str) -> String {
+    match s {
+        "flower_bed" => "Flower bed".into(),
+        "curb" => "Curb".into(),
+        "crosswalk" => "Crosswalk".into(),
+        "corner" => "Corner".into(),
+        other => other.to_string(),
+    }
+}
+
+fn rows(report: &BenchReport, methods: &[String], out: &mut String) {
+    let _ = write!(out, "| Metric | Method | Input |");
+    for s in &report.scenarios {
+        let _ = write!(out, " {} |", title(s));
+    }
+    let _ = writeln!(out, " Average |");
+    let _ = writeln!(out, "|---|---|---|{}---|", "---|".repeat(report.scenarios.len()));
+    for (metric, frechet) in [("Traversability (%) ↑", false), ("Fréchet distance (m) ↓", true)] {
+        for name in methods {
+            let Some(info) = report.methods.iter().find(|m| &m.name == name) else { continue };
+            let _ = write!(out, "| {metric} | {name} | {} |", info.input);
+            for s in &report.scenarios {
+                match report.cell(name, s) {
+                    Some(c) if c.n > 0 => {
+                        let sm = if frechet { c.frechet_m } else { c.traversability_pct };
+                        let _ = write!(out, " {:.2} ± {:.2}", sm.mean, sm.std);
+                        if c.failures > 0 {
+                            let _ = write!(out, " ({} failed)", c.failures);
+                        }
+                        let _ = write!(out, " |");
+                    }
+                    _ => {
+                        let _ = write!(out, " – |");
+                    }
+                }
+            }
+            match report.means(name, frechet) {
+                Some(m) => {
+                    let _ = writeln!(out, " {:.2} |", m.iter().sum::<f64>() / m.len() as f64);
+                }
+                None => {
+                    let _ = writeln!(out, " – |");
+                }
+            }
+        }
+    }
+}
+
+fn improvements(report: &BenchReport, ours: &str, baselines: &[String], out: &mut String) {
+    let _ = writeln!(out, "| {ours} over | Traversability | Fréchet distance |");
+    let _ = writeln!(out, "|---|---|---|");
+    let mut t = Vec::new();
+    let mut f = Vec::new();
+    for b in baselines {
+        if let Some(i) = report.improvement(ours, b) {
+            let _ = writeln!(out, "| {b} | {:+.2} % | {:+.2} % |", i.traversability_pct, i.frechet_pct);
+            t.push(i.traversability_pct);
+            f.push(i.frechet_pct);
+        }
+    }
+    if t.len() > 1 {
+        let avg = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+        let _ = writeln!(out, "| mean | {:+.2} % | {:+.2} % |", avg(&t), avg(&f));
+    }
+}
+
+/// The markdown of `table.md`.
+pub fn markdown_table(report: &BenchReport) -> String {
+    let mut out = String::new();
+    let n = report.seeds.len() * report.frames;
+    let _ = writeln!(
+        out,
+        "## Table I (simulator): {} frames x {} scenes (seeds {}..={}) per scenario; main-row selector: {}\n",
+        report.frames,
+        report.seeds.len(),
+        report.seeds.first().copied().unwrap_or(0),
+        report.seeds.last().copied().unwrap_or(0),
+        report.selector.as_str()
+    );
+    let main: Vec<String> = ["MTG", "PIVOT", "CoNVOI", "VL-TGS"].iter().map(|s| s.to_string()).collect();
+    rows(report, &main, &mut out);
+    let _ = writeln!(
+        out,
+        "\nMean ± sample std over the {n} frames of each scenario; Average = mean of the scenario means."
+    );
+    let _ = writeln!(
+        out,
+        "Both metrics over the same arc length from the robot (the shorter of path and reference); mean compared length, m:\n"
+    );
+    let _ = write!(out, "| Method |");
+    for s in &report.scenarios {
+        let _ = write!(out, " {} |", title(s));
+    }
+    let _ = writeln!(out, "\n|---|{}", "---|".repeat(report.scenarios.len()));
+    for name in &main {
+        let _ = write!(out, "| {name} |");
+        for s in &report.scenarios {
+            match report.cell(name, s) {
+                Some(c) if c.n > 0 => {
+                    let _ = write!(out, " {:.1} |", c.compared_length_m.mean);
+                }
+                _ => {
+                    let _ = write!(out, " – |");
+                }
+            }
+        }
+        let _ = writeln!(out);
+    }
+    let _ = writeln!(out);
+    let _ =
+        writeln!(out, "### Improvement of VL-TGS (as the paper computes it: over the average of the scenario means)\n");
+    improvements(report, "VL-TGS", &main[..3], &mut out);
+    if report.generator_ablation.len() == 2 {
+        let _ = writeln!(out, "\n### Ablation: generator (random straight lines vs CVAE, same selector)\n");
+        rows(report, &report.generator_ablation, &mut out);
+        let _ = writeln!(out);
+        improvements(report, &report.generator_ablation[1], &report.generator_ablation[..1], &mut out);
+    }
+    if report.selector_ablation.len() > 1 {
+        let _ = writeln!(out, "\n### Ablation: selector (same VL-TGS candidates)\n");
+        rows(report, &report.selector_ablation, &mut out);
+        let heuristic = report
+            .selector_ablation
+            .iter()
+            .find(|n| n.ends_with("heuristic"))
+            .cloned()
+            .or_else(|| (report.selector == crate::SelectorKind::Heuristic).then(|| "VL-TGS".to_string()));
+        if let Some(h) = heuristic {
+            for other in report.selector_ablation.iter().filter(|n| **n != h) {
+                let _ = writeln!(out);
+                improvements(report, other, std::slice::from_ref(&h), &mut out);
+            }
+        }
+    }
+    let failed: usize = report.cells.iter().map(|c| c.failures).sum();
+    if failed > 0 {
+        let _ = writeln!(
+            out,
+            "\n{failed} method-frames failed (no candidate or an error); they are left out of the statistics (results.json has the reasons)."
+        );
+    }
+    out
+}

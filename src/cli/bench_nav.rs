@@ -1,0 +1,180 @@
+//! `vltgs bench-nav`: the paper's Table I and ablations on the simulator (`vltgs-eval`).
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result, bail};
+use indicatif::{ProgressBar, ProgressStyle};
+use vltgs_eval::{
+    BenchConfig, Protocol, SelectorKind, VlmSetup, markdown_table, paper_methods, render_figure, run_benchmark,
+};
+use vltgs_sim::{ScenarioKind, WorldConfig};
+use vltgs_vlm::{ApiKey, HttpOptions, HttpSelector, PromptTemplate, ProviderConfig, ProviderKind, RetryPolicy};
+
+/// Arguments of `vltgs bench-nav`.
+#[derive(Debug, clap::Args)]
+#[command(
+    after_help = "Writes DIR/results.json (per method and scenario: n, mean and std of both metrics, and every\n\
+per-frame record), DIR/table.md (laid out like the paper's Table I, with improvements and both\n\
+ablations) and DIR/figure_<scenario>.png (every method's path on the top-down map and the camera\n\
+image, and the VL-TGS overlay). A repetition is a scene seed (seeds must stay below 1,000,000, the\n\
+training split); a frame is a pose along the scene's reference path. docs/BENCHMARK.md explains."
+)]
+pub struct BenchNavArgs {
+    /// Output directory (created).
+    #[arg(long)]
+    out: PathBuf,
+    /// Frames per scene.
+    #[arg(long, default_value_t = 20)]
+    frames: usize,
+    /// Scenes (seeds) per scenario.
+    #[arg(long, default_value_t = 5)]
+    reps: usize,
+    /// Seed of the first repetition (repetition r uses first-seed + r).
+    #[arg(long, default_value_t = 1)]
+    first_seed: u64,
+    /// Selector of the PIVOT, CoNVOI and VL-TGS rows: oracle, heuristic or vlm (vlm needs --vlm-base-url).
+    #[arg(long, default_value = "oracle")]
+    selector: SelectorKind,
+    /// PIVOT's selection rounds (1: the paper's ablation without iterative refit; 3: PIVOT's refit).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=10))]
+    pivot_rounds: u32,
+    /// Scenarios, comma-separated (default: flower_bed,curb,crosswalk,corner).
+    #[arg(long, value_delimiter = ',')]
+    scenarios: Option<Vec<String>>,
+    /// Frame of the first repetition drawn in each figure.
+    #[arg(long, default_value_t = 0)]
+    figure_frame: usize,
+    /// A CVAE weight file (default: the embedded weights, `Generator::embedded()`).
+    #[arg(long)]
+    weights: Option<PathBuf>,
+    /// A VLM's base URL (e.g. http://localhost:8000/v1): adds a `VL-TGS / vlm` row, and lets --selector vlm run.
+    #[arg(long)]
+    vlm_base_url: Option<String>,
+    /// The VLM's API protocol.
+    #[arg(long, default_value = "openai", value_parser = parse_provider)]
+    vlm_provider: ProviderKind,
+    /// The VLM's model name.
+    #[arg(long, default_value = "gpt-4o")]
+    vlm_model: String,
+    /// Environment variable holding the VLM's API key (none: no key, for local servers).
+    #[arg(long)]
+    vlm_api_key_env: Option<String>,
+    /// Time allowed per VLM answer, retries included, seconds.
+    #[arg(long, default_value_t = 30.0)]
+    vlm_deadline_s: f64,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+fn parse_provider(s: &str) -> Result<ProviderKind, String> {
+    s.parse::<ProviderKind>().map_err(|e| e.to_string())
+}
+
+fn scenarios(names: &Option<Vec<String>>) -> Result<Vec<ScenarioKind>> {
+    let Some(names) = names else { return Ok(ScenarioKind::BENCHMARK.to_vec()) };
+    names
+        .iter()
+        .map(|n| {
+            ScenarioKind::BENCHMARK
+                .into_iter()
+                .find(|k| k.name() == n.trim())
+                .with_context(|| format!("unknown scenario '{n}' (flower_bed, curb, crosswalk or corner)"))
+        })
+        .collect()
+}
+
+fn vlm(args: &BenchNavArgs) -> Result<Option<VlmSetup>> {
+    let Some(url) = &args.vlm_base_url else {
+        if args.selector == SelectorKind::Vlm {
+            bail!("--selector vlm needs --vlm-base-url");
+        }
+        return Ok(None);
+    };
+    if !(args.vlm_deadline_s.is_finite() && args.vlm_deadline_s > 0.0) {
+        bail!("--vlm-deadline-s must be a positive number of seconds, got {}", args.vlm_deadline_s);
+    }
+    let mut config = ProviderConfig::new(args.vlm_provider, args.vlm_model.clone());
+    config.base_url = url.clone();
+    config.api_key = match &args.vlm_api_key_env {
+        Some(var) => Some(ApiKey::from_env(var)?),
+        None => None,
+    };
+    let options = HttpOptions {
+        request_timeout: Duration::from_secs_f64(args.vlm_deadline_s),
+        retry: RetryPolicy::default(),
+        use_system_proxy: true,
+    };
+    let selector = HttpSelector::new(config, options)?;
+    Ok(Some(VlmSetup {
+        selector: Arc::new(selector),
+        prompt: PromptTemplate::default(),
+        deadline: Duration::from_secs_f64(args.vlm_deadline_s),
+    }))
+}
+
+/// Runs `vltgs bench-nav`.
+pub fn run(args: &BenchNavArgs) -> Result<()> {
+    let vlm = vlm(args)?;
+    let protocol = Protocol {
+        scenarios: scenarios(&args.scenarios)?,
+        frames: args.frames,
+        repetitions: args.reps,
+        first_seed: args.first_seed,
+        ..Protocol::default()
+    };
+    protocol.validate()?;
+    let (cvae, weights) = match &args.weights {
+        Some(p) => (
+            vltgs_cvae::Generator::load(p).with_context(|| format!("CVAE weights {}", p.display()))?,
+            p.display().to_string(),
+        ),
+        None => (vltgs_cvae::Generator::embedded().context("the embedded CVAE weights")?, "embedded".to_string()),
+    };
+    let config = BenchConfig {
+        methods: paper_methods(args.selector, args.pivot_rounds as usize, vlm.is_some()),
+        protocol,
+        selector: args.selector,
+        figure_frame: args.figure_frame,
+        world: WorldConfig::default(),
+    };
+    std::fs::create_dir_all(&args.out).with_context(|| format!("cannot create {}", args.out.display()))?;
+    let total = config.protocol.scenarios.len() * config.protocol.repetitions * config.protocol.frames;
+    let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new(total as u64) };
+    bar.set_style(
+        ProgressStyle::with_template("{bar:30} {pos}/{len} frames  {elapsed_precise} ETA {eta_precise}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let started = Instant::now();
+    let report = run_benchmark(&config, &cvae, vlm.as_ref(), &|done, _| bar.set_position(done as u64))?;
+    bar.finish_and_clear();
+    let wall_s = started.elapsed().as_secs_f64();
+
+    let mut json = serde_json::to_value(&report)?;
+    json["weights"] = serde_json::json!(weights);
+    json["cvae_parameters"] = serde_json::json!(cvae.parameter_count());
+    json["pivot_rounds"] = serde_json::json!(args.pivot_rounds);
+    json["vlm"] = serde_json::json!(vlm.as_ref().map(|v| v.selector.name()));
+    json["wall_s"] = serde_json::json!((wall_s * 10.0).round() / 10.0);
+    json["threads"] = serde_json::json!(rayon::current_num_threads());
+    let path = args.out.join("results.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&json)?)
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    let mut table = markdown_table(&report);
+    table.push_str(&format!(
+        "\nCVAE weights: {weights}. PIVOT rounds: {}. Wall time {wall_s:.0} s on {} threads.\n",
+        args.pivot_rounds,
+        rayon::current_num_threads()
+    ));
+    let path = args.out.join("table.md");
+    std::fs::write(&path, &table).with_context(|| format!("cannot write {}", path.display()))?;
+    for fig in &report.figures {
+        let path = args.out.join(format!("figure_{}.png", fig.frame.frame.scenario.name()));
+        render_figure(fig)?.save(&path).with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    print!("{table}");
+    println!("wrote {}", args.out.display());
+    Ok(())
+}
