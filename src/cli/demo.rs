@@ -11,6 +11,44 @@ use vltgs_husky::scene::{SCENARIOS, Scene};
 use vltgs_husky::{Perception, Profile, SelectorProfile, build_selector};
 use vltgs_vlm::PromptTemplate;
 
+/// Flags that swap the profile's selector for a real VLM.
+#[derive(Debug, Clone, clap::Args)]
+pub struct VlmArgs {
+    /// Base URL of a VLM server (e.g. http://localhost:8000/v1; default: the provider's public endpoint).
+    #[arg(long, requires = "vlm_model")]
+    pub vlm_base_url: Option<String>,
+    /// Model name for the VLM (asks a real VLM instead of the offline heuristic).
+    #[arg(long)]
+    pub vlm_model: Option<String>,
+    /// API protocol: openai (vLLM, llama.cpp, LM Studio too), ollama, anthropic, gemini.
+    #[arg(long, default_value = "openai")]
+    pub vlm_provider: String,
+}
+
+impl VlmArgs {
+    /// Puts the VLM into the profile when a model is named.
+    pub fn apply(&self, profile: &mut Profile) -> Result<()> {
+        if let Some(model) = &self.vlm_model {
+            profile.selector = SelectorProfile {
+                provider: self.vlm_provider.clone(),
+                model: model.clone(),
+                base_url: self.vlm_base_url.clone().unwrap_or_default(),
+                ..profile.selector.clone()
+            };
+            profile.validate()?;
+        }
+        Ok(())
+    }
+}
+
+/// Reads `--profile` or gives the Husky.
+pub fn load_profile(path: Option<&PathBuf>) -> Result<Profile> {
+    Ok(match path {
+        Some(p) => Profile::load(p)?,
+        None => Profile::husky(),
+    })
+}
+
 /// Arguments of `vltgs demo`.
 #[derive(Debug, clap::Args)]
 #[command(after_help = "Offline by default: the selector is the shortest-to-goal heuristic (candidate 0), and the\n\
@@ -24,15 +62,8 @@ pub struct DemoArgs {
     /// Directory of the scene recordings (default: the repository's fixtures/scenes).
     #[arg(long)]
     scenes: Option<PathBuf>,
-    /// Base URL of a VLM server (e.g. http://localhost:8000/v1).
-    #[arg(long, requires = "vlm_model")]
-    vlm_base_url: Option<String>,
-    /// Model name for the VLM.
-    #[arg(long)]
-    vlm_model: Option<String>,
-    /// API protocol: openai (default; vLLM, llama.cpp, LM Studio), ollama, anthropic, gemini.
-    #[arg(long, default_value = "openai")]
-    vlm_provider: String,
+    #[command(flatten)]
+    vlm: VlmArgs,
     /// A robot profile TOML (default: the Husky).
     #[arg(long)]
     profile: Option<PathBuf>,
@@ -41,19 +72,8 @@ pub struct DemoArgs {
 /// Runs `vltgs demo`.
 pub fn run(args: &DemoArgs) -> Result<()> {
     let started = Instant::now();
-    let mut profile = match &args.profile {
-        Some(p) => Profile::load(p)?,
-        None => Profile::husky(),
-    };
-    if let Some(model) = &args.vlm_model {
-        profile.selector = SelectorProfile {
-            provider: args.vlm_provider.clone(),
-            model: model.clone(),
-            base_url: args.vlm_base_url.clone().unwrap_or_default(),
-            ..profile.selector
-        };
-        profile.validate()?;
-    }
+    let mut profile = load_profile(args.profile.as_ref())?;
+    args.vlm.apply(&mut profile)?;
     let selector = build_selector(&profile.selector)?;
     let budget = Duration::from_secs_f64(profile.selector.deadline_s);
     let generator = Arc::new(Generator::embedded().context("cannot load the embedded trajectory generator")?);

@@ -189,16 +189,18 @@ pub fn summary_table(results: &[DemoScenario]) -> String {
         t,
         "Each cell: candidate, traversability on the semantic map, Fréchet to the reference over the same arc length.\n"
     );
-    let _ = writeln!(t, "| scenario | candidates | selector's pick | oracle's pick | best Fréchet | generator |");
+    let _ =
+        writeln!(t, "| scenario | candidates (in view) | selector's pick | oracle's pick | best Fréchet | generator |");
     let _ = writeln!(t, "|---|---|---|---|---|---|");
     for r in results {
         let best = r.scores.iter().map(|s| s.frechet_m).fold(f64::INFINITY, f64::min);
         let pick = if r.fallback { format!("{} (fallback)", cell(r.score(r.chosen))) } else { cell(r.score(r.chosen)) };
         let _ = writeln!(
             t,
-            "| {} | {} | {} | {} | {:.2} m | {:.0} ms |",
+            "| {} | {} ({}) | {} | {} | {:.2} m | {:.0} ms |",
             r.name,
             r.prepared.candidates.len(),
+            r.prepared.overlay.visible_numbers().len(),
             pick,
             cell(r.score(r.oracle)),
             best,

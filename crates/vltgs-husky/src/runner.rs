@@ -9,7 +9,7 @@
 //! query, as the paper re-prompts.
 //!
 //! Simulated time ([`run_simulated`]): one thread, a virtual clock advanced by one control
-//! period per tick. Each answer is applied `latency` of simulated time after its frame (at
+//! period per tick. Each answer is applied [`LoopConfig::simulated_latency`] after its frame (at
 //! least the selector's real latency), which models a VLM without waiting for one.
 
 use std::sync::Arc;
@@ -36,6 +36,9 @@ pub struct LoopConfig {
     pub max_answer_age: Duration,
     /// Stop after this long on the loop's clock, whatever the robot says.
     pub max_duration: Duration,
+    /// [`run_simulated`] only: each answer is applied this long (simulated time) after its
+    /// frame, or after the selector's measured latency when that is longer.
+    pub simulated_latency: Duration,
 }
 
 impl LoopConfig {
@@ -46,6 +49,7 @@ impl LoopConfig {
             selector_budget: Duration::from_secs_f64(profile.selector.deadline_s),
             max_answer_age: Duration::from_secs_f64(profile.selector.max_answer_age_s),
             max_duration,
+            simulated_latency: Duration::from_secs(2),
         }
     }
 }
@@ -294,8 +298,8 @@ pub fn run_realtime(
 }
 
 /// Runs the loop on a simulated clock: `config.period` per tick, as fast as the machine goes.
-/// Each answer is applied `latency` after its frame (simulated time), or after the selector's
-/// measured latency when that is longer.
+/// Each answer is applied `config.simulated_latency` after its frame (simulated time), or after
+/// the selector's measured latency when that is longer.
 pub fn run_simulated(
     robot: &mut dyn Robot,
     perception: &mut Perception,
@@ -303,7 +307,6 @@ pub fn run_simulated(
     goal: &mut GoalResolver,
     controller: &mut Controller,
     config: &LoopConfig,
-    latency: Duration,
     sink: &mut dyn LoopSink,
 ) -> Result<LoopReport, HuskyError> {
     let mut report = LoopReport::default();
@@ -329,7 +332,7 @@ pub fn run_simulated(
                 Ok(Some(p)) => {
                     let answer = selector.select_within(&p.query, config.selector_budget);
                     let measured = answer.as_ref().map_or(config.selector_budget, |s| s.latency);
-                    let apply_at = now_s + latency.max(measured).as_secs_f64();
+                    let apply_at = now_s + config.simulated_latency.max(measured).as_secs_f64();
                     pending = Some((Arc::new(p), answer, apply_at));
                 }
                 Ok(None) => {}

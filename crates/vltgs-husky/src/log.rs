@@ -1,0 +1,148 @@
+//! The decision log: a ROS 2 recording (MCAP) of what the loop saw, asked, heard and did, that
+//! opens in Foxglove next to the input recording.
+//!
+//! | topic | type | when |
+//! |---|---|---|
+//! | `/vltgs/overlay/compressed` | `sensor_msgs/CompressedImage` (JPEG, exactly what was sent) | each decision |
+//! | `/vltgs/candidates` | `visualization_msgs/MarkerArray` (`base_link` of the frame; labels = ids) | each decision |
+//! | `/vltgs/selected_path` | `nav_msgs/Path` (`base_link` of the frame) | each decision with a path |
+//! | `/vltgs/selected_id` | `std_msgs/Int32` (-1: none) | each decision |
+//! | `/vltgs/prompt`, `/vltgs/raw_answer`, `/vltgs/outcome` | `std_msgs/String` | each decision |
+//! | `/vltgs/latency/selector`, `/vltgs/latency/generator` | `std_msgs/Float64`, seconds | each decision |
+//! | `/cmd_vel` (the profile's topic) | `geometry_msgs/Twist` or `TwistStamped` | each control cycle |
+//!
+//! Stamps are `start_ns` plus the loop's time.
+
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::Path;
+
+use vltgs_io::RecordingWriter;
+use vltgs_io::msg::{CompressedImage, Header, MarkerArray, Path as PathMsg, Twist, TwistStamped};
+
+use crate::HuskyError;
+use crate::control::Outcome;
+use crate::msgs::{Float64Msg, Int32Msg, StringMsg};
+use crate::runner::{DecisionRecord, LoopSink, TickRecord};
+
+/// A [`LoopSink`] writing the decision log.
+pub struct DecisionLog {
+    writer: Option<RecordingWriter<BufWriter<File>>>,
+    start_ns: u64,
+    command_topic: String,
+    stamped: bool,
+    decisions: usize,
+}
+
+impl std::fmt::Debug for DecisionLog {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("DecisionLog").field("decisions", &self.decisions).finish()
+    }
+}
+
+fn secs_ns(start_ns: u64, t: f64) -> u64 {
+    start_ns.saturating_add((t.max(0.0) * 1e9).round() as u64)
+}
+
+impl DecisionLog {
+    /// Creates the log file. `start_ns` is the loop's time 0 (ns since the epoch); commands go
+    /// to `command_topic`, as `TwistStamped` when `stamped`.
+    pub fn create(
+        path: impl AsRef<Path>,
+        start_ns: u64,
+        command_topic: &str,
+        stamped: bool,
+    ) -> Result<Self, HuskyError> {
+        Ok(DecisionLog {
+            writer: Some(RecordingWriter::create(path)?),
+            start_ns,
+            command_topic: command_topic.to_string(),
+            stamped,
+            decisions: 0,
+        })
+    }
+
+    /// Decisions written so far.
+    pub fn decisions(&self) -> usize {
+        self.decisions
+    }
+
+    /// Writes the summary and closes the file.
+    pub fn finish(mut self) -> Result<(), HuskyError> {
+        if let Some(w) = self.writer.take() {
+            w.finish()?;
+        }
+        Ok(())
+    }
+
+    fn w(&mut self) -> Result<&mut RecordingWriter<BufWriter<File>>, HuskyError> {
+        self.writer
+            .as_mut()
+            .ok_or_else(|| HuskyError::Recording { what: "decision log".into(), reason: "written after finish".into() })
+    }
+}
+
+impl LoopSink for DecisionLog {
+    fn decision(&mut self, r: &DecisionRecord) -> Result<(), HuskyError> {
+        let p = &r.prepared;
+        let t = secs_ns(self.start_ns, r.applied_at_s);
+        let frame_t = secs_ns(self.start_ns, p.stamp_s);
+        let base = Header::new(frame_t, "base_link");
+        let image = CompressedImage {
+            header: Header::new(frame_t, "camera_color_optical_frame"),
+            format: "jpeg".into(),
+            data: p.jpeg.bytes.clone(),
+        };
+        let paths: Vec<_> = p.candidates.iter().map(|c| c.path.clone()).collect();
+        let mut markers = MarkerArray::from_paths(&paths, base.clone(), "candidates", 0.08);
+        // vltgs-io labels paths from 1; the overlay and the prompt number them from their ids.
+        for m in markers.markers.iter_mut().filter(|m| m.ns == "candidates_labels") {
+            if let Some(c) = p.candidates.get(m.id as usize) {
+                m.text = c.id.to_string();
+            }
+        }
+        let (id, outcome) = match &r.outcome {
+            Outcome::Applied(c) => (c.id as i32, format!("applied {}", c.id)),
+            Outcome::Fallback { choice, reason } => (choice.id as i32, format!("fallback {} ({reason})", choice.id)),
+            Outcome::Kept { reason } => (-1, format!("kept the current path ({reason})")),
+        };
+        let raw = match &r.result {
+            Ok(s) => s.raw_answer.clone(),
+            Err(e) => format!("error: {e}"),
+        };
+        let latency = r.result.as_ref().map_or(r.applied_at_s - p.stamp_s, |s| s.latency.as_secs_f64());
+        let selected = r.outcome.choice().map(|c| PathMsg::from_path2(&c.path, base.clone()));
+        let generator = p.generate_time.as_secs_f64();
+        let prompt = p.query.instruction().to_string();
+        let w = self.w()?;
+        w.write("/vltgs/overlay/compressed", frame_t, &image)?;
+        w.write("/vltgs/candidates", frame_t, &markers)?;
+        if let Some(path) = &selected {
+            w.write("/vltgs/selected_path", t, path)?;
+        }
+        w.write("/vltgs/selected_id", t, &Int32Msg { data: id })?;
+        w.write("/vltgs/prompt", frame_t, &StringMsg { data: prompt })?;
+        w.write("/vltgs/raw_answer", t, &StringMsg { data: raw })?;
+        w.write("/vltgs/outcome", t, &StringMsg { data: outcome })?;
+        w.write("/vltgs/latency/selector", t, &Float64Msg { data: latency })?;
+        w.write("/vltgs/latency/generator", frame_t, &Float64Msg { data: generator })?;
+        self.decisions += 1;
+        Ok(())
+    }
+
+    fn tick(&mut self, r: &TickRecord) -> Result<(), HuskyError> {
+        let t = secs_ns(self.start_ns, r.now_s);
+        let topic = self.command_topic.clone();
+        if self.stamped {
+            let msg = TwistStamped::from_twist2(&r.command, Header::new(t, "base_link"));
+            self.w()?.write(&topic, t, &msg)?;
+        } else {
+            self.w()?.write(&topic, t, &Twist::from_twist2(&r.command))?;
+        }
+        Ok(())
+    }
+
+    fn perception_error(&mut self, stamp_s: f64, error: &HuskyError) {
+        tracing::warn!("perception failed on the frame at {stamp_s:.3} s: {error}");
+    }
+}

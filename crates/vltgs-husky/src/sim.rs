@@ -1,0 +1,213 @@
+//! The simulator in closed loop: the robot moves in a vltgs-sim world under the loop's
+//! commands; scans are rendered at the LiDAR's 10 Hz and camera images only when a query is
+//! prepared (the selector's rate), which keeps a 100 m drive to tens of seconds of CPU.
+//!
+//! The robot follows each command exactly (a perfect velocity controller) and odometry is the
+//! true pose: the world frame (ENU) is the odometry frame.
+
+use std::collections::VecDeque;
+use std::sync::Arc;
+
+use image::RgbImage;
+use vltgs_core::{Point2, PointCloud, Pose2, Twist2};
+use vltgs_sim::{ODOMETRY_HZ, SCANS_PER_FRAME, VELOCITY_HISTORY, World};
+
+use crate::HuskyError;
+use crate::perception::SensorFrame;
+use crate::robot::{Robot, Sensed};
+
+/// Something that would need a person to step in, as in the paper's real-robot table.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Failure {
+    /// The footprint touched ground that is not geometrically traversable (an obstacle, a
+    /// building, a curb's step).
+    Collision {
+        /// Loop time, seconds.
+        at_s: f64,
+        /// Where the robot was (world frame).
+        position: Point2,
+    },
+    /// The robot's centre left semantically traversable ground (grass, a flower bed, the road
+    /// outside a crossing).
+    LeftTraversable {
+        /// Loop time, seconds.
+        at_s: f64,
+        /// Where.
+        position: Point2,
+    },
+    /// Less than 0.2 m of progress in 10 s (once per stop).
+    Stuck {
+        /// Loop time, seconds.
+        at_s: f64,
+        /// Where.
+        position: Point2,
+    },
+}
+
+/// The robot in a simulated world.
+#[derive(Debug)]
+pub struct SimRobot {
+    world: World,
+    pose: Pose2,
+    command: Twist2,
+    now_s: f64,
+    velocities: VecDeque<Twist2>,
+    scans: VecDeque<Arc<PointCloud>>,
+    next_sample_s: f64,
+    footprint: (f64, f64),
+    goal_radius: f64,
+    distance: f64,
+    failures: Vec<Failure>,
+    in_collision: bool,
+    off_ground: bool,
+    stuck: bool,
+    progress_mark: (f64, Point2),
+    arrived_at: Option<f64>,
+    trace: Vec<Point2>,
+}
+
+impl SimRobot {
+    /// The robot at the world's start pose, arriving with the world's approach velocities; a
+    /// run ends within `goal_radius` metres of the goal. `footprint` is `[length, width]`.
+    pub fn new(world: World, footprint: [f64; 2], goal_radius: f64) -> Self {
+        let velocities: VecDeque<Twist2> = world.approach_velocities().into_iter().collect();
+        let pose = world.start_pose();
+        SimRobot {
+            command: velocities.back().copied().unwrap_or(Twist2::ZERO),
+            pose,
+            world,
+            now_s: 0.0,
+            velocities,
+            scans: VecDeque::new(),
+            next_sample_s: 0.0,
+            footprint: (footprint[0], footprint[1]),
+            goal_radius,
+            distance: 0.0,
+            failures: Vec::new(),
+            in_collision: false,
+            off_ground: false,
+            stuck: false,
+            progress_mark: (0.0, pose.translation()),
+            arrived_at: None,
+            trace: vec![pose.translation()],
+        }
+    }
+
+    /// The world.
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// The pose now, world frame.
+    pub fn pose(&self) -> Pose2 {
+        self.pose
+    }
+
+    /// Distance driven, metres.
+    pub fn distance(&self) -> f64 {
+        self.distance
+    }
+
+    /// The failures so far.
+    pub fn failures(&self) -> &[Failure] {
+        &self.failures
+    }
+
+    /// When the robot reached the goal, loop seconds.
+    pub fn arrived_at(&self) -> Option<f64> {
+        self.arrived_at
+    }
+
+    /// The positions driven through (world frame), one per LiDAR period.
+    pub fn trace(&self) -> &[Point2] {
+        &self.trace
+    }
+
+    fn footprint_points(&self) -> impl Iterator<Item = Point2> + '_ {
+        let (l, w) = (self.footprint.0 / 2.0, self.footprint.1 / 2.0);
+        (0..5).flat_map(move |i| (0..3).map(move |j| (i, j))).map(move |(i, j)| {
+            let x = -l + 2.0 * l * i as f64 / 4.0;
+            let y = -w + 2.0 * w * j as f64 / 2.0;
+            self.pose.transform_point(&Point2::new(x, y))
+        })
+    }
+
+    fn check(&mut self) {
+        let here = self.pose.translation();
+        let hit = self.footprint_points().any(|p| !self.world.is_geometrically_traversable(&p));
+        if hit && !self.in_collision {
+            self.failures.push(Failure::Collision { at_s: self.now_s, position: here });
+        }
+        self.in_collision = hit;
+        let off = !self.world.is_traversable(&here);
+        if off && !self.off_ground {
+            self.failures.push(Failure::LeftTraversable { at_s: self.now_s, position: here });
+        }
+        self.off_ground = off;
+        // One stuck episode per stop: it ends when the robot makes progress again.
+        if (here - self.progress_mark.1).norm() >= 0.2 {
+            self.progress_mark = (self.now_s, here);
+            self.stuck = false;
+        } else if !self.stuck && self.now_s - self.progress_mark.0 > 10.0 {
+            self.failures.push(Failure::Stuck { at_s: self.now_s, position: here });
+            self.stuck = true;
+        }
+        if self.arrived_at.is_none() && (here - self.world.goal()).norm() <= self.goal_radius {
+            self.arrived_at = Some(self.now_s);
+        }
+    }
+}
+
+impl Robot for SimRobot {
+    fn sense(&mut self, now_s: f64) -> Result<Sensed, HuskyError> {
+        // Integrate the held command in steps of at most 10 ms.
+        while self.now_s + 1e-9 < now_s {
+            let dt = (now_s - self.now_s).min(0.01);
+            let before = self.pose.translation();
+            self.pose = self.pose.compose(&self.command.integrate(dt));
+            self.distance += (self.pose.translation() - before).norm();
+            self.now_s += dt;
+        }
+        self.now_s = now_s;
+        let mut frame = None;
+        if now_s + 1e-9 >= self.next_sample_s {
+            self.next_sample_s += 1.0 / ODOMETRY_HZ;
+            self.velocities.push_back(self.command);
+            while self.velocities.len() > VELOCITY_HISTORY {
+                self.velocities.pop_front();
+            }
+            let scan = self.world.scan(&self.pose, &self.command, now_s);
+            self.scans.push_back(Arc::new(scan.cloud));
+            while self.scans.len() > SCANS_PER_FRAME {
+                self.scans.pop_front();
+            }
+            self.trace.push(self.pose.translation());
+            self.check();
+            if self.scans.len() == SCANS_PER_FRAME {
+                frame = Some(SensorFrame {
+                    stamp_s: now_s,
+                    scans: self.scans.iter().cloned().collect(),
+                    velocities: self.velocities.iter().copied().collect(),
+                    odom_from_robot: self.pose,
+                    image: None,
+                    fix: Some(self.world.fix_of(&self.pose.translation())),
+                });
+            }
+        }
+        Ok(Sensed {
+            odom_from_robot: self.pose,
+            scan: self.scans.back().cloned(),
+            frame,
+            finished: self.arrived_at.is_some(),
+        })
+    }
+
+    fn command(&mut self, _now_s: f64, command: Twist2) -> Result<(), HuskyError> {
+        self.command = command;
+        Ok(())
+    }
+
+    fn camera_image(&mut self) -> Result<Option<Arc<RgbImage>>, HuskyError> {
+        Ok(Some(Arc::new(self.world.render(&self.pose))))
+    }
+}

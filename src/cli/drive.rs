@@ -1,0 +1,143 @@
+//! `vltgs drive`: the VL-TGS loop in closed loop in the simulator.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Duration;
+
+use anyhow::{Context, Result, bail};
+use vltgs_cvae::Generator;
+use vltgs_husky::build_selector;
+use vltgs_husky::drive::{DriveOptions, cut_route, drive};
+use vltgs_husky::log::DecisionLog;
+use vltgs_husky::sim::Failure;
+use vltgs_sim::{ScenarioKind, WorldConfig};
+
+use super::demo::{VlmArgs, load_profile};
+
+/// Arguments of `vltgs drive`.
+#[derive(Debug, clap::Args)]
+#[command(
+    after_help = "Simulated time: the controller ticks at the profile's rate (20 Hz), LiDAR scans come at 10 Hz,\n\
+camera images are rendered only when a query is prepared, and each answer is applied --latency-s\n\
+after its frame (or after the selector's real latency when longer). The goal is given to the loop\n\
+as a GPS fix. Failures are what would need a person: collisions (the footprint on ground that is\n\
+not geometrically traversable), leaving semantically traversable ground, stuck (< 0.2 m in 10 s)."
+)]
+pub struct DriveArgs {
+    /// Scenario: flower_bed, curb, crosswalk, corner or campus.
+    #[arg(long, default_value = "corner")]
+    scenario: String,
+    /// Seed of the procedural world.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Route length, metres: the goal is moved along the reference route to this distance
+    /// (the scenario's whole route when it is shorter).
+    #[arg(long, default_value_t = 100.0)]
+    route_length: f64,
+    /// Modelled selector latency, seconds of simulated time.
+    #[arg(long, default_value_t = 2.0)]
+    latency_s: f64,
+    /// Arrival radius around the goal, metres.
+    #[arg(long, default_value_t = 1.0)]
+    goal_radius: f64,
+    /// Also write the decision log (<out>/decisions.mcap).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// A robot profile TOML (default: the Husky).
+    #[arg(long)]
+    profile: Option<PathBuf>,
+    #[command(flatten)]
+    vlm: VlmArgs,
+}
+
+fn scenario(name: &str) -> Result<ScenarioKind> {
+    let key = name.trim().to_ascii_lowercase().replace(['-', ' '], "_");
+    [ScenarioKind::FlowerBed, ScenarioKind::Curb, ScenarioKind::Crosswalk, ScenarioKind::Corner, ScenarioKind::Campus]
+        .into_iter()
+        .find(|k| k.name() == key || k.name().replace('_', "") == key)
+        .with_context(|| format!("unknown scenario {name:?} (flower_bed, curb, crosswalk, corner, campus)"))
+}
+
+/// Runs `vltgs drive`.
+pub fn run(args: &DriveArgs) -> Result<()> {
+    if !(args.route_length.is_finite() && args.route_length > 0.0) {
+        bail!("--route-length must be a positive number of metres, got {}", args.route_length);
+    }
+    if !(args.latency_s.is_finite() && args.latency_s >= 0.0) {
+        bail!("--latency-s must be >= 0, got {}", args.latency_s);
+    }
+    let mut profile = load_profile(args.profile.as_ref())?;
+    args.vlm.apply(&mut profile)?;
+    let kind = scenario(&args.scenario)?;
+    let mut world = vltgs_sim::generate(kind, args.seed, &WorldConfig::default())
+        .with_context(|| format!("cannot generate {} with seed {}", kind.name(), args.seed))?;
+    let route = cut_route(&mut world, args.route_length)?;
+    if route + 1e-6 < args.route_length {
+        println!(
+            "{} seed {}: its route is {route:.1} m long, shorter than {:.0} m: driving all of it",
+            kind.name(),
+            args.seed,
+            args.route_length
+        );
+    }
+    let selector = build_selector(&profile.selector)?;
+    let generator = Arc::new(Generator::embedded().context("cannot load the embedded trajectory generator")?);
+    let max_time = Duration::from_secs_f64(3.0 * route / profile.dwa.v_max + 30.0);
+    let latency = Duration::from_secs_f64(args.latency_s);
+    let mut log = match &args.out {
+        Some(dir) => {
+            std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+            let t0 = vltgs_io::sim::SIM_CLOCK_OFFSET_NS;
+            Some(DecisionLog::create(
+                dir.join("decisions.mcap"),
+                t0,
+                &profile.topics.command,
+                profile.topics.command_stamped,
+            )?)
+        }
+        None => None,
+    };
+    let mut none = vltgs_husky::NoSink;
+    let sink: &mut dyn vltgs_husky::LoopSink = match log.as_mut() {
+        Some(l) => l,
+        None => &mut none,
+    };
+    let options = DriveOptions { latency, max_time, goal_radius: args.goal_radius };
+    let r = drive(world, &profile, generator, selector.as_ref(), &options, sink)?;
+    if let Some(l) = log {
+        l.finish()?;
+    }
+    println!(
+        "{} seed {}, route {:.1} m, selector {}: {} after {:.1} m in {:.1} s (simulated; {:.1} s of CPU wall time)",
+        kind.name(),
+        args.seed,
+        route,
+        selector.name(),
+        if r.arrived { "arrived" } else { "did not arrive" },
+        r.distance_m,
+        r.time_s,
+        r.wall_s
+    );
+    let count = |f: fn(&Failure) -> bool| r.failures.iter().filter(|x| f(x)).count();
+    println!(
+        "failures: {} ({} collisions, {} left traversable ground, {} stuck > 10 s); {} decisions, {} fallbacks",
+        r.failures.len(),
+        count(|f| matches!(f, Failure::Collision { .. })),
+        count(|f| matches!(f, Failure::LeftTraversable { .. })),
+        count(|f| matches!(f, Failure::Stuck { .. })),
+        r.loop_report.decisions,
+        r.loop_report.fallbacks
+    );
+    for f in &r.failures {
+        let (what, at, p) = match f {
+            Failure::Collision { at_s, position } => ("collision", at_s, position),
+            Failure::LeftTraversable { at_s, position } => ("left traversable ground", at_s, position),
+            Failure::Stuck { at_s, position } => ("stuck", at_s, position),
+        };
+        println!("  {at:6.1} s  {what} at ({:.1}, {:.1}) m", p.x, p.y);
+    }
+    if let Some(dir) = &args.out {
+        println!("decision log: {}", dir.join("decisions.mcap").display());
+    }
+    Ok(())
+}

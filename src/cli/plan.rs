@@ -1,0 +1,101 @@
+//! `vltgs plan`: the VL-TGS loop on a recording, in real time, writing the decision log.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Duration;
+
+use anyhow::{Context, Result, bail};
+use vltgs_core::{GeoFix, Point2};
+use vltgs_cvae::Generator;
+use vltgs_husky::log::DecisionLog;
+use vltgs_husky::{Controller, Goal, GoalResolver, LoopConfig, Perception, ReplayRobot, build_selector, run_realtime};
+use vltgs_io::Recording;
+use vltgs_io::msg::NavSatFix;
+use vltgs_vlm::PromptTemplate;
+
+use super::demo::{VlmArgs, load_profile};
+
+/// Arguments of `vltgs plan`.
+#[derive(Debug, clap::Args)]
+#[command(after_help = "The recording is replayed in real time (as `ros2 bag play`); the loop runs Algorithm 1 on\n\
+every LiDAR frame and the selector re-prompts as soon as it answers. Without --goal or --goal-gps\n\
+the goal is the recording's /goal/fix (the fixtures and `vltgs sim` write one). A metric goal is\n\
+in the recording's odometry frame. The decision log (<out>/decisions.mcap) opens in Foxglove.")]
+pub struct PlanArgs {
+    /// The input recording (MCAP).
+    #[arg(long)]
+    mcap: PathBuf,
+    /// Goal in the odometry frame, metres, as X,Y.
+    #[arg(long, value_parser = parse_pair, allow_hyphen_values = true, conflicts_with = "goal_gps")]
+    goal: Option<(f64, f64)>,
+    /// Goal as a GNSS fix, degrees, as LAT,LON.
+    #[arg(long, value_parser = parse_pair, allow_hyphen_values = true)]
+    goal_gps: Option<(f64, f64)>,
+    /// Output directory.
+    #[arg(long)]
+    out: PathBuf,
+    /// A robot profile TOML (default: the Husky).
+    #[arg(long)]
+    profile: Option<PathBuf>,
+    #[command(flatten)]
+    vlm: VlmArgs,
+}
+
+fn parse_pair(s: &str) -> Result<(f64, f64), String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    match parts.as_slice() {
+        [a, b] => match (a.parse::<f64>(), b.parse::<f64>()) {
+            (Ok(a), Ok(b)) if a.is_finite() && b.is_finite() => Ok((a, b)),
+            _ => Err(format!("{s:?} is not two numbers")),
+        },
+        _ => Err(format!("{s:?}: expected two comma-separated numbers")),
+    }
+}
+
+/// Runs `vltgs plan`.
+pub fn run(args: &PlanArgs) -> Result<()> {
+    let mut profile = load_profile(args.profile.as_ref())?;
+    args.vlm.apply(&mut profile)?;
+    let rec = Recording::open(&args.mcap).with_context(|| format!("cannot open {}", args.mcap.display()))?;
+    let goal = match (args.goal, args.goal_gps) {
+        (Some((x, y)), _) => Goal::Odom(Point2::new(x, y)),
+        (None, Some((lat, lon))) => Goal::Gps(GeoFix::new(lat, lon, 0.0).context("--goal-gps")?),
+        (None, None) => {
+            let fixes = rec.read_topic::<NavSatFix>(vltgs_io::sim::GOAL_FIX_TOPIC).unwrap_or_default();
+            match fixes.first().map(|(_, m)| m.to_geo_fix()).transpose()?.flatten() {
+                Some(fix) => Goal::Gps(fix),
+                None => bail!("no --goal or --goal-gps, and the recording has no {}", vltgs_io::sim::GOAL_FIX_TOPIC),
+            }
+        }
+    };
+    let topics = profile.topic_map();
+    let replay = ReplayRobot::from_recording(&rec, &topics, &args.mcap.display().to_string())?.with_linger(0.5);
+    let frames = replay.frames().len();
+    let span = replay.frames().last().map_or(0.0, |f| f.stamp_s);
+    std::fs::create_dir_all(&args.out).with_context(|| format!("cannot create {}", args.out.display()))?;
+    let log_path = args.out.join("decisions.mcap");
+    let mut log = DecisionLog::create(&log_path, replay.start_ns(), &topics.command, profile.topics.command_stamped)?;
+    let selector = build_selector(&profile.selector)?;
+    let generator = Arc::new(Generator::embedded().context("cannot load the embedded trajectory generator")?);
+    let perception = Perception::new(generator, &profile, PromptTemplate::default())?;
+    let mut controller = Controller::new(&profile)?;
+    let config =
+        LoopConfig::from_profile(&profile, Duration::from_secs_f64(span + 2.0 * profile.selector.deadline_s + 5.0));
+    println!("{}: {frames} frames over {span:.1} s, selector {}", args.mcap.display(), selector.name());
+    let mut replay = replay;
+    let report =
+        run_realtime(&mut replay, perception, selector, GoalResolver::new(goal), &mut controller, &config, &mut log)?;
+    log.finish()?;
+    println!(
+        "{} decisions ({} applied, {} fallbacks, {} kept), {} control cycles at {:.1} Hz (longest gap {:.0} ms)",
+        report.decisions,
+        report.applied,
+        report.fallbacks,
+        report.kept,
+        report.ticks,
+        if report.duration_s > 0.0 { (report.ticks.saturating_sub(1)) as f64 / report.duration_s } else { 0.0 },
+        report.max_tick_gap_s * 1e3
+    );
+    println!("decision log: {}", log_path.display());
+    Ok(())
+}

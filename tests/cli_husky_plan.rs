@@ -1,0 +1,65 @@
+//! `vltgs plan` on a fixture scene writes a decision log that vltgs-io reads back, and
+//! `vltgs drive` reports a closed-loop run.
+
+use std::process::{Command, Output};
+
+use vltgs_io::Recording;
+use vltgs_io::msg::{CompressedImage, MarkerArray, Twist};
+
+fn vltgs(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_vltgs")).args(args).output().expect("the vltgs binary runs")
+}
+
+const SCENE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/scenes/curb.mcap");
+
+#[test]
+fn plan_writes_the_decision_log() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = vltgs(&["plan", "--mcap", SCENE, "--out", dir.path().to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&o.stderr));
+    assert!(stdout.contains("1 decisions (1 applied"), "{stdout}");
+    let rec = Recording::open(dir.path().join("decisions.mcap")).unwrap();
+    let topics: Vec<String> = rec.channels().unwrap().into_iter().map(|c| c.topic).collect();
+    for t in [
+        "/vltgs/overlay/compressed",
+        "/vltgs/candidates",
+        "/vltgs/selected_id",
+        "/vltgs/prompt",
+        "/vltgs/raw_answer",
+        "/vltgs/latency/selector",
+        "/cmd_vel",
+    ] {
+        assert!(topics.iter().any(|x| x == t), "{t} missing from {topics:?}");
+    }
+    let images = rec.read_topic::<CompressedImage>("/vltgs/overlay/compressed").unwrap();
+    assert_eq!(images.len(), 1);
+    assert!(images[0].1.to_rgb().is_ok());
+    let markers = rec.read_topic::<MarkerArray>("/vltgs/candidates").unwrap();
+    assert!(!markers[0].1.line_strips().unwrap().is_empty());
+    let cmds = rec.read_topic::<Twist>("/cmd_vel").unwrap();
+    assert!(cmds.len() >= 5, "{} commands", cmds.len());
+    assert!(cmds.iter().all(|(_, c)| c.linear.x.is_finite() && c.linear.x <= 1.0 + 1e-9));
+}
+
+#[test]
+fn plan_takes_a_metric_goal_and_rejects_a_bad_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = vltgs(&["plan", "--mcap", SCENE, "--goal", "20,-3", "--out", dir.path().to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = vltgs(&["plan", "--mcap", SCENE, "--goal", "20", "--out", dir.path().to_str().unwrap()]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("two"), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn drive_reports_failures_distance_and_time() {
+    let o = vltgs(&["drive", "--scenario", "corner", "--route-length", "4"]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&o.stderr));
+    assert!(stdout.contains("route 4.0 m"), "{stdout}");
+    assert!(stdout.contains("failures:") && stdout.contains("stuck > 10 s"), "{stdout}");
+    assert!(stdout.contains(" s (simulated"), "{stdout}");
+    let o = vltgs(&["drive", "--scenario", "moon"]);
+    assert!(!o.status.success());
+}
