@@ -78,8 +78,7 @@ pub fn drive(
     let mut controller = Controller::new(profile)?;
     let config =
         LoopConfig { simulated_latency: options.latency, ..LoopConfig::from_profile(profile, options.max_time) };
-    let loop_report =
-        run_simulated(&mut robot, &mut perception, selector, &mut goal, &mut controller, &config, sink)?;
+    let loop_report = run_simulated(&mut robot, &mut perception, selector, &mut goal, &mut controller, &config, sink)?;
     Ok(DriveReport {
         route_m,
         distance_m: robot.distance(),

@@ -1,0 +1,98 @@
+//! Scene files round-trip their ground truth; GPS goals land where the simulator put them;
+//! late answers keep the current path.
+
+use std::sync::Arc;
+use std::time::Duration;
+
+use vltgs_core::{Point2, Pose2};
+use vltgs_husky::scene::{Scene, crop_scan, simulate_scene, write_scene};
+use vltgs_husky::{ChoiceSource, Goal, GoalResolver, Outcome, Perception, Profile, Robot, resolve};
+use vltgs_sim::ScenarioKind;
+use vltgs_vlm::{Heuristic, Selector};
+
+fn fixture(name: &str) -> Scene {
+    Scene::open(format!("{}/../../fixtures/scenes/{name}.mcap", env!("CARGO_MANIFEST_DIR"))).expect("fixture scene")
+}
+
+#[test]
+fn a_written_scene_reads_back_with_its_ground_truth() {
+    let frame = simulate_scene(ScenarioKind::Corner, 3).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("corner.mcap");
+    write_scene(&path, &frame).unwrap();
+    let mut scene = Scene::open(&path).unwrap();
+    assert_eq!(scene.name, "corner seed 3");
+    assert_eq!(scene.semantic_map.cells(), frame.semantic_map.cells());
+    assert_eq!(scene.semantic_map.frame_from_grid(), frame.semantic_map.frame_from_grid());
+    assert_eq!(scene.reference_path.len(), frame.reference_path.len());
+    for (a, b) in scene.reference_path.points().iter().zip(frame.reference_path.points()) {
+        assert!((a - b).norm() < 1e-9);
+    }
+    let f = scene.replay.sense(0.0).unwrap().frame.expect("one frame");
+    assert_eq!(f.scans.len(), 3);
+    assert_eq!(f.velocities.len(), 10);
+    assert_eq!(f.image.as_ref().unwrap().dimensions(), (640, 480));
+    // Cropped: the front 200° and everything near the sensor are all there.
+    let full = &frame.scans[2].cloud;
+    assert_eq!(f.scans[2].len(), crop_scan(full).len());
+    assert!(f.scans[2].len() < full.len());
+    assert!(
+        f.scans[2].points().iter().all(|p| p.y.atan2(p.x).abs() <= 100f32.to_radians() + 1e-6 || p.x.hypot(p.y) <= 3.0)
+    );
+}
+
+#[test]
+fn the_gps_goal_lands_on_the_reference_paths_end() {
+    for name in ["flower_bed", "curb", "crosswalk", "corner"] {
+        let mut scene = fixture(name);
+        let frame = scene.replay.sense(0.0).unwrap().frame.unwrap();
+        let goal = GoalResolver::new(Goal::Gps(scene.goal_fix)).in_robot_frame(&frame).unwrap();
+        let end = scene.reference_path.last().unwrap();
+        assert!((goal - end).norm() < 0.05, "{name}: goal {goal:?}, reference ends at {end:?}");
+    }
+}
+
+#[test]
+fn a_metric_goal_is_taken_in_the_odometry_frame() {
+    let mut scene = fixture("curb");
+    let mut frame = scene.replay.sense(0.0).unwrap().frame.unwrap();
+    frame.odom_from_robot = Pose2::new(1.0, 2.0, std::f64::consts::FRAC_PI_2);
+    let g = GoalResolver::new(Goal::Odom(Point2::new(1.0, 7.0))).in_robot_frame(&frame).unwrap();
+    assert!((g - Point2::new(5.0, 0.0)).norm() < 1e-9, "{g:?}");
+    frame.fix = None;
+    assert!(GoalResolver::new(Goal::Gps(scene.goal_fix)).in_robot_frame(&frame).is_err());
+}
+
+#[test]
+fn late_answers_keep_the_current_path_or_fall_back() {
+    let mut scene = fixture("crosswalk");
+    let frame = scene.replay.sense(0.0).unwrap().frame.unwrap();
+    let profile = Profile::husky();
+    let mut p =
+        Perception::new(Arc::new(vltgs_cvae::Generator::embedded().unwrap()), &profile, Default::default()).unwrap();
+    let goal = GoalResolver::new(Goal::Gps(scene.goal_fix)).in_robot_frame(&frame).unwrap();
+    p.push(&frame).unwrap();
+    let prepared = p.prepare(&frame, goal).unwrap();
+    let answer = Heuristic.select_within(&prepared.query, Duration::from_secs(1));
+    let limit = Duration::from_secs(5);
+    assert!(matches!(resolve(&prepared, &answer, Duration::from_secs(1), limit, true), Outcome::Applied(_)));
+    let late = Duration::from_secs(6);
+    let Outcome::Kept { reason } = resolve(&prepared, &answer, late, limit, true) else { panic!() };
+    assert!(reason.contains("after the frame"), "{reason}");
+    let Outcome::Fallback { choice, .. } = resolve(&prepared, &answer, late, limit, false) else { panic!() };
+    assert_eq!(choice.source, ChoiceSource::Fallback);
+    // An id that is not a candidate is never applied.
+    let mut wrong = answer.unwrap();
+    wrong.id = 99;
+    assert!(matches!(resolve(&prepared, &Ok(wrong), Duration::ZERO, limit, true), Outcome::Kept { .. }));
+}
+
+#[test]
+fn a_bad_profile_file_names_the_file_and_the_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("robot.toml");
+    std::fs::write(&path, "[camera]\nfocal = 3\n").unwrap();
+    let e = Profile::load(&path).unwrap_err().to_string();
+    assert!(e.contains("robot.toml") && e.contains("focal"), "{e}");
+    assert!(Profile::load(dir.path().join("missing.toml")).unwrap_err().to_string().contains("missing.toml"));
+}

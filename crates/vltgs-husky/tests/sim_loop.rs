@@ -1,0 +1,69 @@
+//! The loop on a simulated clock in closed loop with vltgs-sim.
+
+use std::sync::Arc;
+use std::time::Duration;
+
+use vltgs_husky::sim::SimRobot;
+use vltgs_husky::{
+    Controller, DecisionRecord, Goal, GoalResolver, HuskyError, LoopConfig, LoopSink, Perception, Profile, TickRecord,
+    run_simulated,
+};
+use vltgs_sim::{ScenarioKind, WorldConfig};
+use vltgs_vlm::Heuristic;
+
+#[derive(Default)]
+struct Record {
+    ticks: Vec<TickRecord>,
+    decisions: Vec<DecisionRecord>,
+}
+
+impl LoopSink for Record {
+    fn decision(&mut self, r: &DecisionRecord) -> Result<(), HuskyError> {
+        self.decisions.push(r.clone());
+        Ok(())
+    }
+    fn tick(&mut self, r: &TickRecord) -> Result<(), HuskyError> {
+        self.ticks.push(*r);
+        Ok(())
+    }
+}
+
+#[test]
+fn the_simulated_robot_moves_under_the_loops_commands() {
+    let world = vltgs_sim::generate(ScenarioKind::Curb, 1, &WorldConfig::default()).unwrap();
+    let start = world.start_pose().translation();
+    let goal = GoalResolver::new(Goal::Gps(world.goal_fix()));
+    let mut goal = goal;
+    let profile = Profile::husky();
+    let mut robot = SimRobot::new(world, profile.dwa.footprint, 1.0);
+    let mut perception =
+        Perception::new(Arc::new(vltgs_cvae::Generator::embedded().unwrap()), &profile, Default::default()).unwrap();
+    let mut controller = Controller::new(&profile).unwrap();
+    let config = LoopConfig {
+        simulated_latency: Duration::from_millis(1500),
+        ..LoopConfig::from_profile(&profile, Duration::from_secs(5))
+    };
+    let mut rec = Record::default();
+    let report =
+        run_simulated(&mut robot, &mut perception, &Heuristic, &mut goal, &mut controller, &config, &mut rec).unwrap();
+    // 20 Hz on the simulated clock, 0..=5 s.
+    assert_eq!(report.ticks, 101);
+    assert!((rec.ticks[1].now_s - rec.ticks[0].now_s - 0.05).abs() < 1e-9);
+    // The first frame completes after 3 scans (0.2 s); its answer is applied 1.5 s later, and the
+    // next query goes out at once: decisions are 1.5 s apart at most a LiDAR period more.
+    assert!(rec.decisions.len() >= 2, "{} decisions", rec.decisions.len());
+    for d in &rec.decisions {
+        let wait = d.applied_at_s - d.prepared.stamp_s;
+        assert!((1.5 - 1e-9..1.5 + 0.051).contains(&wait), "applied {wait:.3} s after its frame");
+    }
+    for w in rec.decisions.windows(2) {
+        let gap = w[1].prepared.stamp_s - w[0].applied_at_s;
+        assert!((-1e-9..0.1 + 1e-9).contains(&gap), "re-prompted {gap:.3} s after an answer");
+    }
+    // Nothing tracked before the first answer, then always something; the robot moved.
+    let first = rec.decisions[0].applied_at_s;
+    assert!(rec.ticks.iter().filter(|t| t.now_s < first).all(|t| t.tracking.is_none()));
+    assert!(rec.ticks.iter().filter(|t| t.now_s >= first).all(|t| t.tracking.is_some()));
+    assert!(robot.distance() > 0.5, "drove {:.2} m", robot.distance());
+    assert!((robot.pose().translation() - start).norm() > 0.5);
+}
