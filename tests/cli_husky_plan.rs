@@ -54,12 +54,19 @@ fn plan_takes_a_metric_goal_and_rejects_a_bad_one() {
 
 #[test]
 fn drive_reports_failures_distance_and_time() {
-    let o = vltgs(&["drive", "--scenario", "corner", "--route-length", "4"]);
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    let o = vltgs(&["drive", "--scenario", "corner", "--route-length", "4", "--max-time-s", "8", "--out", out]);
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&o.stderr));
     assert!(stdout.contains("route 4.0 m"), "{stdout}");
     assert!(stdout.contains("failures:") && stdout.contains("stuck > 10 s"), "{stdout}");
     assert!(stdout.contains(" s (simulated"), "{stdout}");
+    // The log of the drive: decisions and one command per control cycle (20 Hz for 8 s).
+    let rec = Recording::open(dir.path().join("decisions.mcap")).unwrap();
+    let cmds = rec.read_topic::<Twist>("/cmd_vel").unwrap();
+    assert_eq!(cmds.len(), 161);
+    assert!(!rec.read_topic::<CompressedImage>("/vltgs/overlay/compressed").unwrap().is_empty());
     let o = vltgs(&["drive", "--scenario", "moon"]);
     assert!(!o.status.success());
 }

@@ -90,19 +90,22 @@ pub fn run(args: &DemoArgs) -> Result<()> {
     let mut results = Vec::new();
     for kind in SCENARIOS {
         let path = scenes.join(format!("{}.mcap", kind.name()));
-        let mut scene = Scene::open(&path).with_context(|| format!("cannot read scene {}", path.display()))?;
+        let mut scene = Scene::open(&path).with_context(|| {
+            format!("cannot read scene {} (pass --scenes DIR with the repository's fixtures/scenes)", path.display())
+        })?;
         let out = args.out.join(kind.name());
         let r = run_scene(&mut scene, &mut perception, selector.as_ref(), budget, &out)
             .with_context(|| format!("scenario {}", kind.name()))?;
         match &r.answer {
             Ok(a) => println!(
-                "{:<18} {} candidates, {} picked {} in {:.0} ms ({:?})",
+                "{:<18} {} candidates ({} in view), {} picked {} in {:.0} ms{}",
                 r.name,
                 r.prepared.candidates.len(),
+                r.prepared.overlay.visible_numbers().len(),
                 r.selector,
                 a.id,
                 a.latency.as_secs_f64() * 1e3,
-                a.raw_answer
+                if a.raw_answer.is_empty() { String::new() } else { format!(", answer {:?}", a.raw_answer) }
             ),
             Err(e) => println!("{:<18} {} failed ({e}); heuristic fallback {:?}", r.name, r.selector, r.chosen),
         }

@@ -40,6 +40,9 @@ pub struct DriveArgs {
     /// Arrival radius around the goal, metres.
     #[arg(long, default_value_t = 1.0)]
     goal_radius: f64,
+    /// Give up after this much simulated time, seconds (default: 3 x route / top speed + 30 s).
+    #[arg(long)]
+    max_time_s: Option<f64>,
     /// Also write the decision log (<out>/decisions.mcap).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -82,7 +85,11 @@ pub fn run(args: &DriveArgs) -> Result<()> {
     }
     let selector = build_selector(&profile.selector)?;
     let generator = Arc::new(Generator::embedded().context("cannot load the embedded trajectory generator")?);
-    let max_time = Duration::from_secs_f64(3.0 * route / profile.dwa.v_max + 30.0);
+    let max_time_s = args.max_time_s.unwrap_or(3.0 * route / profile.dwa.v_max + 30.0);
+    if !(max_time_s.is_finite() && max_time_s > 0.0) {
+        bail!("--max-time-s must be a positive number of seconds, got {max_time_s}");
+    }
+    let max_time = Duration::from_secs_f64(max_time_s);
     let latency = Duration::from_secs_f64(args.latency_s);
     let mut log = match &args.out {
         Some(dir) => {
