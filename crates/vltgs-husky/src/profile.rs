@@ -423,6 +423,12 @@ mod tests {
     }
 
     #[test]
+    fn the_shipped_husky_toml_is_the_default() {
+        // crates/vltgs-husky/husky.toml, written by `--example print_profile`.
+        assert_eq!(Profile::from_toml_str(include_str!("../husky.toml")).unwrap(), Profile::husky());
+    }
+
+    #[test]
     fn a_partial_file_overrides_only_its_keys() {
         let p = Profile::from_toml_str("[dwa]\nv_max = 0.5\n[topics]\ncommand_stamped = true\n").unwrap();
         assert_eq!(p.dwa.v_max, 0.5);
