@@ -37,6 +37,30 @@ pub struct CandidateSet {
 }
 
 impl CandidateSet {
+    /// Renumbers the candidates by the distance of their last waypoint to `goal` (stable: ties
+    /// keep their order), and the marks likewise by their own distance to it, as VL-TGS numbers
+    /// its candidates ("the lowest number indicates the shortest path to the goal", the paper's
+    /// prompt); the selectors' ties to the lower id then favour the goal.
+    pub fn order_by_goal(mut self, goal: &Point2) -> Self {
+        let mut order: Vec<usize> = (0..self.paths.len()).collect();
+        order.sort_by(|&a, &b| goal_distance(&self.paths[a], goal).total_cmp(&goal_distance(&self.paths[b], goal)));
+        self.paths = order.iter().map(|&i| self.paths[i].clone()).collect();
+        if !self.sequences.is_empty() {
+            self.sequences = order.iter().map(|&i| self.sequences[i].clone()).collect();
+            let mut marks: Vec<usize> = (0..self.marks.len()).collect();
+            marks.sort_by(|&a, &b| (self.marks[a] - goal).norm().total_cmp(&(self.marks[b] - goal).norm()));
+            let mut new_id = vec![0; marks.len()];
+            for (new, &old) in marks.iter().enumerate() {
+                new_id[old] = new;
+            }
+            self.marks = marks.iter().map(|&i| self.marks[i]).collect();
+            for seq in &mut self.sequences {
+                seq.iter_mut().for_each(|m| *m = new_id[*m]);
+            }
+        }
+        self
+    }
+
     /// How many candidates.
     pub fn len(&self) -> usize {
         self.paths.len()
@@ -142,7 +166,8 @@ impl CandidateGenerator for CvaePooled {
 /// bearing within the camera's horizontal field of view, each joined to the robot by a straight
 /// line of `waypoints` evenly spaced waypoints. With `rounds` > 1, PIVOT's iterative refit:
 /// after each selection, `count` new endpoints from a Gaussian centred on the chosen endpoint
-/// whose spread halves each round (starting from the spread of the uniform draw).
+/// whose spread halves each round (starting from the spread of the uniform draw). Candidates are
+/// numbered in goal order ([`CandidateSet::order_by_goal`]).
 #[derive(Debug, Clone, Copy)]
 pub struct RandomStraight {
     /// Candidates per round (the paper: 10).
@@ -200,7 +225,7 @@ impl CandidateGenerator for RandomStraight {
         let paths = (0..self.count)
             .map(|_| self.line(rng.random_range(self.min_m..=self.max_m), rng.random_range(-half..=half)))
             .collect::<Result<_, _>>()?;
-        Ok(CandidateSet { paths, ..CandidateSet::default() })
+        Ok(CandidateSet { paths, ..CandidateSet::default() }.order_by_goal(&frame.frame.goal))
     }
     fn refine(
         &self,
@@ -230,7 +255,7 @@ impl CandidateGenerator for RandomStraight {
                 self.line(r, b)
             })
             .collect();
-        Some(paths.map(|paths| CandidateSet { paths, ..CandidateSet::default() }))
+        Some(paths.map(|paths| CandidateSet { paths, ..CandidateSet::default() }.order_by_goal(&frame.frame.goal)))
     }
 }
 
@@ -238,7 +263,8 @@ impl CandidateGenerator for RandomStraight {
 /// spread over the camera's field of view (each jittered by up to a quarter of the spacing),
 /// kept where the geometric ground-truth map is obstacle-free within `clearance_m`. These are the
 /// numbered marks; a candidate is one mark, or two marks at least 1 m apart in range, joined to
-/// the robot by straight lines nearest first. Nothing checks the ground between marks: that is
+/// the robot by straight lines nearest first. Candidates and marks are numbered in goal order
+/// ([`CandidateSet::order_by_goal`]). Nothing checks the ground between marks: that is
 /// the weakness the paper points out.
 #[derive(Debug, Clone)]
 pub struct ConvoiCells {
@@ -309,7 +335,7 @@ impl CandidateGenerator for ConvoiCells {
         }
         let paths =
             sequences.iter().map(|s| Path2::new(s.iter().map(|&i| marks[i]).collect())).collect::<Result<_, _>>()?;
-        Ok(CandidateSet { paths, marks, sequences })
+        Ok(CandidateSet { paths, marks, sequences }.order_by_goal(&frame.frame.goal))
     }
 }
 

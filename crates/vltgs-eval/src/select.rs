@@ -164,11 +164,22 @@ fn ask_vlm(
         .map(|(k, m)| Candidate { id: k as u32, goal_distance_m: (m - goal).norm() })
         .collect();
     let query = SelectionQuery::new(image, marks, CONVOI_PROMPT)?;
-    let selection = vlm.selector.select_within(&query, vlm.deadline)?;
-    let mut chosen = mark_ids(&selection.raw_answer, set.marks.len());
-    if chosen.is_empty() {
-        chosen.push(selection.id as usize);
-    }
+    // A CoNVOI answer names several marks, which the one-id answer rules of vltgs-vlm call
+    // ambiguous: read the list from the answer they return with the refusal.
+    let chosen = match vlm.selector.select_within(&query, vlm.deadline) {
+        Ok(selection) => {
+            let ids = mark_ids(&selection.raw_answer, set.marks.len());
+            if ids.is_empty() { vec![selection.id as usize] } else { ids }
+        }
+        Err(vltgs_vlm::VlmError::Unparseable { answer, reason }) => {
+            let ids = mark_ids(&answer, set.marks.len());
+            if ids.is_empty() {
+                return Err(vltgs_vlm::VlmError::Unparseable { answer, reason }.into());
+            }
+            ids
+        }
+        Err(e) => return Err(e.into()),
+    };
     let mut by_range = chosen.clone();
     by_range.sort_by(|&a, &b| set.marks[a].coords.norm().total_cmp(&set.marks[b].coords.norm()));
     let index = set.sequences.iter().position(|s| *s == by_range);

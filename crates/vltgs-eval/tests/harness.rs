@@ -101,6 +101,8 @@ fn generators_propose_what_their_docs_say() {
     let pivot = RandomStraight { rounds: 3, ..RandomStraight::default() };
     let set = pivot.propose(&frame, &CvaeOutputs::default(), &mut rng).unwrap();
     assert_eq!(set.len(), 10);
+    let ends: Vec<f64> = set.paths.iter().map(|p| vltgs_eval::goal_distance(p, &frame.frame.goal)).collect();
+    assert!(ends.windows(2).all(|w| w[0] <= w[1]), "numbered in goal order");
     for p in &set.paths {
         let end = p.last().unwrap();
         assert!((5.0 - 1e-9..=15.0 + 1e-9).contains(&end.coords.norm()));
@@ -127,7 +129,14 @@ fn generators_propose_what_their_docs_say() {
     for (s, p) in set.sequences.iter().zip(&set.paths) {
         assert!(s.len() <= 2 && p.len() == s.len());
         assert!(p.points().windows(2).all(|w| w[0].coords.norm() < w[1].coords.norm()));
+        // the sequence names the marks the path passes
+        assert!(s.iter().zip(p.points()).all(|(&m, q)| set.marks[m] == *q));
     }
+    let goal = frame.frame.goal;
+    let ends: Vec<f64> = set.paths.iter().map(|p| vltgs_eval::goal_distance(p, &goal)).collect();
+    assert!(ends.windows(2).all(|w| w[0] <= w[1]), "numbered in goal order");
+    let marks: Vec<f64> = set.marks.iter().map(|m| (m - goal).norm()).collect();
+    assert!(marks.windows(2).all(|w| w[0] <= w[1]), "marks numbered in goal order");
 
     // pooling t = 2: the previous generation's paths are offered too (before dedup)
     let cvae = Generator::embedded().unwrap();

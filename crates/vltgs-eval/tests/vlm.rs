@@ -1,0 +1,82 @@
+//! The VLM selector end to end against a mock OpenAI-compatible server on 127.0.0.1: the
+//! numbered overlay (JPEG) and the right prompt go out, the answer picks the path.
+
+use std::sync::Arc;
+use std::time::Duration;
+
+use httpmock::prelude::*;
+use serde_json::{Value, json};
+use vltgs_cvae::Generator;
+use vltgs_eval::{
+    BenchConfig, CONVOI_PROMPT, ConvoiCells, CvaePooled, MethodSpec, Protocol, RandomStraight, SelectorKind, VlmSetup,
+    run_benchmark,
+};
+use vltgs_sim::{ScenarioKind, WorldConfig};
+use vltgs_vlm::{HttpOptions, HttpSelector, PAPER_PROMPT, PromptTemplate, ProviderConfig, ProviderKind, RetryPolicy};
+
+fn text_and_image(body: &Value) -> Option<(String, String)> {
+    let parts = body["messages"].as_array()?.last()?["content"].as_array()?.clone();
+    let text = parts.iter().find(|p| p["type"] == "text")?["text"].as_str()?.to_owned();
+    let url = parts.iter().find(|p| p["type"] == "image_url")?["image_url"]["url"].as_str()?.to_owned();
+    Some((text, url))
+}
+
+#[test]
+fn a_vlm_sees_the_annotated_image_and_its_answer_is_the_choice() {
+    let server = MockServer::start();
+    let asks = |needle: &'static str| {
+        move |req: &HttpMockRequest| {
+            serde_json::from_slice::<Value>(req.body_ref())
+                .ok()
+                .and_then(|b| text_and_image(&b))
+                .is_some_and(|(text, url)| text.contains(needle) && url.starts_with("data:image/jpeg;base64,"))
+        }
+    };
+    assert!(PAPER_PROMPT.contains("The lowest number indicates the shortest path"));
+    assert!(CONVOI_PROMPT.contains("The numbered points mark") && !PAPER_PROMPT.contains("numbered points"));
+    let reply = |text: &str| json!({"choices": [{"index": 0, "message": {"role": "assistant", "content": text}}]});
+    let lines = server.mock(|when, then| {
+        when.method(POST).path("/v1/chat/completions").is_true(asks("The lowest number indicates the shortest path"));
+        then.status(200).json_body(reply("{'trajectory': [0]}"));
+    });
+    let marks = server.mock(|when, then| {
+        when.method(POST).path("/v1/chat/completions").is_true(asks("The numbered points mark"));
+        then.status(200).json_body(reply("{'trajectory': [0, 1]}"));
+    });
+    let config =
+        ProviderConfig::new(ProviderKind::OpenAi, "test-model").with_base_url(format!("{}/v1", server.base_url()));
+    let options = HttpOptions {
+        request_timeout: Duration::from_secs(5),
+        retry: RetryPolicy { max_attempts: 1, ..RetryPolicy::default() },
+        use_system_proxy: false,
+    };
+    let vlm = VlmSetup {
+        selector: Arc::new(HttpSelector::new(config, options).unwrap()),
+        prompt: PromptTemplate::default(),
+        deadline: Duration::from_secs(10),
+    };
+    let protocol =
+        Protocol { scenarios: vec![ScenarioKind::Crosswalk], frames: 1, repetitions: 1, ..Protocol::default() };
+    let methods = vec![
+        MethodSpec::new("random / vlm", RandomStraight::default(), SelectorKind::Vlm),
+        MethodSpec::new("random / heuristic", RandomStraight::default(), SelectorKind::Heuristic),
+        MethodSpec::new("cells / vlm", ConvoiCells::default(), SelectorKind::Vlm),
+        MethodSpec::new("VL-TGS / vlm", CvaePooled::default(), SelectorKind::Vlm),
+    ];
+    let cfg =
+        BenchConfig { protocol, methods, selector: SelectorKind::Vlm, figure_frame: 0, world: WorldConfig::default() };
+    let cvae = Generator::embedded().unwrap();
+    let report = run_benchmark(&cfg, &cvae, Some(&vlm), &|_, _| {}).unwrap();
+    lines.assert_calls(2); // the random lines and VL-TGS
+    marks.assert_calls(1);
+    let record = |m: &str| report.records.iter().find(|r| r.method == m).unwrap().clone();
+    // "[0]" names line candidate 0, which is also the heuristic's (goal order) choice
+    assert_eq!(record("random / vlm").score, record("random / heuristic").score, "{:?}", record("random / vlm"));
+    assert!(record("VL-TGS / vlm").score.is_some());
+    // for marks, both named marks are driven through: a two-segment path
+    let cells = record("cells / vlm");
+    assert!(cells.score.is_some(), "{cells:?}");
+    let fig = &report.figures[0];
+    let (_, path) = fig.chosen.iter().find(|(n, _)| n == "cells / vlm").unwrap();
+    assert_eq!(path.as_ref().unwrap().len(), 2);
+}
