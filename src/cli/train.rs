@@ -57,9 +57,10 @@ pub struct TrainArgs {
     /// Frames per step.
     #[arg(long, default_value_t = 16)]
     batch: usize,
-    /// Initial learning rate (Adam).
-    #[arg(long, default_value_t = 1e-4)]
-    lr: f64,
+    /// Initial learning rate (Adam; default 1e-4). With `--resume` it replaces the run's
+    /// initial rate (the decay schedule continues from the run's epoch).
+    #[arg(long)]
+    lr: Option<f64>,
     /// Learning-rate factor applied every `--lr-decay-every` epochs.
     #[arg(long, default_value_t = 0.95)]
     lr_decay: f64,
@@ -75,6 +76,9 @@ pub struct TrainArgs {
     /// Epochs at the start that match ground-truth paths to generated paths by bearing sector.
     #[arg(long, default_value_t = 0)]
     sector_epochs: usize,
+    /// Weight of the max traversability term (MTG: 100).
+    #[arg(long)]
+    traversability_max_weight: Option<f64>,
     /// Seed of the initial weights, the shuffles and the latent noise.
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -138,19 +142,26 @@ fn run_train(args: &TrainArgs) -> anyhow::Result<()> {
     let ckpt_dir = args.checkpoint.clone().unwrap_or_else(|| args.out.with_extension("ckpt"));
     let mut trainer = match &args.resume {
         Some(dir) => {
-            let t = Trainer::resume(&read_checkpoint(dir)?)?;
+            let mut ck = read_checkpoint(dir)?;
+            if let Some(lr) = args.lr {
+                ck.state.config.learning_rate = lr;
+            }
+            let t = Trainer::resume(&ck)?;
             eprintln!("resumed {} at epoch {} (step {})", dir.display(), t.state().epoch, t.state().step);
             t
         }
         None => {
             let mut config = TrainConfig::new(args.config.config());
             config.batch_size = args.batch;
-            config.learning_rate = args.lr;
+            config.learning_rate = args.lr.unwrap_or(1e-4);
             config.lr_decay = args.lr_decay;
             config.lr_decay_every = args.lr_decay_every;
             config.seed = args.seed;
             config.latent_noise = args.latent_noise;
             config.sector_epochs = args.sector_epochs;
+            if let Some(w) = args.traversability_max_weight {
+                config.weights.traversability_max = w;
+            }
             if let Some(w) = args.traversability_weight {
                 config.weights.traversability_mean = w;
             }

@@ -75,7 +75,7 @@ pub fn scene_kind(seed: u64) -> ScenarioKind {
 pub fn scene_samples(seed: u64, spec: &DatasetSpec) -> anyhow::Result<Vec<TrainingSample>> {
     let kind = scene_kind(seed);
     let world = generate(kind, seed, &WorldConfig::default())?;
-    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0xDA7A_5E7);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x0DA7_A5E7);
     let (lo, hi) = (world.layout().min, world.layout().max);
     let projection = RangeImageConfig::vlp16();
     let opts = FrameOptions { map: spec.map, image: false, reference_path: false };
@@ -89,7 +89,8 @@ pub fn scene_samples(seed: u64, spec: &DatasetSpec) -> anyhow::Result<Vec<Traini
         }
         let heading = if rng.random_bool(0.7) {
             match world.reference_path_world(&p) {
-                Ok(route) => route_heading(&route, &p).unwrap_or_else(|| rng.random_range(-3.14..3.14)),
+                Ok(route) => route_heading(&route, &p)
+                    .unwrap_or_else(|| rng.random_range(-std::f64::consts::PI..std::f64::consts::PI)),
                 Err(_) => continue,
             }
         } else {

@@ -332,8 +332,11 @@ impl Trainer {
     }
 }
 
+/// The first convolution's patches, their `(h, w)`, and the velocity rows of a batch.
+type BatchInputs = (Vec<f32>, [usize; 2], Vec<f32>);
+
 /// Patches of the first convolution and the velocity rows of a batch.
-fn batch_inputs(cfg: &MtgConfig, samples: &[&TrainingSample]) -> Result<(Vec<f32>, [usize; 2], Vec<f32>), CvaeError> {
+fn batch_inputs(cfg: &MtgConfig, samples: &[&TrainingSample]) -> Result<BatchInputs, CvaeError> {
     let mut pixels = Vec::with_capacity(samples.len() * cfg.scans * cfg.rows * cfg.columns);
     let mut vel = Vec::with_capacity(samples.len() * 2 * cfg.velocity_samples);
     for (i, s) in samples.iter().enumerate() {
