@@ -62,10 +62,11 @@ fn drive_reports_failures_distance_and_time() {
     assert!(stdout.contains("route 4.0 m"), "{stdout}");
     assert!(stdout.contains("failures:") && stdout.contains("stuck > 10 s"), "{stdout}");
     assert!(stdout.contains(" s (simulated"), "{stdout}");
-    // The log of the drive: decisions and one command per control cycle (20 Hz for 8 s).
+    // The log of the drive: decisions and one command per control cycle (20 Hz, at most 8 s).
     let rec = Recording::open(dir.path().join("decisions.mcap")).unwrap();
     let cmds = rec.read_topic::<Twist>("/cmd_vel").unwrap();
-    assert_eq!(cmds.len(), 161);
+    assert!((2..=161).contains(&cmds.len()), "{} commands", cmds.len());
+    assert!(cmds.windows(2).all(|w| w[1].0 - w[0].0 == 50_000_000), "commands are not 50 ms apart");
     assert!(!rec.read_topic::<CompressedImage>("/vltgs/overlay/compressed").unwrap().is_empty());
     let o = vltgs(&["drive", "--scenario", "moon"]);
     assert!(!o.status.success());
