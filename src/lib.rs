@@ -30,6 +30,8 @@ pub use vltgs_candidates as candidates;
 pub use vltgs_core as core;
 pub use vltgs_cvae as cvae;
 pub use vltgs_dwa as dwa;
+pub use vltgs_eval as eval;
+pub use vltgs_husky as husky;
 pub use vltgs_io as io;
 pub use vltgs_metrics as metrics;
 pub use vltgs_overlay as overlay;

@@ -15,20 +15,38 @@ struct Cli {
 // One variant per subcommand; each lives in its own module under `src/cli/`.
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Run the whole VL-TGS pipeline on the four fixture scenes and write pictures and a score table.
+    Demo(cli::demo::DemoArgs),
+    /// Run the VL-TGS loop on a recording in real time and write the decision log (MCAP).
+    Plan(cli::plan::PlanArgs),
+    /// Drive the VL-TGS loop in closed loop in the simulator; print failures, distance and time.
+    Drive(cli::drive::DriveArgs),
     /// Compare a candidate path with a reference path (Fréchet, Hausdorff, traversability).
     Metrics(cli::metrics::MetricsArgs),
     /// Write a simulated scene as a ROS 2 recording (MCAP) that Foxglove and `ros2 bag` open.
     Sim(cli::sim::SimArgs),
     /// Ask a vision-language model to pick one of the numbered trajectories drawn on an image.
     Select(cli::select::SelectArgs),
+    /// Generate training frames for the MTG generator from the simulator.
+    Dataset(cli::dataset::DatasetArgs),
+    /// Train the MTG generator on `vltgs dataset` frames, or score weights with `--eval`.
+    Train(cli::train::TrainArgs),
+    /// Reproduce the paper's Table I and ablations on the simulator (VL-TGS vs MTG, PIVOT, CoNVOI).
+    BenchNav(cli::bench_nav::BenchNavArgs),
 }
 
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Demo(args) => cli::demo::run(&args),
+        Command::Plan(args) => cli::plan::run(&args),
+        Command::Drive(args) => cli::drive::run(&args),
         Command::Metrics(args) => cli::metrics::run(&args),
         Command::Sim(args) => cli::sim::run(&args),
         Command::Select(args) => cli::select::run(&args),
+        Command::Dataset(args) => cli::dataset::run(&args),
+        Command::Train(args) => cli::train::run(&args),
+        Command::BenchNav(args) => cli::bench_nav::run(&args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
