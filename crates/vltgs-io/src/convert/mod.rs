@@ -143,7 +143,8 @@ const PALETTE: [[f32; 3]; 8] = [
 impl MarkerArray {
     /// Candidate paths for Foxglove or RViz: a `DELETEALL` (so the previous set disappears),
     /// then per path a `LINE_STRIP` (`id` = index, line width `width_m` metres) and a text
-    /// marker with its number (1-based, as the overlay numbers them) at its end.
+    /// marker with its number (from 0, as the overlay and the paper number them: 0 = the one
+    /// ending closest to the goal when the paths are in goal order) at its end.
     pub fn from_paths(paths: &[Path2], header: Header, ns: &str, width_m: f64) -> Self {
         let mut markers =
             vec![Marker { header: header.clone(), ns: ns.into(), action: Marker::DELETEALL, ..Default::default() }];
@@ -172,7 +173,7 @@ impl MarkerArray {
                 pose: Pose { position: Point { z: 0.3, ..end }, orientation: Quaternion::default() },
                 scale: Vector3 { x: 0.0, y: 0.0, z: 0.4 },
                 color,
-                text: (i + 1).to_string(),
+                text: i.to_string(),
                 ..Default::default()
             });
         }
@@ -253,7 +254,8 @@ mod tests {
         let arr = MarkerArray::from_paths(&[p.clone(), q.clone()], Header::default(), "candidates", 0.1);
         assert_eq!(arr.markers.len(), 5);
         assert_eq!(arr.markers[0].action, Marker::DELETEALL);
-        assert_eq!(arr.markers[4].text, "2");
+        assert_eq!(arr.markers[2].text, "0");
+        assert_eq!(arr.markers[4].text, "1");
         assert_eq!(arr.line_strips().unwrap(), vec![p, q]);
     }
 }
