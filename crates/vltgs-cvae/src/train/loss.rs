@@ -343,7 +343,9 @@ mod tests {
         let f = field();
         let w = LossWeights::default();
         let generated: Vec<Vec<[f64; 2]>> = [-2.0, -0.7, 0.3, 1.1, 2.5].iter().map(|k| line(*k, 16)).collect();
-        let truth = vec![line(0.9, 16), line(-1.8, 16)];
+        // Not mirror images of each other: equal matched distances would tie the max, where the
+        // loss has no derivative.
+        let truth = vec![line(0.9, 16), line(-1.6, 16)];
         let (_, grad) = waypoint_losses(&generated, &truth, &f, &w);
         let total = |g: &Vec<Vec<[f64; 2]>>| waypoint_losses(g, &truth, &f, &w).0.weighted(&w);
         let e = 1e-6;
