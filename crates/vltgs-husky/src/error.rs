@@ -70,6 +70,14 @@ pub enum HuskyError {
     /// Core geometry refused a value.
     #[error("geometry: {0}")]
     Core(#[from] vltgs_core::CoreError),
+    /// A live ROS 2 participant, topic, subscription or publication failed (feature `ros2`).
+    #[error("ROS 2 {topic}: {reason}")]
+    Ros2 {
+        /// The topic (or `participant` for the DDS participant itself).
+        topic: String,
+        /// What went wrong.
+        reason: String,
+    },
     /// An image could not be encoded or written.
     #[error("image {}: {source}", .path.display())]
     Image {

@@ -53,7 +53,8 @@
 //!   (one request in flight, the next prompted as soon as an answer returns).
 //!   [`run_simulated`]: the same loop on a simulated clock with a modelled selector latency.
 //! - [`Robot`]: the source/sink trait; [`ReplayRobot`] (MCAP recordings), [`sim::SimRobot`]
-//!   (closed loop in vltgs-sim, with failure detection). A live ROS 2 source is not written yet.
+//!   (closed loop in vltgs-sim, with failure detection), and, with the cargo feature `ros2`,
+//!   `ros2::Ros2Robot` (a live robot over pure-Rust DDS: the profile's topics in, `cmd_vel` out).
 //! - [`log::DecisionLog`]: the decision log as MCAP; [`scene`]: the fixture scenes;
 //!   [`demo`] and [`drive`]: what `vltgs demo` and `vltgs drive` run.
 
@@ -66,6 +67,8 @@ pub mod msgs;
 mod perception;
 mod profile;
 mod robot;
+#[cfg(feature = "ros2")]
+pub mod ros2;
 mod runner;
 pub mod scene;
 mod selection;
