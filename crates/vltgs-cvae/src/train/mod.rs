@@ -24,7 +24,7 @@
 //! assert!(later.total < first.total);
 //! let generator = trainer.generator()?; // ready for inference or `save`
 //! # let _ = generator;
-//! # Ok::<(), vltgs_cvae::CvaeError>(())
+//! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
 mod eval;
