@@ -45,6 +45,16 @@ fn dataset_train_resume_and_eval() {
         assert!((0.0..=1.0).contains(&t) && (0.0..=1.0).contains(&c), "{key}: {v}");
         assert_eq!(v[key]["frames"], 6);
     }
+    // the constant baselines are scored beside the weights; a constant never moves with the scan
+    let rows = v.as_object().unwrap();
+    for prefix in ["constant: best straight fan", "constant: mean of the trained paths"] {
+        let (_, row) =
+            rows.iter().find(|(k, _)| k.starts_with(prefix)).unwrap_or_else(|| panic!("no {prefix} row: {v}"));
+        assert_eq!(row["scan_sensitivity_m"], 0.0, "{prefix}: {row}");
+        assert_eq!(row["spread_m"], 0.0, "{prefix}: {row}");
+        assert!((0.0..=1.0).contains(&row["obstacle_contact"].as_f64().unwrap()));
+    }
+    assert!(v["trained"]["scan_sensitivity_m"].as_f64().unwrap() >= 0.0);
 
     let half = dir.path().join("h.bpk");
     ok(&["train", "--convert", "--weights", o, "--half", "--out", half.to_str().unwrap()]);

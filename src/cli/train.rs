@@ -10,8 +10,8 @@ use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use vltgs_cvae::train::{
-    Checkpoint, DistanceField, EvalReport, LossReport, TrainConfig, TrainState, Trainer, TrainingSample, evaluate,
-    straight_fan,
+    Checkpoint, DistanceField, EvalOptions, EvalReport, LossReport, TrainConfig, TrainState, Trainer, TrainingSample,
+    best_straight_fan, evaluate, evaluate_constant, evaluate_generator, mean_paths,
 };
 use vltgs_cvae::{Generator, MtgConfig};
 
@@ -70,9 +70,10 @@ pub struct TrainArgs {
     /// Weight of the mean traversability term (MTG: 1e5).
     #[arg(long)]
     traversability_weight: Option<f64>,
-    /// Scale of the latent noise during training (1 = as published).
-    #[arg(long, default_value_t = 1.0)]
-    latent_noise: f64,
+    /// Scale of the latent noise during training (default 1, as published; 0 trains on `z = μ`,
+    /// as inference runs). With `--resume` it replaces the run's scale.
+    #[arg(long)]
+    latent_noise: Option<f64>,
     /// Epochs at the start that match ground-truth paths to generated paths by bearing sector.
     #[arg(long, default_value_t = 0)]
     sector_epochs: usize,
@@ -109,6 +110,9 @@ pub struct TrainArgs {
     /// Print the `--eval` figures as JSON.
     #[arg(long)]
     json: bool,
+    /// With `--eval`: also score these weights (e.g. an earlier release) in the same table.
+    #[arg(long)]
+    compare: Vec<PathBuf>,
 }
 
 /// Runs `vltgs train`.
@@ -146,6 +150,9 @@ fn run_train(args: &TrainArgs) -> anyhow::Result<()> {
             if let Some(lr) = args.lr {
                 ck.state.config.learning_rate = lr;
             }
+            if let Some(noise) = args.latent_noise {
+                ck.state.config.latent_noise = noise;
+            }
             let t = Trainer::resume(&ck)?;
             eprintln!("resumed {} at epoch {} (step {})", dir.display(), t.state().epoch, t.state().step);
             t
@@ -157,7 +164,7 @@ fn run_train(args: &TrainArgs) -> anyhow::Result<()> {
             config.lr_decay = args.lr_decay;
             config.lr_decay_every = args.lr_decay_every;
             config.seed = args.seed;
-            config.latent_noise = args.latent_noise;
+            config.latent_noise = args.latent_noise.unwrap_or(1.0);
             config.sector_epochs = args.sector_epochs;
             if let Some(w) = args.traversability_max_weight {
                 config.weights.traversability_max = w;
@@ -252,52 +259,62 @@ fn run_eval(args: &TrainArgs) -> anyhow::Result<()> {
         Some(w) => Generator::load(w).with_context(|| format!("loading {}", w.display()))?,
         None => Generator::embedded()?,
     };
-    let random = Generator::random(trained.config().clone(), 12345)?;
+    let opts = EvalOptions { coverage_threshold_m: args.coverage_threshold, ..EvalOptions::default() };
     let (k, n) = (trained.config().paths, trained.config().waypoints);
     let t0 = Instant::now();
-    let trained_paths = generate_all(&trained, &samples)?;
-    let per_frame_ms = t0.elapsed().as_secs_f64() * 1e3 / samples.len() as f64;
-    let random_paths = generate_all(&random, &samples)?;
-    let fan: Vec<_> = samples.iter().map(|_| straight_fan(k, n, 10.0, 40f64.to_radians())).collect();
-    let thr = args.coverage_threshold;
-    let rows = [
-        ("trained", evaluate(&trained_paths, &samples, thr)?),
-        ("random init", evaluate(&random_paths, &samples, thr)?),
-        ("straight fan (5 x 10 m, ±40°)", evaluate(&fan, &samples, thr)?),
-    ];
+    let (trained_report, trained_paths) = evaluate_generator(&trained, &samples, &opts)?;
+    let per_frame_ms = t0.elapsed().as_secs_f64() * 1e3 / (2 * samples.len()) as f64;
+    let mut rows: Vec<(String, EvalReport)> = vec![("trained".into(), trained_report)];
+    for w in &args.compare {
+        let g = Generator::load(w).with_context(|| format!("loading {}", w.display()))?;
+        let name = w.file_name().map_or_else(|| w.display().to_string(), |f| f.to_string_lossy().into_owned());
+        rows.push((format!("compare: {name}"), evaluate_generator(&g, &samples, &opts)?.0));
+    }
+    let (fan, half, length) = best_straight_fan(&samples, k, n, &opts)?;
+    rows.push((
+        format!("constant: best straight fan ({k} x {length:.0} m, ±{:.0}°)", half.to_degrees()),
+        evaluate_constant(&fan, &samples, &opts)?,
+    ));
+    rows.push((
+        "constant: mean of the trained paths".into(),
+        evaluate_constant(&mean_paths(&trained_paths), &samples, &opts)?,
+    ));
+    let random = Generator::random(trained.config().clone(), 12345)?;
+    rows.push(("random init".into(), evaluate_generator(&random, &samples, &opts)?.0));
+    // what a generator that knew the map would give: the label paths themselves (up to 5 per
+    // frame, on the true geometric map), for scale
+    let labels: Vec<Vec<vltgs_core::Path2>> = samples.iter().map(|s| s.paths.clone()).collect();
+    rows.push(("ground truth: the label paths (true map)".into(), evaluate(&labels, None, &samples, &opts)?));
     if args.json {
         let obj: serde_json::Map<String, serde_json::Value> =
-            rows.iter().map(|(name, r)| (name.to_string(), serde_json::to_value(r).unwrap_or_default())).collect();
+            rows.iter().map(|(name, r)| (name.clone(), serde_json::to_value(r).unwrap_or_default())).collect();
         println!("{}", serde_json::Value::Object(obj));
         return Ok(());
     }
     let r0: &EvalReport = &rows[0].1;
     println!(
-        "{} held-out frames, {} ground-truth paths, coverage threshold {thr} m (average Hausdorff); {:.1} ms per frame",
-        r0.frames, r0.truth_paths, per_frame_ms
+        "{} held-out frames, {} ground-truth paths, coverage threshold {} m (average Hausdorff), contact within {} m; {:.1} ms per frame",
+        r0.frames, r0.truth_paths, opts.coverage_threshold_m, opts.half_width_m, per_frame_ms
     );
-    println!("| generator | traversability | coverage | matched distance | diversity |");
-    println!("|---|---|---|---|---|");
+    println!(
+        "| generator | traversability | coverage | matched distance | diversity | obstacle contact | scan sensitivity | spread |"
+    );
+    println!("|---|---|---|---|---|---|---|---|");
     for (name, r) in &rows {
+        // the label paths have no scans to swap: no sensitivity figure
+        let sensitivity =
+            if name.starts_with("ground truth") { "–".to_string() } else { format!("{:.2} m", r.scan_sensitivity_m) };
         println!(
-            "| {name} | {:.1} % | {:.1} % | {:.2} m | {:.2} m |",
+            "| {name} | {:.1} % | {:.1} % | {:.2} m | {:.2} m | {:.1} % | {sensitivity} | {:.2} m |",
             100.0 * r.traversability,
             100.0 * r.coverage,
             r.matched_distance_m,
-            r.diversity_m
+            r.diversity_m,
+            100.0 * r.obstacle_contact,
+            r.spread_m
         );
     }
     Ok(())
-}
-
-fn generate_all(generator: &Generator, samples: &[TrainingSample]) -> anyhow::Result<Vec<Vec<vltgs_core::Path2>>> {
-    let mut out = Vec::with_capacity(samples.len());
-    for chunk in samples.chunks(16) {
-        let images: Vec<_> = chunk.iter().map(|s| s.image.clone()).collect();
-        let vels: Vec<&[vltgs_core::Twist2]> = chunk.iter().map(|s| s.velocities.as_slice()).collect();
-        out.extend(generator.generate_batch(&images, &vels)?);
-    }
-    Ok(out)
 }
 
 fn write_checkpoint(dir: &Path, ck: &Checkpoint) -> anyhow::Result<()> {

@@ -22,19 +22,23 @@
 //! unless a function says otherwise. Nothing here does I/O.
 
 mod cloud;
+mod distance;
 mod error;
 mod gps;
 mod grid;
 mod path;
 mod pose;
+mod search;
 mod twist;
 
 pub use cloud::{LidarPoint, PointCloud};
+pub use distance::{DistanceTransform, squared_distance_transform};
 pub use error::CoreError;
 pub use gps::{EnuPoint, GeoFix, LocalTangentPlane};
 pub use grid::{ClassInfo, ClassTable, GridMap, SemanticClass};
 pub use path::Path2;
 pub use pose::Pose2;
+pub use search::{Cell, CostField, grid_astar};
 pub use twist::Twist2;
 
 /// A 2-D point in metres, in whatever frame its owner documents.

@@ -81,6 +81,43 @@ pub struct MtgConfig {
     /// `RNNDecoder` does (then every coordinate is within ±1, the authors' normalised units).
     #[config(default = true)]
     pub cumulative: bool,
+    /// `true`: the network sees `INVERSE_RANGE_SCALE / max(r, 1 m)` instead of the range `r` in
+    /// metres (0 where there is no return). Raw ranges run up to 100 m, with "no return" at 0
+    /// next to "very near"; inverse range puts near geometry, which decides where a path can
+    /// go, at the large values and far returns and misses together near 0. `false` (the
+    /// authors' network, and weight files written before the option) feeds metres.
+    #[config(default = false)]
+    pub inverse_range: bool,
+}
+
+/// The numerator of [`MtgConfig::inverse_range`]'s input, metres (1 at 4 m, 4 at 1 m).
+pub const INVERSE_RANGE_SCALE: f32 = 4.0;
+
+impl MtgConfig {
+    /// Reads a configuration from JSON (a weight file's metadata, a reference fixture); fields
+    /// added after a file was written take the value that reproduces how it was trained
+    /// (`inverse_range: false`: files from before the option fed metres).
+    pub fn from_json(json: &str) -> Result<Self, CvaeError> {
+        let bad = |e: serde_json::Error| CvaeError::Config(format!("configuration JSON: {e}"));
+        let mut value: serde_json::Value = serde_json::from_str(json).map_err(bad)?;
+        if let Some(obj) = value.as_object_mut() {
+            obj.entry("inverse_range").or_insert(serde_json::Value::Bool(false));
+        }
+        serde_json::from_value(value).map_err(bad)
+    }
+
+    /// The range image as the network sees it (see [`MtgConfig::inverse_range`]).
+    pub fn network_input<'a>(&self, ranges: &'a [f32]) -> std::borrow::Cow<'a, [f32]> {
+        if !self.inverse_range {
+            return std::borrow::Cow::Borrowed(ranges);
+        }
+        std::borrow::Cow::Owned(
+            ranges
+                .iter()
+                .map(|&r| if r > 0.0 && r.is_finite() { INVERSE_RANGE_SCALE / r.max(1.0) } else { 0.0 })
+                .collect(),
+        )
+    }
 }
 
 impl MtgConfig {
@@ -114,6 +151,7 @@ impl MtgConfig {
             .with_fusion_hidden(256)
             .with_decoder_hidden(256)
             .with_step_hidden([128, 32])
+            .with_inverse_range(true)
     }
 
     /// A very small network for tests and examples (well under 0.1 M parameters), on a 16 x 64

@@ -252,7 +252,7 @@ impl Generator {
             vel.extend(self.velocity_row(history)?);
         }
         let b = images.len();
-        let (patches, size) = unfold_conv1(&pixels, b, cfg.scans, cfg.rows, cfg.columns);
+        let (patches, size) = unfold_conv1(&cfg.network_input(&pixels), b, cfg.scans, cfg.rows, cfg.columns);
         let rows = patches.len() / (b * size[0] * size[1]);
         let patches = Tensor::<3>::from_data(TensorData::new(patches, [b, rows, size[0] * size[1]]), &self.device);
         let vel = Tensor::<2>::from_data(TensorData::new(vel, [b, 2 * cfg.velocity_samples]), &self.device);
@@ -330,7 +330,7 @@ impl Generator {
             out.push((name, t.elapsed().as_secs_f64() * 1e3));
             t = std::time::Instant::now();
         };
-        let (patches, size) = unfold_conv1(image.data(), 1, cfg.scans, cfg.rows, cfg.columns);
+        let (patches, size) = unfold_conv1(&cfg.network_input(image.data()), 1, cfg.scans, cfg.rows, cfg.columns);
         let rows = patches.len() / (size[0] * size[1]);
         let patches = Tensor::<3>::from_data(TensorData::new(patches, [1, rows, size[0] * size[1]]), &self.device);
         let vel = self.velocity_row(velocities).unwrap_or_default();

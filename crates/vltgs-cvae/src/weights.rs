@@ -62,8 +62,8 @@ pub(crate) fn read_config(bytes: &Bytes) -> Result<MtgConfig, CvaeError> {
         )));
     }
     let json = meta.get(CONFIG_KEY).ok_or_else(|| CvaeError::WeightFormat("no stored configuration".into()))?;
-    let config: MtgConfig =
-        serde_json::from_str(json).map_err(|e| CvaeError::WeightFormat(format!("stored configuration: {e}")))?;
+    let config =
+        MtgConfig::from_json(json).map_err(|e| CvaeError::WeightFormat(format!("stored configuration: {e}")))?;
     config.validate()?;
     Ok(config)
 }

@@ -17,7 +17,7 @@ fn fixture(name: &str) -> PathBuf {
 fn torch_state_dict_imports_and_matches_torch_outputs() {
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(fixture("mtg_tiny_torch.json")).unwrap()).unwrap();
-    let cfg: MtgConfig = serde_json::from_value(json["config"].clone()).unwrap();
+    let cfg = MtgConfig::from_json(&json["config"].to_string()).unwrap();
     assert_eq!(cfg, MtgConfig::tiny());
     let floats =
         |key: &str| -> Vec<f32> { json[key].as_array().unwrap().iter().map(|v| v.as_f64().unwrap() as f32).collect() };

@@ -1,7 +1,7 @@
 //! The obstacle grid of one control cycle: obstacle points binned in the robot frame, and a
 //! Euclidean distance field over them, built once and then queried by every rollout.
 
-use vltgs_core::{Point2, PointCloud, Pose2};
+use vltgs_core::{DistanceTransform, Point2, PointCloud, Pose2};
 
 use crate::footprint::Shape;
 use crate::{DwaConfig, DwaError, LidarFilter};
@@ -57,11 +57,7 @@ struct Scratch {
     fill: Vec<u32>,
     block_boxes: Vec<[f64; 4]>,
     staged: Vec<Point2>,
-    sq: Vec<f64>,
-    line_in: Vec<f64>,
-    line_out: Vec<f64>,
-    v: Vec<usize>,
-    z: Vec<f64>,
+    dt: DistanceTransform,
 }
 
 impl ObstacleField {
@@ -270,38 +266,14 @@ impl ObstacleField {
         self.distance_transform();
     }
 
-    /// Exact squared Euclidean distance transform of the occupied cells (Felzenszwalb &
-    /// Huttenlocher 2012, "Distance Transforms of Sampled Functions"), rows then columns.
+    /// Exact Euclidean distance transform of the occupied cells (the workspace's one transform,
+    /// [`vltgs_core::DistanceTransform`], with its scratch kept between rebuilds).
     fn distance_transform(&mut self) {
         let n = self.side;
-        let sc = &mut self.scratch;
-        sc.sq.clear();
-        sc.sq.resize(n * n, f64::INFINITY);
-        sc.line_in.resize(n, 0.0);
-        sc.line_out.resize(n, 0.0);
-        sc.v.resize(n, 0);
-        sc.z.resize(n + 1, 0.0);
-        for row in 0..n {
-            let mut any = false;
-            for x in 0..n {
-                let c = row * n + x;
-                let occupied = self.cell_start[c + 1] > self.cell_start[c];
-                any |= occupied;
-                sc.line_in[x] = if occupied { 0.0 } else { f64::INFINITY };
-            }
-            if any {
-                edt_1d(&sc.line_in, &mut sc.line_out, &mut sc.v, &mut sc.z);
-                sc.sq[row * n..(row + 1) * n].copy_from_slice(&sc.line_out);
-            }
-        }
-        for x in 0..n {
-            for y in 0..n {
-                sc.line_in[y] = sc.sq[y * n + x];
-            }
-            edt_1d(&sc.line_in, &mut sc.line_out, &mut sc.v, &mut sc.z);
-            for y in 0..n {
-                self.distance[y * n + x] = (sc.line_out[y].sqrt() * self.resolution) as f32;
-            }
+        let starts = &self.cell_start;
+        let sq = self.scratch.dt.squared(n, n, |c| starts[c + 1] > starts[c]);
+        for (d, s) in self.distance.iter_mut().zip(sq) {
+            *d = (s.sqrt() * self.resolution) as f32;
         }
     }
 
@@ -386,54 +358,6 @@ pub(crate) enum CellVisit {
     Stop,
     /// Look at each of its points.
     Points,
-}
-
-/// 1-D squared distance transform of `f` (0 at sites, ∞ elsewhere or any sampled cost) into
-/// `d`, using the lower envelope of parabolas; all-∞ input gives all-∞ output.
-fn edt_1d(f: &[f64], d: &mut [f64], v: &mut [usize], z: &mut [f64]) {
-    let n = f.len();
-    let mut k: usize = 0;
-    let mut found = false;
-    for q in 0..n {
-        if !f[q].is_finite() {
-            continue;
-        }
-        if !found {
-            found = true;
-            v[0] = q;
-            z[0] = f64::NEG_INFINITY;
-            z[1] = f64::INFINITY;
-            continue;
-        }
-        let qf = q as f64;
-        loop {
-            let p = v[k] as f64;
-            let s = ((f[q] + qf * qf) - (f[v[k]] + p * p)) / (2.0 * (qf - p));
-            if s <= z[k] {
-                // z[0] is -∞, so this never pops the first parabola.
-                k -= 1;
-            } else {
-                k += 1;
-                v[k] = q;
-                z[k] = s;
-                z[k + 1] = f64::INFINITY;
-                break;
-            }
-        }
-    }
-    if !found {
-        d.iter_mut().for_each(|x| *x = f64::INFINITY);
-        return;
-    }
-    let mut k = 0;
-    for (q, out) in d.iter_mut().enumerate() {
-        let qf = q as f64;
-        while z[k + 1] < qf {
-            k += 1;
-        }
-        let dq = qf - v[k] as f64;
-        *out = dq * dq + f[v[k]];
-    }
 }
 
 #[cfg(test)]

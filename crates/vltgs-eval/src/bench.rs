@@ -86,6 +86,9 @@ pub struct FrameRecord {
     pub candidates: usize,
     /// Its score, or `None` when the method failed on this frame.
     pub score: Option<Score>,
+    /// The best semantic traversability among the final round's candidates (each scored as the
+    /// chosen path is), or `None` when the method failed: what a perfect selector could reach.
+    pub best_candidate_traversability: Option<f64>,
     /// Why it failed.
     pub error: Option<String>,
 }
@@ -120,7 +123,13 @@ pub struct Cell {
     pub compared_length_m: Summary,
     /// Mean number of candidates offered to the selector.
     pub candidates_mean: f64,
+    /// Share of the frames (failed ones count as misses) whose candidate set holds a path of at
+    /// least [`CANDIDATE_CEILING_TRAVERSABILITY`] semantic traversability.
+    pub good_candidate_share: f64,
 }
+
+/// The traversability a candidate must reach for [`Cell::good_candidate_share`] (0.95).
+pub const CANDIDATE_CEILING_TRAVERSABILITY: f64 = 0.95;
 
 /// The paper's improvement of one method over another (see [`improvement_percent`]).
 #[derive(Debug, Clone, Serialize)]
@@ -301,15 +310,21 @@ pub fn run_benchmark(
                         frame: frame.index,
                         candidates: 0,
                         score: None,
+                        best_candidate_traversability: None,
                         error: None,
                     };
                     match outcome.and_then(|(set, c)| {
                         let s = score_path(&c.path, &f.reference_path, &f.semantic_map)?;
-                        Ok((set, c, s))
+                        let mut best = 0.0f64;
+                        for p in &set.paths {
+                            best = best.max(score_path(p, &f.reference_path, &f.semantic_map)?.traversability);
+                        }
+                        Ok((set, c, s, best))
                     }) {
-                        Ok((set, c, s)) => {
+                        Ok((set, c, s, best)) => {
                             rec.candidates = set.len();
                             rec.score = Some(s);
+                            rec.best_candidate_traversability = Some(best);
                             if want_figure {
                                 if m.name == "VL-TGS" {
                                     vltgs = Some((set, c.index));
@@ -364,6 +379,16 @@ fn summarise(config: &BenchConfig, records: Vec<FrameRecord>, figures: Vec<Figur
                 frechet_m: Summary::of(&f),
                 compared_length_m: Summary::of(&scored.iter().map(|s| s.compared_length_m).collect::<Vec<_>>()),
                 candidates_mean: Summary::of(&c).mean,
+                good_candidate_share: if mine.is_empty() {
+                    0.0
+                } else {
+                    mine.iter()
+                        .filter(|r| {
+                            r.best_candidate_traversability.is_some_and(|b| b >= CANDIDATE_CEILING_TRAVERSABILITY)
+                        })
+                        .count() as f64
+                        / mine.len() as f64
+                },
             });
         }
     }

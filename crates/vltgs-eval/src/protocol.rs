@@ -19,8 +19,7 @@ use vltgs_sim::{Frame, FrameOptions, ODOMETRY_HZ, ScenarioKind, VELOCITY_HISTORY
 
 use crate::EvalError;
 
-/// The first scene seed of the CVAE's training data; benchmark seeds must be below it.
-pub const TRAINING_SEED_START: u64 = 1_000_000;
+pub use vltgs_sim::TRAINING_SEED_START;
 
 /// Which scenes and frames a benchmark covers.
 #[derive(Debug, Clone, PartialEq)]

@@ -112,6 +112,30 @@ pub fn markdown_table(report: &BenchReport) -> String {
         }
         let _ = writeln!(out);
     }
+    let _ = writeln!(
+        out,
+        "\nCandidate sets: share of frames whose candidates hold a path of ≥ {:.0} % semantic traversability (what a perfect selector could pick; failures count as misses):\n",
+        100.0 * crate::bench::CANDIDATE_CEILING_TRAVERSABILITY
+    );
+    let _ = write!(out, "| Method |");
+    for s in &report.scenarios {
+        let _ = write!(out, " {} |", title(s));
+    }
+    let _ = writeln!(out, "\n|---|{}", "---|".repeat(report.scenarios.len()));
+    for name in &main {
+        let _ = write!(out, "| {name} |");
+        for s in &report.scenarios {
+            match report.cell(name, s) {
+                Some(c) => {
+                    let _ = write!(out, " {:.0} % |", 100.0 * c.good_candidate_share);
+                }
+                None => {
+                    let _ = write!(out, " – |");
+                }
+            }
+        }
+        let _ = writeln!(out);
+    }
     let _ = writeln!(out);
     let _ =
         writeln!(out, "### Improvement of VL-TGS (as the paper computes it: over the average of the scenario means)\n");

@@ -44,6 +44,7 @@
 //! [`render_range_image`] give images for a caller to save.
 
 mod camera;
+mod clutter;
 mod error;
 mod frame;
 mod layout;
@@ -58,13 +59,15 @@ mod truth;
 mod world;
 
 pub use camera::{Camera, Pinhole};
+pub use clutter::{ClutterSpec, scatter_clutter};
 pub use error::SimError;
 pub use frame::{Frame, FrameOptions, ODOMETRY_HZ, Odometry, SCANS_PER_FRAME, VELOCITY_HISTORY};
 pub use layout::{Building, Layout, Obstacle, ObstacleKind, Patch, Rect, offset_polyline};
 pub use lidar::{LidarScan, Vlp16};
 pub use raster::STEP_THRESHOLD;
 pub use scenarios::{
-    CampusParams, CornerParams, CrosswalkParams, CurbParams, FlowerBedParams, classes_on_segment, generate,
+    CampusParams, CornerParams, CrosswalkParams, CurbParams, FlowerBedParams, TRAINING_SEED_START, classes_on_segment,
+    generate,
 };
 pub use texture::Material;
 pub use topdown::{MapLayer, class_colour, render_frame, render_map, render_map_layers, render_range_image};

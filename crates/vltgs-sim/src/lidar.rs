@@ -37,6 +37,10 @@ pub struct Vlp16 {
     pub base_from_lidar_xyz: [f64; 3],
     /// Sensor yaw in the base frame, radians.
     pub base_from_lidar_yaw: f64,
+    /// Sensor pitch (positive tilts the front down, REP-103 rotation about y) and roll (about
+    /// x), radians, applied after the yaw. Real mounts are a few degrees off level; the
+    /// generator's training data draws them so that it does not rely on one rig's ring geometry.
+    pub base_from_lidar_pitch_roll: [f64; 2],
 }
 
 impl Default for Vlp16 {
@@ -53,6 +57,7 @@ impl Default for Vlp16 {
             dropout: 0.003,
             base_from_lidar_xyz: [0.0, 0.0, 0.70],
             base_from_lidar_yaw: 0.0,
+            base_from_lidar_pitch_roll: [0.0, 0.0],
         }
     }
 }
@@ -71,6 +76,9 @@ impl Vlp16 {
         in_range("dropout probability", "in [0, 1)", self.dropout, 0.0, 0.999)?;
         for v in self.base_from_lidar_xyz {
             in_range("lidar mount offset (m)", "in [-5, 5] m", v, -5.0, 5.0)?;
+        }
+        for v in self.base_from_lidar_pitch_roll {
+            in_range("lidar mount pitch/roll (rad)", "in [-0.5, 0.5] rad", v, -0.5, 0.5)?;
         }
         Ok(())
     }
@@ -148,6 +156,8 @@ impl World {
         let scan_seed = mix_seed(self.seed, stamp.to_bits());
         let noise = Normal::new(0.0, l.range_noise_sigma.max(0.0))
             .unwrap_or_else(|_| Normal::new(0.0, 0.0).expect("zero sigma is valid"));
+        let [pitch, roll] = l.base_from_lidar_pitch_roll;
+        let (sp, cp, sr, cr) = (pitch.sin() as f32, pitch.cos() as f32, roll.sin() as f32, roll.cos() as f32);
         let elev: Vec<(f32, f32)> = (0..l.rings)
             .map(|r| {
                 let e = l.elevation(r);
@@ -171,7 +181,10 @@ impl World {
                 let mut out = Vec::with_capacity(l.rings);
                 for (ring, &(ce, se)) in elev.iter().enumerate() {
                     let local = Vec3::new(ce * ca, ce * sa, se);
-                    let dir = Vec3::new(cw * local.x - sw * local.y, sw * local.x + cw * local.y, local.z);
+                    // sensor frame -> level frame: roll about x, then pitch about y
+                    let rolled = Vec3::new(local.x, cr * local.y - sr * local.z, sr * local.y + cr * local.z);
+                    let level = Vec3::new(cp * rolled.x + sp * rolled.z, rolled.y, -sp * rolled.x + cp * rolled.z);
+                    let dir = Vec3::new(cw * level.x - sw * level.y, sw * level.x + cw * level.y, level.z);
                     let drop = rng.random::<f64>() < l.dropout;
                     let n = noise.sample(&mut rng) as f32;
                     let hit = self.scene.cast(origin, dir, l.max_range as f32);

@@ -2,7 +2,7 @@
 //! non-traversable cell, sampled bilinearly so that a waypoint gets a gradient (MTG cast
 //! waypoints to integer pixels and so sent none).
 
-use vltgs_core::{GridMap, Point2};
+use vltgs_core::{GridMap, Point2, squared_distance_transform};
 
 /// Signed distance to the nearest obstacle boundary on a grid, metres: positive on traversable
 /// cells (distance from the cell centre to the nearest blocked cell, measured to that cell's
@@ -27,14 +27,17 @@ impl DistanceField {
             .flat_map(|iy| (0..w).map(move |ix| (ix, iy)))
             .map(|(ix, iy)| map.is_cell_traversable(ix, iy))
             .collect();
-        let to_blocked = edt(&free, w, h, |f| !f);
-        let to_free = edt(&free, w, h, |f| f);
+        let blocked: Vec<bool> = free.iter().map(|f| !f).collect();
+        let to_blocked = squared_distance_transform(&blocked, w, h);
+        let to_free = squared_distance_transform(&free, w, h);
         let r = map.resolution();
         let values = free
             .iter()
             .zip(to_blocked.iter().zip(&to_free))
             .map(|(f, (db, df))| {
                 // cell centres are half a cell inside their region: measure to the boundary
+                // a map with no blocked (or no free) cell: far, but finite for the bilinear sample
+                let (db, df) = (db.min(1e12), df.min(1e12));
                 if *f { (db.sqrt() * r - r / 2.0) as f32 } else { -(df.sqrt() * r - r / 2.0) as f32 }
             })
             .collect();
@@ -83,107 +86,10 @@ impl DistanceField {
     }
 }
 
-/// Squared Euclidean distance (in cells) from every cell to the nearest cell where `target(free)`
-/// holds (Felzenszwalb & Huttenlocher's exact two-pass transform). With no target cell at all
-/// the distances are a large constant.
-fn edt(free: &[bool], w: usize, h: usize, target: impl Fn(bool) -> bool) -> Vec<f64> {
-    const FAR: f64 = 1e12;
-    let mut grid: Vec<f64> = free.iter().map(|f| if target(*f) { 0.0 } else { FAR }).collect();
-    let n = w.max(h);
-    let (mut f, mut d, mut v, mut z) = (vec![0.0; n], vec![0.0; n], vec![0usize; n], vec![0.0; n + 1]);
-    for x in 0..w {
-        for y in 0..h {
-            f[y] = grid[y * w + x];
-        }
-        edt_1d(&f[..h], &mut d[..h], &mut v, &mut z);
-        for y in 0..h {
-            grid[y * w + x] = d[y];
-        }
-    }
-    for y in 0..h {
-        f[..w].copy_from_slice(&grid[y * w..(y + 1) * w]);
-        edt_1d(&f[..w], &mut d[..w], &mut v, &mut z);
-        grid[y * w..(y + 1) * w].copy_from_slice(&d[..w]);
-    }
-    grid
-}
-
-/// The 1-D lower envelope of parabolas: `d[q] = min_p (q - p)² + f[p]`.
-fn edt_1d(f: &[f64], d: &mut [f64], v: &mut [usize], z: &mut [f64]) {
-    let n = f.len();
-    if n == 0 {
-        return;
-    }
-    let mut k = 0usize;
-    v[0] = 0;
-    z[0] = f64::NEG_INFINITY;
-    z[1] = f64::INFINITY;
-    for q in 1..n {
-        loop {
-            let p = v[k];
-            let s = ((f[q] + (q * q) as f64) - (f[p] + (p * p) as f64)) / (2.0 * (q as f64 - p as f64));
-            if s <= z[k] && k > 0 {
-                k -= 1;
-                continue;
-            }
-            if s <= z[k] {
-                // k == 0 and the new parabola dominates from the start
-                v[0] = q;
-                z[0] = f64::NEG_INFINITY;
-                z[1] = f64::INFINITY;
-                break;
-            }
-            k += 1;
-            v[k] = q;
-            z[k] = s;
-            z[k + 1] = f64::INFINITY;
-            break;
-        }
-    }
-    k = 0;
-    for (q, out) in d.iter_mut().enumerate() {
-        while z[k + 1] < q as f64 {
-            k += 1;
-        }
-        let p = v[k];
-        *out = (q as f64 - p as f64).powi(2) + f[p];
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use vltgs_core::{ClassTable, Pose2, SemanticClass};
-
-    fn brute(free: &[bool], w: usize, h: usize, target: bool) -> Vec<f64> {
-        (0..h)
-            .flat_map(|y| (0..w).map(move |x| (x, y)))
-            .map(|(x, y)| {
-                let mut best = 1e12f64;
-                for yy in 0..h {
-                    for xx in 0..w {
-                        if free[yy * w + xx] == target {
-                            best = best.min(((x as f64 - xx as f64).powi(2)) + (y as f64 - yy as f64).powi(2));
-                        }
-                    }
-                }
-                best
-            })
-            .collect()
-    }
-
-    #[test]
-    fn exact_transform_matches_brute_force() {
-        let (w, h) = (23, 17);
-        let free: Vec<bool> = (0..w * h).map(|i| (i * 7919 % 31) > 4).collect();
-        for target in [false, true] {
-            let fast = edt(&free, w, h, |f| f == target);
-            let slow = brute(&free, w, h, target);
-            for (a, b) in fast.iter().zip(&slow) {
-                assert!((a - b).abs() < 1e-9, "{a} vs {b}");
-            }
-        }
-    }
 
     #[test]
     fn field_is_signed_and_its_gradient_points_away_from_the_wall() {

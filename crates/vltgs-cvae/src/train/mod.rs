@@ -27,13 +27,17 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+pub mod dataset;
 mod eval;
 mod field;
 mod loss;
 mod sample;
 mod trainer;
 
-pub use eval::{EvalReport, evaluate, straight_fan};
+pub use eval::{
+    EvalOptions, EvalReport, best_straight_fan, evaluate, evaluate_constant, evaluate_generator, generate_with_swaps,
+    lidar_obstacles, mean_paths, point_contact, straight_fan, swap_partner,
+};
 pub use field::DistanceField;
 pub use loss::{
     DIVERSITY_SCALE_M, LossWeights, Matching, TRAVERSABILITY_FAR_M, TRAVERSABILITY_KNEE_M, WaypointTerms,

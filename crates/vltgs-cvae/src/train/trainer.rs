@@ -43,7 +43,7 @@ pub struct TrainConfig {
     /// published; inference always uses `z = μ`).
     pub latent_noise: f64,
     /// Epochs at the start that assign ground-truth paths to generated paths by bearing sector
-    /// ([`Matching::Sectors`] over ±75°) before MTG's nearest matching takes over.
+    /// ([`Matching::Sectors`] over the dataset's target bearings, ±90°) before MTG's nearest matching takes over.
     pub sector_epochs: usize,
     /// Clip the gradient's global norm to this (the waypoint terms are weighted up to 1e5).
     pub grad_clip_norm: Option<f64>,
@@ -267,7 +267,7 @@ impl Trainer {
             )));
         }
         let matching = if self.state.epoch < self.state.config.sector_epochs {
-            Matching::Sectors { half_angle: 75f64.to_radians() }
+            Matching::Sectors { half_angle: super::dataset::DatasetSpec::default().target_bearing }
         } else {
             Matching::Nearest
         };
@@ -373,6 +373,6 @@ fn batch_inputs(cfg: &MtgConfig, samples: &[&TrainingSample]) -> Result<BatchInp
             vel.extend([t.v as f32, t.omega as f32]);
         }
     }
-    let (patches, size) = unfold_conv1(&pixels, samples.len(), cfg.scans, cfg.rows, cfg.columns);
+    let (patches, size) = unfold_conv1(&cfg.network_input(&pixels), samples.len(), cfg.scans, cfg.rows, cfg.columns);
     Ok((patches, size, vel))
 }

@@ -16,6 +16,11 @@ use crate::error::SimError;
 use crate::world::{ScenarioKind, World, WorldConfig};
 use vltgs_core::{Point2, SemanticClass};
 
+/// The seed split, the one place it is set: scene seeds below this are the benchmark's and the
+/// demo's; the generator's training scenes start here and its validation scenes at twice this
+/// (`vltgs_cvae::train::dataset::Split`), so no scene is in two splits.
+pub const TRAINING_SEED_START: u64 = 1_000_000;
+
 /// Generates a world for a scenario from a seed, with parameters drawn from the seed.
 ///
 /// ```

@@ -1,17 +1,14 @@
-//! `vltgs dataset`: training frames for the MTG generator from the simulator.
-
-mod scenes;
+//! `vltgs dataset`: training frames for the MTG generator from the simulator. The recipe is
+//! [`vltgs_cvae::train::dataset`]; this command picks the split and size and writes the shards.
 
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
 
 use anyhow::Context;
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
+use vltgs_cvae::train::dataset::{DatasetSpec, Split as SeedSplit, generate_split};
 use vltgs_cvae::train::{TrainingSample, decode_shard, encode_shard};
-
-pub use scenes::{DatasetSpec, TRAIN_SEED_BASE, VALIDATION_SEED_BASE, scene_samples};
 
 /// Which split: the scene seeds of the two never overlap.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -22,10 +19,19 @@ pub enum Split {
     Val,
 }
 
+impl From<Split> for SeedSplit {
+    fn from(s: Split) -> Self {
+        match s {
+            Split::Train => SeedSplit::Train,
+            Split::Val => SeedSplit::Validation,
+        }
+    }
+}
+
 /// Arguments of `vltgs dataset`.
 #[derive(Debug, Args)]
 pub struct DatasetArgs {
-    /// Samples to write (frames; each has up to four ground-truth paths).
+    /// Samples to write (frames; each has up to five ground-truth paths).
     #[arg(long)]
     samples: usize,
     /// Output directory (created; shards `shard-NNNNN.bin` and `meta.json`).
@@ -37,6 +43,10 @@ pub struct DatasetArgs {
     /// Robot poses drawn per scene.
     #[arg(long, default_value_t = 12)]
     poses_per_scene: usize,
+    /// The first weights' recipe: open scenes, no clutter, the default LiDAR mount, targets
+    /// within ±75° (for comparisons).
+    #[arg(long)]
+    open_scenes: bool,
 }
 
 const SHARD_SAMPLES: usize = 256;
@@ -46,79 +56,68 @@ pub fn run(args: &DatasetArgs) -> anyhow::Result<()> {
     anyhow::ensure!(args.samples > 0, "--samples must be at least 1");
     anyhow::ensure!(args.poses_per_scene > 0, "--poses-per-scene must be at least 1");
     std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
-    let spec = DatasetSpec { poses_per_scene: args.poses_per_scene, ..DatasetSpec::default() };
-    let base = match args.split {
-        Split::Train => TRAIN_SEED_BASE,
-        Split::Val => VALIDATION_SEED_BASE,
-    };
+    let base = if args.open_scenes { DatasetSpec::open_scenes() } else { DatasetSpec::default() };
+    let spec = DatasetSpec { poses_per_scene: args.poses_per_scene, ..base };
     let bar = ProgressBar::new(args.samples as u64);
     bar.set_style(
-        ProgressStyle::with_template("{spinner} {bar:40} {pos}/{len} samples  {per_sec}  ETA {eta}  {msg}")
+        ProgressStyle::with_template("{spinner} {bar:40} {pos}/{len} samples  {per_sec}  ETA {eta}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let started = std::time::Instant::now();
-    // Scenes run in parallel in waves; a wave is large enough to keep both cores busy and small
-    // enough not to overshoot the sample count by much.
-    let per_scene = args.poses_per_scene;
     let mut pending: Vec<TrainingSample> = Vec::new();
-    let mut written = 0usize;
     let mut shards = 0usize;
-    let mut next_seed = base;
-    let mut scenes = 0usize;
-    let failures = Mutex::new(Vec::<String>::new());
-    while written + pending.len() < args.samples {
-        let missing = args.samples - written - pending.len();
-        let wave = (missing.div_ceil(per_scene) + 1).clamp(2, 16) as u64;
-        let seeds: Vec<u64> = (next_seed..next_seed + wave).collect();
-        next_seed += wave;
-        let results: Vec<Vec<TrainingSample>> = seeds
-            .par_iter()
-            .map(|&seed| match scene_samples(seed, &spec) {
-                Ok(s) => {
-                    bar.inc(s.len() as u64);
-                    s
+    let mut write_error = None;
+    let report = generate_split(
+        args.split.into(),
+        args.samples,
+        &spec,
+        |batch| {
+            pending.extend(batch);
+            while pending.len() >= SHARD_SAMPLES {
+                let chunk: Vec<TrainingSample> = pending.drain(..SHARD_SAMPLES).collect();
+                if let Err(e) = write_shard(&args.out, shards, &chunk) {
+                    write_error.get_or_insert(e);
                 }
-                Err(e) => {
-                    failures.lock().unwrap_or_else(|e| e.into_inner()).push(format!("scene {seed}: {e:#}"));
-                    Vec::new()
-                }
-            })
-            .collect();
-        scenes += seeds.len();
-        for s in results {
-            pending.extend(s);
-        }
-        pending.truncate(args.samples - written);
-        while pending.len() >= SHARD_SAMPLES || (written + pending.len() == args.samples && !pending.is_empty()) {
-            let take = pending.len().min(SHARD_SAMPLES);
-            let chunk: Vec<TrainingSample> = pending.drain(..take).collect();
-            write_shard(&args.out, shards, &chunk)?;
-            shards += 1;
-            written += chunk.len();
-        }
-        let failed = failures.lock().unwrap_or_else(|e| e.into_inner()).len();
-        anyhow::ensure!(failed <= scenes / 10 + 2, "too many scenes failed: {:?}", failures.lock().map(|f| f.clone()));
-        bar.set_message(format!("{scenes} scenes"));
+                shards += 1;
+            }
+            Ok(())
+        },
+        &|n| bar.set_position(n.min(args.samples) as u64),
+    )?;
+    if let Some(e) = write_error {
+        return Err(e);
+    }
+    if !pending.is_empty() {
+        write_shard(&args.out, shards, &pending)?;
+        shards += 1;
     }
     bar.finish();
     let meta = serde_json::json!({
         "format": "vltgs dataset shards (vltgs_cvae::train::encode_shard)",
-        "split": format!("{:?}", args.split).to_lowercase(),
-        "samples": written,
+        "recipe": "vltgs_cvae::train::dataset",
+        "split": SeedSplit::from(args.split).name(),
+        "open_scenes": args.open_scenes,
+        "samples": report.samples,
+        "paths": report.paths,
         "shards": shards,
-        "scene_seeds": [base, next_seed - 1],
-        "scenes": scenes,
-        "poses_per_scene": per_scene,
+        "scene_seeds": [report.first_seed, report.last_seed],
+        "scenes": report.scenes,
+        "poses_per_scene": spec.poses_per_scene,
         "map": { "resolution": spec.map.resolution, "x": [spec.map.x_min, spec.map.x_max], "y": [spec.map.y_min, spec.map.y_max] },
         "targets_per_pose": spec.targets_per_pose,
         "target_distance_m": [spec.target_distance_m.0, spec.target_distance_m.1],
         "target_bearing_deg": spec.target_bearing.to_degrees(),
-        "failed_scenes": failures.into_inner().unwrap_or_default(),
+        "clutter_share": spec.clutter_share,
+        "random_mount": spec.mount.is_some(),
+        "failed_scenes": report.failed,
         "wall_time_s": started.elapsed().as_secs_f64(),
     });
     std::fs::write(args.out.join("meta.json"), serde_json::to_string_pretty(&meta)?)?;
     println!(
-        "wrote {written} samples from {scenes} scenes in {shards} shards to {} ({:.0} s)",
+        "wrote {} samples ({} paths) from {} scenes in {shards} shards to {} ({:.0} s)",
+        report.samples,
+        report.paths,
+        report.scenes,
         args.out.display(),
         started.elapsed().as_secs_f64()
     );

@@ -1,0 +1,44 @@
+//! The shipped generator must look at the scene: on held-out scenes (validation seeds that no
+//! training or model-selection run used) it must beat both constant answers, the best straight
+//! fan and the mean of its own paths, on coverage and obstacle contact, and its paths must move
+//! when the scans change.
+
+use vltgs::cvae::Generator;
+use vltgs::cvae::train::dataset::{DatasetSpec, Split, scene_samples};
+use vltgs::cvae::train::{EvalOptions, best_straight_fan, evaluate_constant, evaluate_generator, mean_paths};
+
+#[test]
+fn shipped_weights_beat_the_constant_baselines_on_held_out_scenes() {
+    let spec = DatasetSpec::default();
+    // 1000 seeds past the start of the validation split: outside the 400-frame validation set
+    let first = Split::Validation.first_seed() + 1000;
+    let mut samples = Vec::new();
+    for seed in first..first + 4 {
+        samples.extend(scene_samples(seed, &spec).expect("held-out scene"));
+    }
+    assert!(samples.len() >= 30, "{} frames", samples.len());
+    let g = Generator::embedded().expect("embedded weights");
+    let opts = EvalOptions::default();
+    let (k, n) = (g.config().paths, g.config().waypoints);
+    let (trained, paths) = evaluate_generator(&g, &samples, &opts).unwrap();
+    let (fan, ..) = best_straight_fan(&samples, k, n, &opts).unwrap();
+    let fan = evaluate_constant(&fan, &samples, &opts).unwrap();
+    let mean = evaluate_constant(&mean_paths(&paths), &samples, &opts).unwrap();
+    println!("trained {trained:?}\nbest fan {fan:?}\nmean paths {mean:?}");
+    for (name, c) in [("best straight fan", &fan), ("mean of the trained paths", &mean)] {
+        assert!(
+            trained.coverage >= c.coverage + 0.05,
+            "coverage {:.3} does not beat the {name}'s {:.3}",
+            trained.coverage,
+            c.coverage
+        );
+        assert!(
+            trained.obstacle_contact <= 0.7 * c.obstacle_contact,
+            "obstacle contact {:.3} does not beat the {name}'s {:.3}",
+            trained.obstacle_contact,
+            c.obstacle_contact
+        );
+    }
+    assert!(trained.scan_sensitivity_m >= 0.5, "scan sensitivity {:.2} m", trained.scan_sensitivity_m);
+    assert!(trained.spread_m >= 0.5, "spread {:.2} m", trained.spread_m);
+}
