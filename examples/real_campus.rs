@@ -10,8 +10,9 @@
 
 use anyhow::{Context, Result};
 use image::{RgbImage, imageops};
-use vltgs::core::{ClassTable, GridMap, Point2, Pose2, SemanticClass, Twist2};
+use vltgs::core::{Point2, SemanticClass, Twist2};
 use vltgs::cvae::Generator;
+use vltgs::cvae::train::dataset::DatasetSpec;
 use vltgs::cvae::train::{lidar_obstacles, point_contact, straight_fan};
 use vltgs::overlay::{CameraModel, GroundProjection, Intrinsics, OverlayRenderer, PlumbBob};
 use vltgs::sim::{MapLayer, render_map_layers};
@@ -51,14 +52,7 @@ fn main() -> Result<()> {
     }
 
     // top-down: obstacle returns dark on a light ground, 20 x 20 m ahead
-    let mut map = GridMap::filled(
-        0.1,
-        Pose2::new(-4.0, -10.0, 0.0),
-        200,
-        200,
-        SemanticClass::Sidewalk.id(),
-        ClassTable::geometric(),
-    )?;
+    let mut map = DatasetSpec::default().blank_map()?;
     for o in &obstacles {
         if let Some((ix, iy)) = map.cell_of(o) {
             map.set(ix, iy, SemanticClass::Obstacle.id());

@@ -164,7 +164,7 @@ mod tests {
         #[test]
         fn astar_and_dijkstra_agree(seed in 0u64..500) {
             let (w, h) = (12usize, 9usize);
-            let blocked = |c: Cell| ((c.0 as u64 * 31 + c.1 as u64 * 17 + seed * 7) % 5 == 0) && c != (0, 0);
+            let blocked = |c: Cell| (c.0 as u64 * 31 + c.1 as u64 * 17 + seed * 7).is_multiple_of(5) && c != (0, 0);
             let m = |c: Cell| (!blocked(c)).then(|| 1.0 + ((c.0 + c.1 + seed as usize) % 3) as f64);
             let field = CostField::from_start(w, h, (0, 0), m);
             for goal in [(11, 8), (5, 4), (11, 0), (0, 8)] {

@@ -23,7 +23,8 @@
 //!
 //! # The network (the authors' released MTG, `DiversityDiagAE` with attention)
 //! - LiDAR: a [`RangeImage`] of `C = 3` scans, 16 rows (rings) x 1824 columns over the front
-//!   200°, ranges in metres (0 = no return, > 100 m dropped). Four unpadded convolutions
+//!   200°, ranges in metres (0 = no return, > 100 m dropped); the network sees them as metres or,
+//!   with [`MtgConfig::inverse_range`] (the shipped weights), as `4 / max(r, 1 m)`. Four unpadded convolutions
 //!   (kernels 5, 5, 3, 3, strides (1,2), (1,2), (1,2), (2,2)), flatten, three dense layers.
 //! - Velocities: the last 10 `(v, ω)` flattened, an MLP. Condition `c = [lidar ; velocity]`.
 //! - Encoder: `c → h`, `μ(h)`, `log σ²(h)`. Diversity heads `ẑ_k = a_k ⊙ z_k + b_k` with
@@ -40,12 +41,15 @@
 //! configuration and a format version ([`FORMAT_VERSION`]); [`Generator::load`] builds the
 //! network the file describes and [`Generator::from_bytes_for`] refuses a file made for another
 //! configuration. [`Generator::from_pytorch`] imports the authors' `state_dict` through
-//! burn-store with the name table [`PYTORCH_NAME_MAP`]. No trained weights ship yet, so there is
-//! no `Generator::embedded()`.
+//! burn-store with the name table [`PYTORCH_NAME_MAP`]. [`Generator::embedded`] loads the shipped
+//! `small` weights, trained on this workspace's simulator (`docs/TRAINING.md`: cluttered scenes,
+//! random LiDAR mounts, compared with constant baselines on held-out scenes).
 //!
 //! # Features
 //! - `parallel` (default): multi-threaded flex kernels (rayon).
 //! - `pytorch` (default): PyTorch checkpoint import.
+//! - `train`: the training loop, the dataset recipe (`train::dataset`, on `vltgs-sim`) and the
+//!   validation figures.
 //!
 //! [burn]: https://burn.dev
 

@@ -36,7 +36,7 @@
 //! numbered overlay for line candidates, numbered marks for CoNVOI. [`paper_methods`] is Table
 //! I's rows plus the ablation rows.
 //!
-//! # Protocol ([`Protocol`], [`protocol`](crate::protocol) module docs)
+//! # Protocol ([`Protocol`], [`protocol`] module docs)
 //! Four scenarios x 20 frames x 5 repetitions: a repetition is a scene seed (below
 //! [`TRAINING_SEED_START`], disjoint from the CVAE's training scenes), a frame is a pose along the
 //! scene's reference path. Each chosen path is scored by [`score_path`]: semantic traversability
@@ -56,8 +56,8 @@ mod select;
 mod table;
 
 pub use bench::{
-    BenchConfig, BenchReport, Cell, FigureData, FrameRecord, Improvement, MethodInfo, MethodSpec, paper_methods,
-    run_benchmark,
+    BenchConfig, BenchReport, CANDIDATE_CEILING_TRAVERSABILITY, Cell, FigureData, FrameRecord, Improvement, MethodInfo,
+    MethodSpec, paper_methods, run_benchmark,
 };
 pub use error::EvalError;
 pub use figure::{REFERENCE_COLOUR, method_colour, render_figure};

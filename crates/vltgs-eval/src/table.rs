@@ -52,6 +52,28 @@ fn rows(report: &BenchReport, methods: &[String], out: &mut String) {
     }
 }
 
+/// A method x scenario table of one figure per cell (`–` where `cell` gives none).
+fn per_scenario(
+    report: &BenchReport,
+    methods: &[String],
+    cell: impl Fn(&crate::bench::Cell) -> Option<String>,
+    out: &mut String,
+) {
+    let _ = write!(out, "| Method |");
+    for s in &report.scenarios {
+        let _ = write!(out, " {} |", title(s));
+    }
+    let _ = writeln!(out, "\n|---|{}", "---|".repeat(report.scenarios.len()));
+    for name in methods {
+        let _ = write!(out, "| {name} |");
+        for s in &report.scenarios {
+            let v = report.cell(name, s).and_then(&cell).unwrap_or_else(|| "–".into());
+            let _ = write!(out, " {v} |");
+        }
+        let _ = writeln!(out);
+    }
+}
+
 fn improvements(report: &BenchReport, ours: &str, baselines: &[String], out: &mut String) {
     let _ = writeln!(out, "| {ours} over | Traversability | Fréchet distance |");
     let _ = writeln!(out, "|---|---|---|");
@@ -93,49 +115,13 @@ pub fn markdown_table(report: &BenchReport) -> String {
         out,
         "Both metrics over the same arc length from the robot (the shorter of path and reference); mean compared length, m:\n"
     );
-    let _ = write!(out, "| Method |");
-    for s in &report.scenarios {
-        let _ = write!(out, " {} |", title(s));
-    }
-    let _ = writeln!(out, "\n|---|{}", "---|".repeat(report.scenarios.len()));
-    for name in &main {
-        let _ = write!(out, "| {name} |");
-        for s in &report.scenarios {
-            match report.cell(name, s) {
-                Some(c) if c.n > 0 => {
-                    let _ = write!(out, " {:.1} |", c.compared_length_m.mean);
-                }
-                _ => {
-                    let _ = write!(out, " – |");
-                }
-            }
-        }
-        let _ = writeln!(out);
-    }
+    per_scenario(report, &main, |c| (c.n > 0).then(|| format!("{:.1}", c.compared_length_m.mean)), &mut out);
     let _ = writeln!(
         out,
         "\nCandidate sets: share of frames whose candidates hold a path of ≥ {:.0} % semantic traversability (what a perfect selector could pick; failures count as misses):\n",
         100.0 * crate::bench::CANDIDATE_CEILING_TRAVERSABILITY
     );
-    let _ = write!(out, "| Method |");
-    for s in &report.scenarios {
-        let _ = write!(out, " {} |", title(s));
-    }
-    let _ = writeln!(out, "\n|---|{}", "---|".repeat(report.scenarios.len()));
-    for name in &main {
-        let _ = write!(out, "| {name} |");
-        for s in &report.scenarios {
-            match report.cell(name, s) {
-                Some(c) => {
-                    let _ = write!(out, " {:.0} % |", 100.0 * c.good_candidate_share);
-                }
-                None => {
-                    let _ = write!(out, " – |");
-                }
-            }
-        }
-        let _ = writeln!(out);
-    }
+    per_scenario(report, &main, |c| Some(format!("{:.0} %", 100.0 * c.good_candidate_share)), &mut out);
     let _ = writeln!(out);
     let _ =
         writeln!(out, "### Improvement of VL-TGS (as the paper computes it: over the average of the scenario means)\n");

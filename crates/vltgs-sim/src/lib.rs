@@ -37,7 +37,7 @@
 //!   with shadows), odometry at 10 Hz ([`Odometry`]).
 //! - **Ground truth** ([`Frame`]): semantic and geometric [`vltgs_core::GridMap`]s in the robot
 //!   frame, the goal in the robot frame and as a [`vltgs_core::GeoFix`], and a human-like
-//!   reference path ([`reference`] documents its cost model).
+//!   reference path ([`reference`](mod@reference) documents its cost model).
 //!
 //! Frames are REP-103 (robot: x forward, y left, z up), units metres, seconds, radians. The crate
 //! does no I/O: [`render_frame`], [`render_map_layers`] (several paths and a legend) and

@@ -141,6 +141,22 @@ impl DatasetSpec {
         }
     }
 
+    /// The label map's extent and cells, all free pavement (robot frame): a canvas for drawing
+    /// obstacles into, for tests and pictures of frames that have no simulated map.
+    pub fn blank_map(&self) -> Result<GridMap, CvaeError> {
+        let m = &self.map;
+        let (w, h) = (((m.x_max - m.x_min) / m.resolution).round(), ((m.y_max - m.y_min) / m.resolution).round());
+        GridMap::filled(
+            m.resolution,
+            Pose2::new(m.x_min, m.y_min, 0.0),
+            w as usize,
+            h as usize,
+            vltgs_core::SemanticClass::Sidewalk.id(),
+            vltgs_core::ClassTable::geometric(),
+        )
+        .map_err(|e| CvaeError::Dataset(format!("label map: {e}")))
+    }
+
     fn validate(&self) -> Result<(), CvaeError> {
         let bad = |what: &str| Err(CvaeError::Dataset(format!("dataset spec: {what}")));
         if self.poses_per_scene == 0 || self.targets_per_pose == 0 {
@@ -153,7 +169,11 @@ impl DatasetSpec {
         if !(self.sector > 0.0 && self.target_bearing > 0.0 && self.target_bearing <= std::f64::consts::PI) {
             return bad("bearing sector and limit must be positive, the limit at most π");
         }
-        if !(0.0..=1.0).contains(&self.clutter_share) || self.waypoints < 2 || !(self.max_detour >= 1.0) {
+        if !(0.0..=1.0).contains(&self.clutter_share)
+            || self.waypoints < 2
+            || self.max_detour.is_nan()
+            || self.max_detour < 1.0
+        {
             return bad("clutter share in [0, 1], at least 2 waypoints, detour factor at least 1");
         }
         Ok(())
@@ -402,18 +422,12 @@ pub struct SplitReport {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use vltgs_core::{ClassTable, SemanticClass};
+    use vltgs_core::SemanticClass;
 
     fn open_map() -> GridMap {
-        GridMap::filled(
-            0.1,
-            Pose2::new(-4.0, -10.0, 0.0),
-            200,
-            200,
-            SemanticClass::Sidewalk.id(),
-            ClassTable::geometric(),
-        )
-        .unwrap()
+        let map = DatasetSpec::default().blank_map().unwrap();
+        assert_eq!((map.width(), map.height()), (200, 200));
+        map
     }
 
     #[test]

@@ -149,12 +149,15 @@ pub fn swap_partner(i: usize, n: usize) -> usize {
     if n < 2 { i } else { (i + n / 2) % n }
 }
 
+/// Candidate sets, one per frame.
+pub type FramePaths = Vec<Vec<Path2>>;
+
 /// The generator's paths for every frame, and for every frame with its scans swapped for
 /// [`swap_partner`]'s (velocities kept), in batches of 16.
 pub fn generate_with_swaps(
     generator: &Generator,
     samples: &[TrainingSample],
-) -> Result<(Vec<Vec<Path2>>, Vec<Vec<Path2>>), CvaeError> {
+) -> Result<(FramePaths, FramePaths), CvaeError> {
     let n = samples.len();
     let run = |image_of: &dyn Fn(usize) -> usize| -> Result<Vec<Vec<Path2>>, CvaeError> {
         let mut out = Vec::with_capacity(n);
@@ -303,10 +306,10 @@ fn arc_points(path: &Path2, step: f64) -> Vec<Point2> {
         }
         carry = seg - (s - step);
     }
-    if let Some(last) = pts.last().filter(|_| pts.len() > 1) {
-        if out.last().is_none_or(|q| (q - last).norm() > 1e-9) {
-            out.push(*last);
-        }
+    if let Some(last) = pts.last().filter(|_| pts.len() > 1)
+        && out.last().is_none_or(|q| (q - last).norm() > 1e-9)
+    {
+        out.push(*last);
     }
     out
 }
@@ -361,18 +364,10 @@ pub fn straight_fan(k: usize, n: usize, length_m: f64, half_angle: f64) -> Vec<P
 mod tests {
     use super::*;
     use crate::RangeImage;
-    use vltgs_core::{ClassTable, GridMap, Pose2, SemanticClass, Twist2};
+    use vltgs_core::{Pose2, SemanticClass, Twist2};
 
     fn sample(wall_at_x: Option<usize>) -> TrainingSample {
-        let mut map = GridMap::filled(
-            0.1,
-            Pose2::new(-4.0, -10.0, 0.0),
-            200,
-            200,
-            SemanticClass::Sidewalk.id(),
-            ClassTable::geometric(),
-        )
-        .unwrap();
+        let mut map = super::super::dataset::DatasetSpec::default().blank_map().unwrap();
         if let Some(x) = wall_at_x {
             for iy in 0..200 {
                 map.set(x, iy, SemanticClass::Building.id());

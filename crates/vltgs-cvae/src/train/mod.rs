@@ -35,8 +35,8 @@ mod sample;
 mod trainer;
 
 pub use eval::{
-    EvalOptions, EvalReport, best_straight_fan, evaluate, evaluate_constant, evaluate_generator, generate_with_swaps,
-    lidar_obstacles, mean_paths, point_contact, straight_fan, swap_partner,
+    EvalOptions, EvalReport, FramePaths, best_straight_fan, evaluate, evaluate_constant, evaluate_generator,
+    generate_with_swaps, lidar_obstacles, mean_paths, point_contact, straight_fan, swap_partner,
 };
 pub use field::DistanceField;
 pub use loss::{

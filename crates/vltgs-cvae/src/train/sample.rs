@@ -28,8 +28,8 @@ pub struct TrainingSample {
     /// The **geometric** traversability label around the robot, robot frame, axis-aligned
     /// ([`ClassTable::geometric`]): what LiDAR geometry can tell, as in MTG.
     pub map: GridMap,
-    /// Ground-truth paths (A* on `map` to targets 8-12 m away), robot frame, origin excluded,
-    /// each resampled to the network's waypoint count.
+    /// Ground-truth paths (to reachable targets 8-12 m away on `map`, see [`super::dataset`]),
+    /// robot frame, origin excluded, each resampled to the network's waypoint count.
     pub paths: Vec<Path2>,
     /// Provenance.
     pub source: SampleSource,
