@@ -330,26 +330,12 @@ pub fn label_paths(map: &GridMap, spec: &DatasetSpec, rng: &mut ChaCha8Rng) -> R
     Ok(paths)
 }
 
-/// `n` points evenly spaced by arc length along `path`, after its first point.
+/// `n` points evenly spaced by arc length along `path`, after its first point (the robot's
+/// origin, which waypoints exclude).
 fn resample_excluding_origin(path: &Path2, n: usize) -> Result<Path2, CvaeError> {
-    let pts = path.points();
-    let mut cum = vec![0.0];
-    for w in pts.windows(2) {
-        cum.push(cum.last().copied().unwrap_or(0.0) + (w[1] - w[0]).norm());
-    }
-    let total = cum.last().copied().unwrap_or(0.0);
-    let mut out = Vec::with_capacity(n);
-    let mut seg = 0;
-    for k in 1..=n {
-        let s = total * k as f64 / n as f64;
-        while seg + 2 < cum.len() && cum[seg + 1] < s {
-            seg += 1;
-        }
-        let len = cum[seg + 1] - cum[seg];
-        let t = if len > 0.0 { ((s - cum[seg]) / len).clamp(0.0, 1.0) } else { 0.0 };
-        out.push(pts[seg] + (pts[seg + 1] - pts[seg]) * t);
-    }
-    Path2::new(out).map_err(|e| CvaeError::Dataset(format!("resampled path: {e}")))
+    let bad = |e: String| CvaeError::Dataset(format!("resampled path: {e}"));
+    let even = vltgs_metrics::path::resample(path, n + 1).map_err(|e| bad(e.to_string()))?;
+    Path2::new(even.points()[1..].to_vec()).map_err(|e| bad(e.to_string()))
 }
 
 /// Generates a split's samples, scenes in parallel (rayon) in waves of consecutive seeds;
