@@ -25,6 +25,7 @@ fn plan_writes_the_decision_log() {
         "/vltgs/overlay/compressed",
         "/vltgs/candidates",
         "/vltgs/selected_id",
+        "/vltgs/selected_candidate",
         "/vltgs/prompt",
         "/vltgs/raw_answer",
         "/vltgs/latency/selector",

@@ -27,15 +27,15 @@ fn serve(responses: Vec<(u16, String)>) -> (String, Arc<Mutex<Vec<Seen>>>) {
         for (i, stream) in listener.incoming().enumerate() {
             let Ok(stream) = stream else { continue };
             let (status, body) = responses[i.min(responses.len() - 1)].clone();
-            if let Some(req) = handle(stream, status, &body) {
-                log.lock().unwrap().push(req);
-            }
+            handle(stream, status, &body, &log);
         }
     });
     (format!("http://{addr}"), seen)
 }
 
-fn handle(stream: TcpStream, status: u16, body: &str) -> Option<Seen> {
+/// Reads one request, records it, then answers: recorded before the client can see the answer,
+/// so a test that checks the log after the command exits never races the server thread.
+fn handle(stream: TcpStream, status: u16, body: &str, log: &Mutex<Vec<Seen>>) -> Option<()> {
     let mut reader = BufReader::new(stream.try_clone().ok()?);
     let mut request_line = String::new();
     reader.read_line(&mut request_line).ok()?;
@@ -58,12 +58,12 @@ fn handle(stream: TcpStream, status: u16, body: &str) -> Option<Seen> {
         "HTTP/1.1 {status} X\r\ncontent-type: application/json\r\ncontent-length: {}\r\nconnection: close\r\n\r\n{body}",
         body.len()
     );
-    stream.write_all(reply.as_bytes()).ok()?;
-    Some(Seen {
+    log.lock().ok()?.push(Seen {
         request_line: request_line.trim_end().to_owned(),
         headers,
         body: String::from_utf8_lossy(&buf).into_owned(),
-    })
+    });
+    stream.write_all(reply.as_bytes()).ok()
 }
 
 fn openai_reply(text: &str) -> String {
@@ -283,5 +283,109 @@ fn a_prompt_file_replaces_the_paper_prompt() {
     let body: serde_json::Value = serde_json::from_str(&req.body).unwrap();
     assert_eq!(body["system"], "You steer a Husky.");
     assert_eq!(body["max_tokens"], 64);
-    assert_eq!(body["messages"][0]["content"][1]["text"], "Closest is 2; pick one of 1, 2: 1: 7.5 m, 2: 3.2 m");
+    assert_eq!(body["messages"][0]["content"][1]["text"], "Closest is 1; pick one of 0, 1: 0: 7.5 m, 1: 3.2 m");
+}
+
+fn openai_args<'a>(image: &'a str, url: &'a str, candidates: &'a str) -> Vec<&'a str> {
+    vec!["--image", image, "--candidates", candidates, "--provider", "openai", "--base-url", url, "--model", "m"]
+}
+
+#[test]
+fn candidate_zero_can_be_chosen_and_n_is_not_an_id() {
+    let dir = tempfile::tempdir().unwrap();
+    let image = image_file(&dir);
+    let (url, seen) =
+        serve(vec![(200, openai_reply("{'trajectory': [0]}")), (200, openai_reply("{'trajectory': [3]}"))]);
+    let url = format!("{url}/v1");
+    let out = vltgs(&openai_args(image.to_str().unwrap(), &url, "3"));
+    assert!(out.status.success(), "stderr: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stdout).starts_with("trajectory 0 ("));
+    let out = vltgs(&openai_args(image.to_str().unwrap(), &url, "3"));
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("valid: [0, 1, 2]"));
+    let body: serde_json::Value = serde_json::from_str(&seen.lock().unwrap()[0].body).unwrap();
+    let prompt = body["messages"][0]["content"][0]["text"].as_str().unwrap().to_owned();
+    assert_eq!(prompt, vltgs_vlm::PAPER_PROMPT);
+}
+
+#[test]
+fn the_numbers_drawn_are_the_ids_select_offers() {
+    use vltgs_overlay::{CameraModel, GroundProjection, OverlayRenderer};
+    // Five goal-ordered candidates; 1 and 3 are behind the robot, out of the camera's view.
+    let path = |pts: &[(f64, f64)]| vltgs_core::Path2::from_xy(pts).unwrap();
+    let candidates = vec![
+        path(&[(2.0, 0.0), (6.0, 0.2)]),
+        path(&[(-2.0, 0.0), (-6.0, 0.5)]),
+        path(&[(2.0, 0.5), (6.0, 2.0)]),
+        path(&[(-2.0, -0.5), (-6.0, -1.0)]),
+        path(&[(2.0, -0.5), (6.0, -2.0)]),
+    ];
+    let renderer = OverlayRenderer::new(CameraModel::realsense_d435i_on_husky())
+        .with_projection(GroundProjection { include_origin: false, ..GroundProjection::default() })
+        .unwrap();
+    let frame = image::RgbImage::from_pixel(1280, 720, image::Rgb([100, 100, 100]));
+    let drawn = renderer.render_in_view(&frame, &candidates, None).unwrap();
+    assert_eq!(drawn.shown, vec![0, 2, 4]);
+    assert_eq!(drawn.overlay.visible_numbers(), vec![0, 1, 2], "no gaps");
+    let dir = tempfile::tempdir().unwrap();
+    let image = dir.path().join("overlay.png");
+    drawn.overlay.image.save(&image).unwrap();
+    // The scripted model answers the highest number it sees.
+    let highest = drawn.shown.len() - 1;
+    let (url, seen) = serve(vec![(200, openai_reply(&format!("{{'trajectory': [{highest}]}}")))]);
+    let count = drawn.shown.len().to_string();
+    let out = vltgs(&[&openai_args(image.to_str().unwrap(), &format!("{url}/v1"), &count)[..], &["--json"]].concat());
+    assert!(out.status.success(), "stderr: {}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["id"], highest);
+    assert_eq!(drawn.candidate(highest), Some(4), "the answer maps back to the last candidate in view");
+    let body: serde_json::Value = serde_json::from_str(&seen.lock().unwrap()[0].body).unwrap();
+    let sent = body["messages"][0]["content"][1]["image_url"]["url"].as_str().unwrap();
+    assert!(sent.starts_with("data:image/png;base64,"), "the drawn overlay went out");
+}
+
+#[test]
+fn prose_answers_need_lenient() {
+    let dir = tempfile::tempdir().unwrap();
+    let image = image_file(&dir);
+    let (url, _) = serve(vec![(200, openai_reply("I would take trajectory 1, it stays on the sidewalk."))]);
+    let url = format!("{url}/v1");
+    let out = vltgs(&openai_args(image.to_str().unwrap(), &url, "3"));
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("strict rules"), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = vltgs(&[&openai_args(image.to_str().unwrap(), &url, "3")[..], &["--lenient"]].concat());
+    assert!(out.status.success(), "stderr: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stdout).starts_with("trajectory 1 ("));
+}
+
+#[test]
+fn an_environment_key_is_not_sent_to_a_custom_server() {
+    let dir = tempfile::tempdir().unwrap();
+    let image = image_file(&dir);
+    let (url, seen) = serve(vec![(200, openai_reply("{'trajectory': [1]}"))]);
+    let out = Command::new(env!("CARGO_BIN_EXE_vltgs"))
+        .arg("select")
+        .args(openai_args(image.to_str().unwrap(), &format!("{url}/v1"), "3"))
+        .env("OPENAI_API_KEY", KEY)
+        .env_remove("HTTP_PROXY")
+        .env_remove("http_proxy")
+        .env_remove("ALL_PROXY")
+        .env_remove("all_proxy")
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "stderr: {}", String::from_utf8_lossy(&out.stderr));
+    let seen = seen.lock().unwrap();
+    assert!(seen[0].headers.iter().all(|(k, _)| k != "authorization"), "{:?}", seen[0].headers);
+    // Named, it goes; but never in clear text to another host.
+    let out = vltgs(
+        &[
+            &openai_args(image.to_str().unwrap(), "http://192.0.2.10:8000/v1", "3")[..],
+            &["--api-key-env", "VLTGS_CLI_TEST_KEY"],
+        ]
+        .concat(),
+    );
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("only over https://"), "{stderr}");
+    assert!(!stderr.contains(KEY));
 }

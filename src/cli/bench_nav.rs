@@ -10,7 +10,9 @@ use vltgs_eval::{
     BenchConfig, Protocol, SelectorKind, VlmSetup, markdown_table, paper_methods, render_figure, run_benchmark,
 };
 use vltgs_sim::{ScenarioKind, WorldConfig};
-use vltgs_vlm::{ApiKey, HttpOptions, HttpSelector, PromptTemplate, ProviderConfig, ProviderKind, RetryPolicy};
+use vltgs_vlm::{
+    HttpOptions, HttpSelector, ParseMode, PromptTemplate, ProviderConfig, ProviderKind, RetryPolicy, api_key_for,
+};
 
 /// Arguments of `vltgs bench-nav`.
 #[derive(Debug, clap::Args)]
@@ -58,7 +60,8 @@ pub struct BenchNavArgs {
     /// The VLM's model name.
     #[arg(long, default_value = "gpt-4o")]
     vlm_model: String,
-    /// Environment variable holding the VLM's API key (none: no key, for local servers).
+    /// Environment variable holding the VLM's API key (none: the provider's usual variable, and
+    /// only when --vlm-base-url is its public endpoint; else no key, for local servers).
     #[arg(long)]
     vlm_api_key_env: Option<String>,
     /// Time allowed per VLM answer, retries included, seconds.
@@ -98,21 +101,17 @@ fn vlm(args: &BenchNavArgs) -> Result<Option<VlmSetup>> {
     }
     let mut config = ProviderConfig::new(args.vlm_provider, args.vlm_model.clone());
     config.base_url = url.clone();
-    config.api_key = match &args.vlm_api_key_env {
-        Some(var) => Some(ApiKey::from_env(var)?),
-        None => None,
-    };
+    config.api_key = api_key_for(args.vlm_provider, url, args.vlm_api_key_env.as_deref())?;
+    let deadline = Duration::try_from_secs_f64(args.vlm_deadline_s)
+        .with_context(|| format!("--vlm-deadline-s {}", args.vlm_deadline_s))?;
     let options = HttpOptions {
-        request_timeout: Duration::from_secs_f64(args.vlm_deadline_s),
+        request_timeout: deadline,
         retry: RetryPolicy::default(),
         use_system_proxy: true,
+        parse: ParseMode::Strict,
     };
     let selector = HttpSelector::new(config, options)?;
-    Ok(Some(VlmSetup {
-        selector: Arc::new(selector),
-        prompt: PromptTemplate::default(),
-        deadline: Duration::from_secs_f64(args.vlm_deadline_s),
-    }))
+    Ok(Some(VlmSetup { selector: Arc::new(selector), prompt: PromptTemplate::default(), deadline }))
 }
 
 /// Runs `vltgs bench-nav`.

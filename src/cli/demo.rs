@@ -23,6 +23,10 @@ pub struct VlmArgs {
     /// API protocol: openai (vLLM, llama.cpp, LM Studio too), ollama, anthropic, gemini.
     #[arg(long, default_value = "openai")]
     pub vlm_provider: String,
+    /// Environment variable with the VLM's API key ("" for none; default: the provider's usual
+    /// variable, for its public endpoint only).
+    #[arg(long, requires = "vlm_model")]
+    pub vlm_api_key_env: Option<String>,
 }
 
 impl VlmArgs {
@@ -33,6 +37,7 @@ impl VlmArgs {
                 provider: self.vlm_provider.clone(),
                 model: model.clone(),
                 base_url: self.vlm_base_url.clone().unwrap_or_default(),
+                api_key_env: self.vlm_api_key_env.clone(),
                 ..profile.selector.clone()
             };
             profile.validate()?;
@@ -53,8 +58,8 @@ pub fn load_profile(path: Option<&PathBuf>) -> Result<Profile> {
 #[derive(Debug, clap::Args)]
 #[command(after_help = "Offline by default: the selector is the shortest-to-goal heuristic (candidate 0), and the\n\
 ground-truth oracle's pick is shown beside it. With --vlm-base-url and --vlm-model a real\n\
-vision-language model picks (the key comes from OPENAI_API_KEY / ANTHROPIC_API_KEY / GEMINI_API_KEY\n\
-when set). Writes <out>/<scenario>/{camera.png, sent.jpg, topdown.png} and <out>/summary.md.")]
+vision-language model picks (the key comes from --vlm-api-key-env, or from OPENAI_API_KEY /\n\
+ANTHROPIC_API_KEY / GEMINI_API_KEY for the provider's public endpoint only). Writes <out>/<scenario>/{camera.png, sent.jpg, topdown.png} and <out>/summary.md.")]
 pub struct DemoArgs {
     /// Output directory.
     #[arg(long, default_value = "vltgs-demo")]

@@ -6,22 +6,25 @@ use std::time::Duration;
 
 use anyhow::{Context, Result, bail};
 use vltgs_vlm::{
-    ApiKey, Candidate, HttpOptions, HttpSelector, ImageData, PromptTemplate, ProviderConfig, ProviderKind, RetryPolicy,
-    SelectionQuery, Selector, sniff_mime,
+    Candidate, HttpOptions, HttpSelector, ImageData, ParseMode, PromptTemplate, ProviderConfig, ProviderKind,
+    RetryPolicy, SelectionQuery, Selector, api_key_for, sniff_mime,
 };
 
 /// Arguments of `vltgs select`.
 #[derive(Debug, clap::Args)]
-#[command(after_help = "The image is the camera frame with the candidate trajectories drawn and numbered 1..=N.\n\
-The key is read from --api-key-env (default: OPENAI_API_KEY, ANTHROPIC_API_KEY or GEMINI_API_KEY;\n\
-none for Ollama). A default variable that is unset means no key, for local servers; a variable named\n\
-with --api-key-env must be set. Exit status 1 when no valid choice came back.")]
+#[command(after_help = "The image is the camera frame with the candidate trajectories drawn and numbered 0..=N-1,\n\
+as `vltgs demo`, `vltgs plan` and the overlay library draw them.\n\
+The key is read from --api-key-env, which must then be set (\"\" for none). Without it, the provider's\n\
+usual variable (OPENAI_API_KEY, ANTHROPIC_API_KEY, GEMINI_API_KEY) is used only for the provider's\n\
+public endpoint: a --base-url server gets no key unless one is named. Keys travel only over https,\n\
+or over http to a loopback address. Answers are read by the strict rules (the {'trajectory': [n]}\n\
+form) unless --lenient. Exit status 1 when no valid choice came back.")]
 pub struct SelectArgs {
     /// The annotated image (PNG, JPEG, GIF or WebP).
     #[arg(long)]
     image: PathBuf,
-    /// How many numbered trajectories the image shows (ids 1..=N).
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=99))]
+    /// How many numbered trajectories the image shows (ids 0..=N-1).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=100))]
     candidates: u32,
     /// Goal distance of each candidate in id order, metres, comma-separated (only used by
     /// prompt templates with {distances} or {closest}; default: ordered as the ids).
@@ -37,9 +40,12 @@ pub struct SelectArgs {
     /// Model name.
     #[arg(long)]
     model: String,
-    /// Environment variable holding the API key.
+    /// Environment variable holding the API key ("" for none).
     #[arg(long)]
     api_key_env: Option<String>,
+    /// Also read prose answers ("trajectory 3", a lone number), not only {'trajectory': [n]}.
+    #[arg(long)]
+    lenient: bool,
     /// A TOML file with `template` and/or `system` (default: the paper's prompt).
     #[arg(long)]
     prompt: Option<PathBuf>,
@@ -85,20 +91,12 @@ fn candidates(args: &SelectArgs) -> Result<Vec<Candidate>> {
     let n = args.candidates as usize;
     let distances = match &args.distances {
         Some(d) if d.len() != n => bail!("--distances has {} values for {n} candidates", d.len()),
+        Some(d) if d.iter().any(|x| !x.is_finite()) => bail!("--distances holds a value that is not a number"),
         Some(d) => d.clone(),
-        // The paper's overlay numbers candidates by goal distance: ordered as the ids.
-        None => (1..=args.candidates).map(f64::from).collect(),
+        // The overlay numbers candidates by goal distance: ordered as the ids.
+        None => (0..args.candidates).map(|id| f64::from(id) + 1.0).collect(),
     };
-    Ok((1..=args.candidates).zip(distances).map(|(id, goal_distance_m)| Candidate { id, goal_distance_m }).collect())
-}
-
-fn api_key(args: &SelectArgs) -> Result<Option<ApiKey>> {
-    match (&args.api_key_env, args.provider.default_api_key_env()) {
-        (Some(var), _) if var.trim().is_empty() => Ok(None),
-        (Some(var), _) => Ok(Some(ApiKey::from_env(var)?)),
-        (None, Some(var)) if std::env::var_os(var).is_some() => Ok(Some(ApiKey::from_env(var)?)),
-        (None, _) => Ok(None),
-    }
+    Ok((0..args.candidates).zip(distances).map(|(id, goal_distance_m)| Candidate { id, goal_distance_m }).collect())
 }
 
 /// Runs `vltgs select`.
@@ -117,7 +115,7 @@ pub fn run(args: &SelectArgs) -> Result<()> {
     if let Some(url) = &args.base_url {
         config.base_url = url.clone();
     }
-    config.api_key = api_key(args)?;
+    config.api_key = api_key_for(args.provider, &config.base_url, args.api_key_env.as_deref())?;
     config.system = prompt.system().map(str::to_owned);
     config.max_tokens = args.max_tokens;
     config.temperature = args.temperature;
@@ -125,6 +123,7 @@ pub fn run(args: &SelectArgs) -> Result<()> {
         request_timeout: seconds("timeout-s", args.timeout_s)?,
         retry: RetryPolicy { max_attempts: args.attempts, ..RetryPolicy::default() },
         use_system_proxy: true,
+        parse: if args.lenient { ParseMode::Lenient } else { ParseMode::Strict },
     };
     let deadline = seconds("deadline-s", args.deadline_s)?;
     let selector = HttpSelector::new(config, options)?;

@@ -67,7 +67,7 @@ pub struct TrainArgs {
     /// Epochs between learning-rate decays.
     #[arg(long, default_value_t = 2)]
     lr_decay_every: usize,
-    /// Weight of the mean traversability term (MTG: 1e5).
+    /// Weight of the mean traversability term (MTG: 1e5). With `--resume` it replaces the run's.
     #[arg(long)]
     traversability_weight: Option<f64>,
     /// Scale of the latent noise during training (default 1, as published; 0 trains on `z = μ`,
@@ -77,7 +77,7 @@ pub struct TrainArgs {
     /// Epochs at the start that match ground-truth paths to generated paths by bearing sector.
     #[arg(long, default_value_t = 0)]
     sector_epochs: usize,
-    /// Weight of the max traversability term (MTG: 100).
+    /// Weight of the max traversability term (MTG: 100). With `--resume` it replaces the run's.
     #[arg(long)]
     traversability_max_weight: Option<f64>,
     /// Seed of the initial weights, the shuffles and the latent noise.
@@ -152,6 +152,13 @@ fn run_train(args: &TrainArgs) -> anyhow::Result<()> {
             }
             if let Some(noise) = args.latent_noise {
                 ck.state.config.latent_noise = noise;
+            }
+            // A fine-tune may re-weigh the obstacle terms; the other weights stay the run's.
+            if let Some(w) = args.traversability_max_weight {
+                ck.state.config.weights.traversability_max = w;
+            }
+            if let Some(w) = args.traversability_weight {
+                ck.state.config.weights.traversability_mean = w;
             }
             let t = Trainer::resume(&ck)?;
             eprintln!("resumed {} at epoch {} (step {})", dir.display(), t.state().epoch, t.state().step);

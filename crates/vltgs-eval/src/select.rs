@@ -80,17 +80,28 @@ pub fn camera_model(camera: &vltgs_sim::Camera) -> Result<CameraModel, EvalError
     Ok(CameraModel::new(intrinsics, PlumbBob::NONE, camera_from_mount(x, y, z, 0.0, camera.pitch_down, camera.yaw))?)
 }
 
-/// What the VLM would be shown for `set` on `frame`: the numbered lines (the paper's overlay,
-/// numbered from 0) or, for CoNVOI-style sets, the numbered marks. `selected` is drawn green.
+/// What the VLM would be shown for `set` on `frame`: the numbered lines (the paper's overlay:
+/// only the lines in view, numbered from 0 without gaps) or, for CoNVOI-style sets, the
+/// numbered marks. `selected` (an index into the set) is drawn green.
 pub fn annotated_image(frame: &EvalFrame, set: &CandidateSet, selected: Option<usize>) -> Result<RgbImage, EvalError> {
+    Ok(annotated(frame, set, selected)?.0)
+}
+
+/// [`annotated_image`] and, for line sets, the set index behind each number drawn.
+fn annotated(
+    frame: &EvalFrame,
+    set: &CandidateSet,
+    selected: Option<usize>,
+) -> Result<(RgbImage, Vec<usize>), EvalError> {
     let renderer = OverlayRenderer::new(camera_model(&frame.frame.camera)?);
     if set.marks.is_empty() {
-        return Ok(renderer.render(&frame.frame.image, &set.paths, selected)?.image);
+        let drawn = renderer.render_in_view(&frame.frame.image, &set.paths, selected)?;
+        return Ok((drawn.overlay.image, drawn.shown));
     }
     let dots: Vec<Path2> = set.marks.iter().map(|m| Path2::new(vec![*m])).collect::<Result<_, _>>()?;
     let renderer =
         renderer.with_projection(GroundProjection { include_origin: false, ..GroundProjection::default() })?;
-    Ok(renderer.render(&frame.frame.image, &dots, None)?.image)
+    Ok((renderer.render(&frame.frame.image, &dots, None)?.image, (0..set.marks.len()).collect()))
 }
 
 /// The chosen candidate.
@@ -148,12 +159,19 @@ fn ask_vlm(
     set: &CandidateSet,
     candidates: Vec<Candidate>,
 ) -> Result<Chosen, EvalError> {
-    let jpeg = encode_jpeg(&annotated_image(frame, set, None)?, 85)?;
+    let (annotated, shown) = annotated(frame, set, None)?;
+    let jpeg = encode_jpeg(&annotated, 85)?;
     let image = ImageData::new(jpeg.bytes, jpeg.mime)?;
     if set.marks.is_empty() {
-        let prompt = vlm.prompt.render(&candidates);
-        let query = SelectionQuery::new(image, candidates, prompt)?;
-        let index = vlm.selector.select_within(&query, vlm.deadline)?.id as usize;
+        // The model sees the lines in view as 0..m; its answer maps back through `shown`.
+        let offered: Vec<Candidate> = shown
+            .iter()
+            .enumerate()
+            .map(|(j, &k)| Candidate { id: j as u32, goal_distance_m: candidates[k].goal_distance_m })
+            .collect();
+        let prompt = vlm.prompt.render(&offered);
+        let query = SelectionQuery::new(image, offered, prompt)?;
+        let index = shown[vlm.selector.select_within(&query, vlm.deadline)?.id as usize];
         return Ok(Chosen { path: set.paths[index].clone(), index: Some(index) });
     }
     let goal = frame.frame.goal;

@@ -49,6 +49,7 @@ fn a_vlm_sees_the_annotated_image_and_its_answer_is_the_choice() {
         request_timeout: Duration::from_secs(5),
         retry: RetryPolicy { max_attempts: 1, ..RetryPolicy::default() },
         use_system_proxy: false,
+        ..HttpOptions::default()
     };
     let vlm = VlmSetup {
         selector: Arc::new(HttpSelector::new(config, options).unwrap()),

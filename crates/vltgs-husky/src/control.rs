@@ -26,8 +26,11 @@ pub struct Choice {
     pub stamp_s: f64,
     /// Odometry at that frame.
     pub odom_from_robot: Pose2,
-    /// The candidate's number.
+    /// The candidate's number as drawn and offered to the selector.
     pub id: u32,
+    /// The same candidate's id in the goal-ordered pool ([`Prepared::candidates`]); differs
+    /// from `id` when candidates before it were out of the camera's view.
+    pub candidate: usize,
     /// The path, robot frame at `stamp_s`, origin excluded.
     pub path: Path2,
     /// Who picked it.
@@ -79,6 +82,7 @@ pub fn resolve(
                     stamp_s: prepared.stamp_s,
                     odom_from_robot: prepared.odom_from_robot,
                     id: sel.id,
+                    candidate: c.id,
                     path: c.path.clone(),
                     source: ChoiceSource::Selector,
                 });
@@ -103,6 +107,7 @@ pub fn resolve(
                 stamp_s: prepared.stamp_s,
                 odom_from_robot: prepared.odom_from_robot,
                 id,
+                candidate: c.id,
                 path: c.path.clone(),
                 source: ChoiceSource::Fallback,
             },

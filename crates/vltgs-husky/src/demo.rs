@@ -17,7 +17,7 @@ use crate::scene::Scene;
 /// How a candidate scores against the scene's ground truth.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CandidateScore {
-    /// The candidate's number.
+    /// The pooled candidate's id (its index in [`Prepared::candidates`]).
     pub id: u32,
     /// Fraction of its waypoints on semantically traversable cells (the paper's metric), 0..1.
     pub traversability: f64,
@@ -56,13 +56,14 @@ pub struct DemoScenario {
     pub selector: String,
     /// Its answer, or why there was none.
     pub answer: Result<Selection, String>,
-    /// The id the demo tracks (the answer, or the heuristic when the answer failed).
+    /// The number (as drawn and offered) the demo tracks: the answer, or the heuristic's when
+    /// the answer failed.
     pub chosen: Option<u32>,
     /// Whether `chosen` is a fallback.
     pub fallback: bool,
-    /// The ground-truth oracle's pick (never shown to the selector).
+    /// The ground-truth oracle's pick among the numbers drawn (never shown to the selector).
     pub oracle: Option<u32>,
-    /// Every candidate's score.
+    /// Every pooled candidate's score, in pool order (drawn or not).
     pub scores: Vec<CandidateScore>,
     /// The reference path's own traversability (1 unless the map and path disagree).
     pub reference_traversability: f64,
@@ -71,9 +72,10 @@ pub struct DemoScenario {
 }
 
 impl DemoScenario {
-    /// The score of a candidate.
-    pub fn score(&self, id: Option<u32>) -> Option<&CandidateScore> {
-        id.and_then(|id| self.scores.iter().find(|s| s.id == id))
+    /// The score of the candidate drawn as number `number`.
+    pub fn score(&self, number: Option<u32>) -> Option<&CandidateScore> {
+        let pool_id = self.prepared.candidate(number?)?.id as u32;
+        self.scores.iter().find(|s| s.id == pool_id)
     }
 }
 
@@ -122,17 +124,18 @@ pub fn run_scene(
     };
     let scores =
         prepared.candidates.iter().map(|c| score_path(c.id as u32, &c.path, scene)).collect::<Result<Vec<_>, _>>()?;
-    let offered: Vec<&CandidateScore> = scores.iter().filter(|s| prepared.query.contains(s.id)).collect();
-    let oracle = Oracle::new(offered.iter().map(|s| (s.id, s.oracle_score())));
+    // The oracle ranks what the selector was offered, under the numbers it was offered as.
+    let oracle = Oracle::new(prepared.shown.iter().enumerate().map(|(j, &k)| (j as u32, scores[k].oracle_score())));
     let oracle_id = oracle.select_within(&prepared.query, budget).ok().map(|s| s.id);
     let reference_traversability = vltgs_metrics::traversability(&scene.reference_path, &scene.semantic_map)?;
 
     let mut files = Vec::new();
     let paths: Vec<Path2> = prepared.candidates.iter().map(|c| c.path.clone()).collect();
-    let selected_index = chosen.and_then(|id| prepared.candidates.iter().position(|c| c.id == id as usize));
-    let camera = perception.draw(frame.image.as_deref(), &paths, selected_index)?;
+    let selected_index = chosen.and_then(|id| prepared.shown.get(id as usize).copied());
+    // Numbered as in sent.jpg, the selection highlighted.
+    let camera = perception.draw_in_view(frame.image.as_deref(), &paths, selected_index)?;
     let p = out.join("camera.png");
-    save_png(&camera.image, &p)?;
+    save_png(&camera.overlay.image, &p)?;
     files.push(p);
     let p = out.join("sent.jpg");
     std::fs::write(&p, &prepared.jpeg.bytes).map_err(|e| HuskyError::file(&p, e))?;
@@ -144,12 +147,12 @@ pub fn run_scene(
         layers.push(MapLayer { points: with_origin(&c.path), colour: CANDIDATE, width_px: 2.0, label });
     }
     layers.push(MapLayer::new(with_origin(&scene.reference_path), REFERENCE, 3.0, "REFERENCE"));
-    if let Some(c) = oracle_id.and_then(|id| prepared.candidate(id)) {
-        layers.push(MapLayer::new(with_origin(&c.path), ORACLE, 4.0, format!("ORACLE #{}", c.id)));
+    if let Some((id, c)) = oracle_id.and_then(|id| prepared.candidate(id).map(|c| (id, c))) {
+        layers.push(MapLayer::new(with_origin(&c.path), ORACLE, 4.0, format!("ORACLE #{id}")));
     }
-    if let Some(c) = chosen.and_then(|id| prepared.candidate(id)) {
+    if let Some((id, c)) = chosen.and_then(|id| prepared.candidate(id).map(|c| (id, c))) {
         let who = if fallback { "FALLBACK" } else { "SELECTED" };
-        layers.push(MapLayer::new(with_origin(&c.path), CHOSEN, 4.0, format!("{who} #{}", c.id)));
+        layers.push(MapLayer::new(with_origin(&c.path), CHOSEN, 4.0, format!("{who} #{id}")));
     }
     let top = render_map_layers(&scene.semantic_map, &layers, Some(goal), 2);
     let p = out.join("topdown.png");
@@ -170,10 +173,11 @@ pub fn run_scene(
     })
 }
 
-fn cell(s: Option<&CandidateScore>) -> String {
-    match s {
-        Some(s) => format!("#{:<2} {:>5.0} % {:>6.2} m", s.id, 100.0 * s.traversability, s.frechet_m),
-        None => format!("{:<20}", "-"),
+/// `#number traversability Fréchet` of the candidate drawn as `number`.
+fn cell(r: &DemoScenario, number: Option<u32>) -> String {
+    match (number, r.score(number)) {
+        (Some(n), Some(s)) => format!("#{n:<2} {:>5.0} % {:>6.2} m", 100.0 * s.traversability, s.frechet_m),
+        _ => format!("{:<20}", "-"),
     }
 }
 
@@ -194,7 +198,7 @@ pub fn summary_table(results: &[DemoScenario]) -> String {
     let _ = writeln!(t, "|---|---|---|---|---|---|");
     for r in results {
         let best = r.scores.iter().map(|s| s.frechet_m).fold(f64::INFINITY, f64::min);
-        let pick = if r.fallback { format!("{} (fallback)", cell(r.score(r.chosen))) } else { cell(r.score(r.chosen)) };
+        let pick = if r.fallback { format!("{} (fallback)", cell(r, r.chosen)) } else { cell(r, r.chosen) };
         let _ = writeln!(
             t,
             "| {} | {} ({}) | {} | {} | {:.2} m | {:.0} ms |",
@@ -202,7 +206,7 @@ pub fn summary_table(results: &[DemoScenario]) -> String {
             r.prepared.candidates.len(),
             r.prepared.overlay.visible_numbers().len(),
             pick,
-            cell(r.score(r.oracle)),
+            cell(r, r.oracle),
             best,
             r.prepared.generate_time.as_secs_f64() * 1e3
         );

@@ -4,9 +4,10 @@
 //! | topic | type | when |
 //! |---|---|---|
 //! | `/vltgs/overlay/compressed` | `sensor_msgs/CompressedImage` (JPEG, exactly what was sent) | each decision |
-//! | `/vltgs/candidates` | `visualization_msgs/MarkerArray` (`base_link` of the frame; labels = ids) | each decision |
+//! | `/vltgs/candidates` | `visualization_msgs/MarkerArray` (`base_link` of the frame, every pooled candidate; labels = the numbers drawn, empty for candidates out of view) | each decision |
 //! | `/vltgs/selected_path` | `nav_msgs/Path` (`base_link` of the frame) | each decision with a path |
-//! | `/vltgs/selected_id` | `std_msgs/Int32` (-1: none) | each decision |
+//! | `/vltgs/selected_id` | `std_msgs/Int32`: the number drawn and answered (-1: none) | each decision |
+//! | `/vltgs/selected_candidate` | `std_msgs/Int32`: the same candidate's index in the goal-ordered pool (-1: none) | each decision |
 //! | `/vltgs/prompt`, `/vltgs/raw_answer`, `/vltgs/outcome` | `std_msgs/String` | each decision |
 //! | `/vltgs/latency/selector`, `/vltgs/latency/generator` | `std_msgs/Float64`, seconds | each decision |
 //! | `/cmd_vel` (the profile's topic) | `geometry_msgs/Twist` or `TwistStamped` | each control cycle |
@@ -95,16 +96,18 @@ impl LoopSink for DecisionLog {
         };
         let paths: Vec<_> = p.candidates.iter().map(|c| c.path.clone()).collect();
         let mut markers = MarkerArray::from_paths(&paths, base.clone(), "candidates", 0.08);
-        // vltgs-io labels paths from 1; the overlay and the prompt number them from their ids.
+        // Labels carry the number drawn on the image (what the selector answers); candidates out
+        // of the camera's view were not offered and get no number.
         for m in markers.markers.iter_mut().filter(|m| m.ns == "candidates_labels") {
-            if let Some(c) = p.candidates.get(m.id as usize) {
-                m.text = c.id.to_string();
-            }
+            m.text = p.drawn_number(m.id as usize).map(|n| n.to_string()).unwrap_or_default();
         }
-        let (id, outcome) = match &r.outcome {
-            Outcome::Applied(c) => (c.id as i32, format!("applied {}", c.id)),
-            Outcome::Fallback { choice, reason } => (choice.id as i32, format!("fallback {} ({reason})", choice.id)),
-            Outcome::Kept { reason } => (-1, format!("kept the current path ({reason})")),
+        let both = |c: &crate::control::Choice| format!("{} (pool candidate {})", c.id, c.candidate);
+        let (id, candidate, outcome) = match &r.outcome {
+            Outcome::Applied(c) => (c.id as i32, c.candidate as i32, format!("applied {}", both(c))),
+            Outcome::Fallback { choice, reason } => {
+                (choice.id as i32, choice.candidate as i32, format!("fallback {} ({reason})", both(choice)))
+            }
+            Outcome::Kept { reason } => (-1, -1, format!("kept the current path ({reason})")),
         };
         let raw = match &r.result {
             Ok(s) => s.raw_answer.clone(),
@@ -121,6 +124,7 @@ impl LoopSink for DecisionLog {
             w.write("/vltgs/selected_path", t, path)?;
         }
         w.write("/vltgs/selected_id", t, &Int32Msg { data: id })?;
+        w.write("/vltgs/selected_candidate", t, &Int32Msg { data: candidate })?;
         w.write("/vltgs/prompt", frame_t, &StringMsg { data: prompt })?;
         w.write("/vltgs/raw_answer", t, &StringMsg { data: raw })?;
         w.write("/vltgs/outcome", t, &StringMsg { data: outcome })?;

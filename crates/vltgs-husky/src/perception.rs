@@ -8,7 +8,7 @@ use image::RgbImage;
 use vltgs_candidates::{Candidate, CandidateBuffer, ShortlistConfig};
 use vltgs_core::{GeoFix, LocalTangentPlane, Path2, Point2, PointCloud, Pose2, Twist2};
 use vltgs_cvae::Generator;
-use vltgs_overlay::{EncodedImage, Overlay, OverlayRenderer, encode_jpeg};
+use vltgs_overlay::{EncodedImage, InViewOverlay, Overlay, OverlayRenderer, encode_jpeg};
 use vltgs_vlm::{ImageData, PromptTemplate, SelectionQuery};
 
 use crate::{HuskyError, Profile};
@@ -90,13 +90,16 @@ pub struct Prepared {
     pub goal: Point2,
     /// The K paths the generator proposed for this frame (robot frame).
     pub generated: Vec<Path2>,
-    /// The numbered candidates (id 0 ends closest to the goal).
+    /// The pooled candidates in goal order (id 0 ends closest to the goal).
     pub candidates: Vec<Candidate>,
-    /// The annotated camera image.
+    /// The annotated camera image: only the candidates in view, numbered 0..m without gaps.
     pub overlay: Overlay,
+    /// For each number drawn (and offered to the selector), the index in `candidates` of the
+    /// candidate behind it: with candidates 1 and 4 out of view, `[0, 2, 3]`.
+    pub shown: Vec<usize>,
     /// The overlay as sent (JPEG).
     pub jpeg: EncodedImage,
-    /// The query for the selector: only candidates whose number is visible in the image.
+    /// The query for the selector: ids are the numbers drawn, `0..shown.len()`.
     pub query: SelectionQuery,
     /// Generator time.
     pub generate_time: Duration,
@@ -105,9 +108,14 @@ pub struct Prepared {
 }
 
 impl Prepared {
-    /// The candidate with this id.
+    /// The candidate behind the number `id` drawn on the image (what a selector answers).
     pub fn candidate(&self, id: u32) -> Option<&Candidate> {
-        self.candidates.iter().find(|c| c.id == id as usize)
+        self.shown.get(id as usize).and_then(|&k| self.candidates.get(k))
+    }
+
+    /// The number drawn for the pooled candidate with index `k`, if it was drawn.
+    pub fn drawn_number(&self, k: usize) -> Option<u32> {
+        self.shown.iter().position(|&s| s == k).map(|j| j as u32)
     }
 
     /// What the shortest-to-goal heuristic picks among the visible candidates (all when none
@@ -193,17 +201,13 @@ impl Perception {
         let pool = self.buffer.candidates(frame.stamp_s, &frame.odom_from_robot)?;
         let candidates = pool.shortlist(goal, &self.shortlist)?;
         let paths: Vec<Path2> = candidates.iter().map(|c| c.path.clone()).collect();
-        let overlay = self.draw(frame.image.as_deref(), &paths, None)?;
+        let InViewOverlay { overlay, shown } = self.draw_in_view(frame.image.as_deref(), &paths, None)?;
         let jpeg = encode_jpeg(&overlay.image, self.jpeg_quality)?;
-        let visible: Vec<usize> = overlay.labels.iter().filter(|l| l.center.is_some()).map(|l| l.candidate).collect();
-        let offered: Vec<&Candidate> = if visible.is_empty() {
-            candidates.iter().collect()
-        } else {
-            visible.iter().map(|&i| &candidates[i]).collect()
-        };
-        let query_candidates: Vec<vltgs_vlm::Candidate> = offered
+        // The selector sees 0..m without gaps; `shown` maps its answer back to the pool.
+        let query_candidates: Vec<vltgs_vlm::Candidate> = shown
             .iter()
-            .map(|c| vltgs_vlm::Candidate { id: c.id as u32, goal_distance_m: c.goal_distance })
+            .enumerate()
+            .map(|(j, &k)| vltgs_vlm::Candidate { id: j as u32, goal_distance_m: candidates[k].goal_distance })
             .collect();
         let instruction = self.prompt.render(&query_candidates);
         let data = ImageData::new(jpeg.bytes.clone(), jpeg.mime)?;
@@ -215,6 +219,7 @@ impl Perception {
             generated: self.last_generated.clone(),
             candidates,
             overlay,
+            shown,
             jpeg,
             query,
             generate_time: self.last_generate_time,
@@ -231,6 +236,26 @@ impl Perception {
         paths: &[Path2],
         selected: Option<usize>,
     ) -> Result<Overlay, HuskyError> {
+        self.with_renderer(image, |renderer, image| Ok(renderer.render(image, paths, selected)?))
+    }
+
+    /// [`Perception::draw`] of only the paths in view, numbered without gaps
+    /// ([`OverlayRenderer::render_in_view`]): what the selector is shown.
+    pub fn draw_in_view(
+        &self,
+        image: Option<&RgbImage>,
+        paths: &[Path2],
+        selected: Option<usize>,
+    ) -> Result<InViewOverlay, HuskyError> {
+        self.with_renderer(image, |renderer, image| Ok(renderer.render_in_view(image, paths, selected)?))
+    }
+
+    /// Runs `draw` with the renderer for `image`'s size (grey frame when `None`).
+    fn with_renderer<T>(
+        &self,
+        image: Option<&RgbImage>,
+        draw: impl FnOnce(&OverlayRenderer, &RgbImage) -> Result<T, HuskyError>,
+    ) -> Result<T, HuskyError> {
         let intr = *self.renderer.camera().intrinsics();
         let grey;
         let image: &RgbImage = match image {
@@ -241,12 +266,11 @@ impl Perception {
             }
         };
         if image.dimensions() == (intr.width, intr.height) {
-            return Ok(self.renderer.render(image, paths, selected)?);
+            return draw(&self.renderer, image);
         }
         let camera = self.renderer.camera().resized(image.width(), image.height())?;
-        Ok(OverlayRenderer::new(camera)
-            .with_style(self.renderer.style().clone())?
-            .with_max_width(self.max_width)?
-            .render(image, paths, selected)?)
+        let renderer =
+            OverlayRenderer::new(camera).with_style(self.renderer.style().clone())?.with_max_width(self.max_width)?;
+        draw(&renderer, image)
     }
 }

@@ -121,6 +121,9 @@ pub struct SelectorProfile {
     pub model: String,
     /// Base URL (empty: the provider's public endpoint).
     pub base_url: String,
+    /// Environment variable with the API key (`""`: none). Unset: the provider's usual variable,
+    /// for its public endpoint only.
+    pub api_key_env: Option<String>,
     /// Overall limit of one selection, retries included, seconds. An answer not back by then
     /// is late: the current path is kept.
     pub deadline_s: f64,
@@ -214,6 +217,7 @@ impl Default for SelectorProfile {
             provider: "heuristic".into(),
             model: String::new(),
             base_url: String::new(),
+            api_key_env: None,
             deadline_s: 8.0,
             max_answer_age_s: 10.0,
         }

@@ -1,12 +1,14 @@
 //! Building the selector a profile names.
 
-use vltgs_vlm::{ApiKey, Heuristic, HttpOptions, HttpSelector, ProviderConfig, ProviderKind, Selector};
+use vltgs_vlm::{Heuristic, HttpOptions, HttpSelector, ProviderConfig, ProviderKind, Selector, api_key_for};
 
 use crate::{HuskyError, SelectorProfile};
 
 /// The selector of a profile: [`Heuristic`] for `heuristic`, else an [`HttpSelector`] for the
-/// provider, model and base URL. The API key is read from the provider's usual variable
-/// (`OPENAI_API_KEY`, `ANTHROPIC_API_KEY`, `GEMINI_API_KEY`) when it is set; local servers need none.
+/// provider, model and base URL, reading answers by the strict rules. The API key comes from
+/// `selector.api_key_env` when the profile names one, else from the provider's usual variable
+/// (`OPENAI_API_KEY`...) only when the base URL is the provider's public endpoint
+/// ([`vltgs_vlm::api_key_for`]): a self-hosted server never gets a cloud key by accident.
 pub fn build_selector(profile: &SelectorProfile) -> Result<Box<dyn Selector>, HuskyError> {
     if profile.provider == "heuristic" {
         return Ok(Box::new(Heuristic));
@@ -27,10 +29,6 @@ pub fn build_selector(profile: &SelectorProfile) -> Result<Box<dyn Selector>, Hu
     if !profile.base_url.is_empty() {
         config.base_url = profile.base_url.clone();
     }
-    if let Some(var) = kind.default_api_key_env()
-        && std::env::var_os(var).is_some()
-    {
-        config.api_key = Some(ApiKey::from_env(var)?);
-    }
+    config.api_key = api_key_for(kind, &config.base_url, profile.api_key_env.as_deref())?;
     Ok(Box::new(HttpSelector::new(config, HttpOptions::default())?))
 }

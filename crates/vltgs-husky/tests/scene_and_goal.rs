@@ -88,6 +88,38 @@ fn late_answers_keep_the_current_path_or_fall_back() {
 }
 
 #[test]
+fn the_selector_is_offered_the_numbers_drawn_without_gaps() {
+    let profile = Profile::husky();
+    let mut p =
+        Perception::new(Arc::new(vltgs_cvae::Generator::embedded().unwrap()), &profile, Default::default()).unwrap();
+    let mut gaps = 0;
+    for name in ["flower_bed", "curb", "crosswalk", "corner"] {
+        let mut scene = fixture(name);
+        let frame = scene.replay.sense(0.0).unwrap().frame.unwrap();
+        let goal = GoalResolver::new(Goal::Gps(scene.goal_fix)).in_robot_frame(&frame).unwrap();
+        p.reset();
+        p.push(&frame).unwrap();
+        let prepared = p.prepare(&frame, goal).unwrap();
+        let m = prepared.shown.len() as u32;
+        assert_eq!(prepared.query.ids(), (0..m).collect::<Vec<_>>(), "{name}");
+        let visible = prepared.overlay.visible_numbers();
+        assert!(visible.is_empty() || visible == (0..m as usize).collect::<Vec<_>>(), "{name}: {visible:?}");
+        gaps += usize::from(prepared.shown.iter().enumerate().any(|(j, &k)| j != k));
+        // The highest number drawn is applied as the pooled candidate behind it.
+        let mut answer = Heuristic.select_within(&prepared.query, Duration::from_secs(1)).unwrap();
+        answer.id = m - 1;
+        let Outcome::Applied(choice) = resolve(&prepared, &Ok(answer), Duration::ZERO, Duration::MAX, true) else {
+            panic!("{name}")
+        };
+        let k = prepared.shown[(m - 1) as usize];
+        assert_eq!((choice.id, choice.candidate), (m - 1, prepared.candidates[k].id), "{name}");
+        assert_eq!(choice.path, prepared.candidates[k].path, "{name}");
+        assert_eq!(prepared.drawn_number(k), Some(m - 1));
+    }
+    println!("{gaps} of 4 scenes had candidates out of view");
+}
+
+#[test]
 fn a_bad_profile_file_names_the_file_and_the_key() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("robot.toml");

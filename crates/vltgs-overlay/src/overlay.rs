@@ -43,6 +43,26 @@ impl Overlay {
     }
 }
 
+/// An overlay that shows only the candidates in view, numbered without gaps
+/// ([`OverlayRenderer::render_in_view`]).
+#[derive(Debug, Clone)]
+pub struct InViewOverlay {
+    /// The image and its labels; label `j` is the candidate `shown[j]`, printed as
+    /// `first_number + j`.
+    pub overlay: Overlay,
+    /// For each number drawn (from the style's `first_number`, usually 0), the index of the
+    /// candidate in the slice given. Candidates out of view are not drawn and not listed.
+    pub shown: Vec<usize>,
+}
+
+impl InViewOverlay {
+    /// The candidate index behind drawn number `number` (0-based, whatever the style's
+    /// `first_number`), if it was drawn.
+    pub fn candidate(&self, number: usize) -> Option<usize> {
+        self.shown.get(number).copied()
+    }
+}
+
 fn font() -> FontRef<'static> {
     // The font is embedded at build time and checked by a unit test, so this cannot fail at run time.
     FontRef::try_from_slice(FONT_BYTES).expect("embedded DejaVu Sans Bold parses")
@@ -229,6 +249,28 @@ impl OverlayRenderer {
         let labels = draw_overlay(&mut image, &camera, candidates, selected, &self.style, &self.projection)?;
         Ok(Overlay { image, labels })
     }
+
+    /// Like [`OverlayRenderer::render`], but draws only the candidates with a part in view,
+    /// numbered `0..m` without gaps in the order given (goal order, for a shortlist), so that a
+    /// VLM sees a contiguous list: with candidates 1 and 4 out of view, 0, 2 and 3 are drawn as
+    /// 0, 1 and 2, and [`InViewOverlay::shown`] maps the numbers back. When no candidate is in
+    /// view, all are listed (and none is drawn).
+    pub fn render_in_view(
+        &self,
+        frame: &RgbImage,
+        candidates: &[Path2],
+        selected: Option<usize>,
+    ) -> Result<InViewOverlay, OverlayError> {
+        let all = self.render(frame, candidates, selected)?;
+        let shown: Vec<usize> = all.labels.iter().filter(|l| l.center.is_some()).map(|l| l.candidate).collect();
+        if shown.is_empty() || shown.len() == candidates.len() {
+            return Ok(InViewOverlay { overlay: all, shown: (0..candidates.len()).collect() });
+        }
+        let subset: Vec<Path2> = shown.iter().map(|&k| candidates[k].clone()).collect();
+        let selected = selected.and_then(|s| shown.iter().position(|&k| k == s));
+        let overlay = self.render(frame, &subset, selected)?;
+        Ok(InViewOverlay { overlay, shown })
+    }
 }
 
 #[cfg(test)]
@@ -302,5 +344,31 @@ mod tests {
         assert!(r.clone().with_max_width(0).is_err());
         let bad = OverlayStyle { line_width: f32::NAN, ..Default::default() };
         assert!(r.with_style(bad).is_err());
+    }
+
+    #[test]
+    fn only_candidates_in_view_are_drawn_and_numbered_without_gaps() {
+        let r = OverlayRenderer::new(CameraModel::realsense_d435i_on_husky())
+            .with_projection(GroundProjection { include_origin: false, ..Default::default() })
+            .unwrap();
+        let frame = RgbImage::from_pixel(1280, 720, image::Rgb([90, 90, 90]));
+        let behind = |y: f64| Path2::from_xy(&[(-2.0, y), (-6.0, y)]).unwrap();
+        let mut candidates = fan();
+        candidates.insert(1, behind(0.5));
+        candidates.insert(4, behind(-0.5));
+        // Candidates 1 and 4 are behind the robot: the image shows 0, 1, 2, 3, 4 for 0, 2, 3, 5, 6.
+        let o = r.render_in_view(&frame, &candidates, Some(5)).unwrap();
+        assert_eq!(o.shown, vec![0, 2, 3, 5, 6]);
+        assert_eq!(o.overlay.visible_numbers(), vec![0, 1, 2, 3, 4]);
+        assert_eq!(o.candidate(3), Some(5));
+        assert_eq!(o.candidate(5), None);
+        assert_eq!(o.overlay.labels.iter().position(|l| l.selected), Some(3), "the selection follows its path");
+        // The same picture as drawing the visible ones alone.
+        let subset: Vec<Path2> = o.shown.iter().map(|&k| candidates[k].clone()).collect();
+        assert_eq!(o.overlay.image, r.render(&frame, &subset, Some(3)).unwrap().image);
+        // Nothing in view: all listed, nothing drawn.
+        let none = r.render_in_view(&frame, &[behind(0.0), behind(1.0)], None).unwrap();
+        assert_eq!(none.shown, vec![0, 1]);
+        assert!(none.overlay.visible_numbers().is_empty());
     }
 }

@@ -60,8 +60,12 @@ fn loopback(c: &mut Criterion) {
         then.status(200).body(include_str!("../fixtures/openai_ok.json"));
     });
     let config = ProviderConfig::new(ProviderKind::OpenAi, "m").with_base_url(server.url("/v1"));
-    let options =
-        HttpOptions { request_timeout: Duration::from_secs(5), retry: RetryPolicy::none(), use_system_proxy: false };
+    let options = HttpOptions {
+        request_timeout: Duration::from_secs(5),
+        retry: RetryPolicy::none(),
+        use_system_proxy: false,
+        ..HttpOptions::default()
+    };
     let selector = HttpSelector::new(config, options).unwrap();
     let q = query(100_000);
     let mut g = c.benchmark_group("http_loopback");

@@ -71,7 +71,7 @@ impl Selector for Fallback {
         let start = Instant::now();
         let mut errors: Vec<(String, VlmError)> = Vec::new();
         for stage in &self.stages {
-            let stage_deadline = stage.cap.map_or(deadline, |cap| deadline.min(Instant::now() + cap));
+            let stage_deadline = stage.cap.map_or(deadline, |cap| deadline.min(crate::selector::deadline_after(cap)));
             match stage.selector.select(query, stage_deadline) {
                 Ok(mut s) if query.contains(s.id) => {
                     s.latency = start.elapsed();

@@ -5,7 +5,8 @@
 //! kind = "openai"                 # openai | ollama | anthropic | gemini
 //! base_url = "http://localhost:8000/v1"   # optional: the kind's public endpoint
 //! model = "Qwen/Qwen2.5-VL-7B-Instruct"
-//! api_key_env = "OPENAI_API_KEY"  # optional: the kind's usual variable; "" for none
+//! api_key_env = "OPENAI_API_KEY"  # optional; "" for none. Unset: the kind's usual variable,
+//!                                 # and only for the kind's public endpoint (see api_key_for)
 //! max_tokens = 300                # optional
 //! temperature = 0.0               # optional: the server's default
 //!
@@ -25,7 +26,7 @@ use std::time::Duration;
 
 use serde::Deserialize;
 
-use crate::provider::{ApiKey, ProviderConfig, ProviderKind};
+use crate::provider::{ProviderConfig, ProviderKind, api_key_for};
 use crate::retry::RetryPolicy;
 use crate::{PromptTemplate, VlmError};
 
@@ -102,15 +103,11 @@ impl SelectorConfig {
         };
         let p = file.provider;
         let kind = p.kind;
-        let key_var = match p.api_key_env {
-            Some(v) if v.trim().is_empty() => None,
-            Some(v) => Some(v),
-            None => kind.default_api_key_env().map(str::to_owned),
-        };
-        let api_key = key_var.as_deref().map(ApiKey::from_env).transpose()?;
+        let base_url = p.base_url.unwrap_or_else(|| kind.default_base_url().to_owned());
+        let api_key = api_key_for(kind, &base_url, p.api_key_env.as_deref())?;
         let provider = ProviderConfig {
             kind,
-            base_url: p.base_url.unwrap_or_else(|| kind.default_base_url().to_owned()),
+            base_url,
             model: p.model,
             api_key,
             system: prompt.system().map(str::to_owned),
@@ -142,7 +139,12 @@ impl SelectorConfig {
     pub fn build(&self) -> Result<crate::HttpSelector, VlmError> {
         crate::HttpSelector::new(
             self.provider.clone(),
-            crate::HttpOptions { request_timeout: self.request_timeout, retry: self.retry, use_system_proxy: true },
+            crate::HttpOptions {
+                request_timeout: self.request_timeout,
+                retry: self.retry,
+                use_system_proxy: true,
+                parse: crate::ParseMode::Strict,
+            },
         )
     }
 }

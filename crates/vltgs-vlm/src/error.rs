@@ -61,6 +61,17 @@ pub enum VlmError {
         /// The refusal text, block reason or finish reason.
         reason: String,
     },
+    /// The answer was cut off by the output token limit (finish reason `length`, `max_tokens`,
+    /// `MAX_TOKENS`); it is never parsed.
+    #[error("{provider} cut the answer off at the token limit ({reason}): {answer:?}")]
+    Truncated {
+        /// The provider kind.
+        provider: String,
+        /// The finish reason as the server named it.
+        reason: String,
+        /// The partial answer, truncated to 200 characters.
+        answer: String,
+    },
     /// The server answered with a non-success status that is not worth retrying, or the last
     /// retryable one before time ran out.
     #[error("HTTP {status} from {provider}: {message}")]

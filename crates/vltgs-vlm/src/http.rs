@@ -3,15 +3,22 @@
 //! reqwest's blocking client with rustls and the ring crypto provider (no OpenSSL, no C build).
 //! Each attempt gets `min(request_timeout, time left to the deadline)`; 429, 5xx and connection
 //! errors are retried with exponential backoff or the server's `Retry-After`, but never past the
-//! deadline: a wait that would end after it gives up at once. Other statuses (400, 401, 404...)
-//! fail at once. A well-formed answer that names no valid id is not retried: asking the same
-//! model again is a policy for [`crate::Vote`] or [`crate::Fallback`] to decide.
+//! deadline: a wait that would end after it gives up at once, however large (every sum of an
+//! instant and a wait is checked, so no value a server or a profile sends can overflow). Other
+//! statuses (400, 401, 404...) fail at once. A well-formed answer that names no valid id is not
+//! retried: asking the same model again is a policy for [`crate::Vote`] or [`crate::Fallback`]
+//! to decide.
+//!
+//! Redirects are never followed: a 3xx is an error naming the status, so a key header cannot
+//! follow a redirect to another host or down to plain http. Response bodies over
+//! [`MAX_RESPONSE_BYTES`] are refused without being read further.
 
+use std::io::Read;
 use std::sync::Once;
 use std::thread;
 use std::time::{Duration, Instant, SystemTime};
 
-use crate::parse::parse_answer;
+use crate::parse::{ParseMode, parse_answer_with};
 use crate::provider::{self, ProviderConfig, scrub};
 use crate::retry::{RetryPolicy, is_retryable_status, retry_after};
 use crate::{Selection, SelectionQuery, Selector, VlmError};
@@ -30,6 +37,10 @@ pub fn install_crypto_provider() {
     });
 }
 
+/// The largest response body read (4 MiB): a selection answer is a few kB; anything bigger is
+/// a misdirected request or a hostile server, refused before it fills memory.
+pub const MAX_RESPONSE_BYTES: u64 = 4 << 20;
+
 /// Transport settings.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct HttpOptions {
@@ -39,12 +50,19 @@ pub struct HttpOptions {
     pub retry: RetryPolicy,
     /// Whether to honour `HTTP(S)_PROXY` and the system proxy settings.
     pub use_system_proxy: bool,
+    /// How answers are read ([`ParseMode::Strict`] unless a person is watching).
+    pub parse: ParseMode,
 }
 
 impl Default for HttpOptions {
-    /// 10 s per attempt, the default retry policy, system proxies honoured.
+    /// 10 s per attempt, the default retry policy, system proxies honoured, strict answers.
     fn default() -> Self {
-        Self { request_timeout: Duration::from_secs(10), retry: RetryPolicy::default(), use_system_proxy: true }
+        Self {
+            request_timeout: Duration::from_secs(10),
+            retry: RetryPolicy::default(),
+            use_system_proxy: true,
+            parse: ParseMode::Strict,
+        }
     }
 }
 
@@ -89,9 +107,12 @@ impl HttpSelector {
         install_crypto_provider();
         let mut builder = reqwest::blocking::Client::builder()
             .user_agent(concat!("vltgs-vlm/", env!("CARGO_PKG_VERSION")))
-            // Per-attempt timeouts are set on each request; this only bounds a stuck connect.
-            .connect_timeout(options.request_timeout)
-            .timeout(None);
+            // Per-attempt timeouts are set on each request; this only bounds a stuck connect
+            // (capped: a profile's "forever" must not reach the timer as an overflowing value).
+            .connect_timeout(options.request_timeout.min(Duration::from_secs(86_400)))
+            .timeout(None)
+            // A redirect would carry the key headers to wherever the server points.
+            .redirect(reqwest::redirect::Policy::none());
         if !options.use_system_proxy {
             builder = builder.no_proxy();
         }
@@ -133,10 +154,29 @@ impl HttpSelector {
         let header = |name: &str| response.headers().get(name).and_then(|v| v.to_str().ok()).map(str::to_owned);
         let wait =
             retry_after(header("retry-after").as_deref(), header("retry-after-ms").as_deref(), SystemTime::now());
-        let body = match response.bytes() {
+        if (300..400).contains(&status) {
+            let to = header("location").map(|l| format!(" to {}", scrub(key, &l))).unwrap_or_default();
+            return Attempt::Done(Err(VlmError::Http {
+                provider: kind.to_string(),
+                status,
+                message: format!("redirect{to} not followed (set base_url to the final address)"),
+            }));
+        }
+        let body = match read_body(response) {
             Ok(b) => b,
-            Err(e) => {
-                return Attempt::Retry { error: transport_error(kind, key, &e), wait: None };
+            Err(BodyError::TooLarge(len)) => {
+                return Attempt::Done(Err(VlmError::MalformedResponse {
+                    provider: kind.to_string(),
+                    reason: format!("response body of {len} bytes refused (limit {MAX_RESPONSE_BYTES})"),
+                }));
+            }
+            Err(BodyError::Io(e)) => {
+                let error = VlmError::Transport {
+                    provider: kind.to_string(),
+                    message: scrub(key, &format!("reading the response: {e}")),
+                    timed_out: e.kind() == std::io::ErrorKind::TimedOut,
+                };
+                return Attempt::Retry { error, wait: None };
             }
         };
         if !(200..300).contains(&status) {
@@ -152,7 +192,7 @@ impl HttpSelector {
             };
         }
         let result = provider::parse_response(kind, &body).and_then(|reply| {
-            let parsed = parse_answer(&reply.text, &query.ids())?;
+            let parsed = parse_answer_with(&reply.text, &query.ids(), self.options.parse)?;
             let reasoning = [reply.reasoning, parsed.thinking].into_iter().flatten().collect::<Vec<_>>();
             Ok(Selection {
                 id: parsed.id,
@@ -203,7 +243,8 @@ impl Selector for HttpSelector {
                 return Err(error);
             }
             let wait = wait.unwrap_or_else(|| self.options.retry.backoff(attempts));
-            if Instant::now() + wait >= deadline {
+            // `None`: the wait is beyond what an Instant can hold, so beyond any deadline.
+            if Instant::now().checked_add(wait).is_none_or(|end| end >= deadline) {
                 tracing::warn!(provider = %label, attempts, ?wait, "no time left to retry: {error}");
                 return Err(give_up(attempts, Some(error)));
             }
@@ -212,6 +253,27 @@ impl Selector for HttpSelector {
             thread::sleep(wait);
         }
     }
+}
+
+enum BodyError {
+    TooLarge(u64),
+    Io(std::io::Error),
+}
+
+/// The body, at most [`MAX_RESPONSE_BYTES`]: a declared length over it is refused before
+/// reading, an undeclared one is read only up to one byte past it.
+fn read_body(response: reqwest::blocking::Response) -> Result<Vec<u8>, BodyError> {
+    if let Some(len) = response.content_length()
+        && len > MAX_RESPONSE_BYTES
+    {
+        return Err(BodyError::TooLarge(len));
+    }
+    let mut body = Vec::new();
+    response.take(MAX_RESPONSE_BYTES + 1).read_to_end(&mut body).map_err(BodyError::Io)?;
+    if body.len() as u64 > MAX_RESPONSE_BYTES {
+        return Err(BodyError::TooLarge(body.len() as u64));
+    }
+    Ok(body)
 }
 
 fn transport_error(kind: provider::ProviderKind, key: Option<&provider::ApiKey>, e: &reqwest::Error) -> VlmError {
@@ -234,6 +296,9 @@ fn scrub_error(e: VlmError, key: Option<&provider::ApiKey>) -> VlmError {
             VlmError::MalformedResponse { provider, reason: scrub(key, &reason) }
         }
         VlmError::NoAnswer { provider, reason } => VlmError::NoAnswer { provider, reason: scrub(key, &reason) },
+        VlmError::Truncated { provider, reason, answer } => {
+            VlmError::Truncated { provider, reason, answer: scrub(key, &answer) }
+        }
         other => other,
     }
 }

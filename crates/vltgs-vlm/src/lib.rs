@@ -15,16 +15,16 @@
 //! let image = ImageData::sniff(b"\x89PNG\r\n\x1a\n...".to_vec()).unwrap();
 //! assert_eq!(image.mime(), "image/png");
 //! let candidates = vec![
-//!     Candidate { id: 1, goal_distance_m: 3.2 },
-//!     Candidate { id: 2, goal_distance_m: 4.8 },
+//!     Candidate { id: 0, goal_distance_m: 3.2 },
+//!     Candidate { id: 1, goal_distance_m: 4.8 },
 //! ];
 //! let prompt = PromptTemplate::default().render(&candidates); // the paper's instruction
 //! let query = SelectionQuery::new(image, candidates, prompt).unwrap();
 //! let selection = Heuristic.select_within(&query, Duration::from_secs(1)).unwrap();
-//! assert_eq!(selection.id, 1);
+//! assert_eq!(selection.id, 0);
 //!
 //! // What a model answers is read by documented rules; only candidate ids come out.
-//! assert_eq!(vltgs_vlm::parse_answer("Sure: {'trajectory': [2]}", &query.ids()).unwrap().id, 2);
+//! assert_eq!(vltgs_vlm::parse_answer("Sure: {'trajectory': [1]}", &query.ids()).unwrap().id, 1);
 //! assert!(vltgs_vlm::parse_answer("{'trajectory': [7]}", &query.ids()).is_err());
 //! ```
 //!
@@ -53,6 +53,23 @@
 //! # Ok(()) }
 //! ```
 //!
+//! # What the client promises
+//! - **Keys go only where they were meant.** An [`ApiKey`] never prints. A config with a key
+//!   validates only for `https://` or for `http://` to a loopback address (`localhost`,
+//!   `127.0.0.0/8`, `[::1]`). [`api_key_for`] attaches an environment key (`OPENAI_API_KEY`...)
+//!   only for the provider's public endpoint, or when its variable is named. Redirects are never
+//!   followed, so no key header reaches a second host. Keys are scrubbed from every error and log.
+//! - **Deadlines hold.** Every attempt, retry wait and `Retry-After` is capped by the selection's
+//!   deadline; sums of instants and waits are checked ([`deadline_after`]), so a huge
+//!   `Retry-After`, budget or timeout ends an attempt instead of panicking.
+//! - **Answers are read strictly on the robot.** [`parse_answer`] ([`ParseMode::Strict`], the
+//!   default of [`HttpOptions`]) reads the paper's `{'trajectory': [n]}` in the spellings models
+//!   produce and nothing else; [`ParseMode::Lenient`] also reads prose. Negated mentions ("avoid
+//!   trajectory 2") never yield an id, an answer cut off at the token limit is
+//!   [`VlmError::Truncated`], and only ids of the query ever come out.
+//! - **Bounded input.** Response bodies over [`MAX_RESPONSE_BYTES`] (4 MiB) are refused.
+//! - **Ids start at 0.** Candidates are numbered from 0 everywhere, as the overlay draws them.
+//!
 //! # Features
 //! - `http` (default): [`HttpSelector`], the blocking reqwest + rustls (ring) transport.
 //!   Without it the crate does no I/O at all.
@@ -74,11 +91,11 @@ pub use combine::{Fallback, Vote, majority};
 pub use config::SelectorConfig;
 pub use error::VlmError;
 #[cfg(feature = "http")]
-pub use http::{HttpOptions, HttpSelector, install_crypto_provider};
+pub use http::{HttpOptions, HttpSelector, MAX_RESPONSE_BYTES, install_crypto_provider};
 pub use offline::{Heuristic, Oracle, closest};
-pub use parse::{ParseRule, ParsedAnswer, parse_answer, split_thinking};
+pub use parse::{ParseMode, ParseRule, ParsedAnswer, parse_answer, parse_answer_with, split_thinking};
 pub use prompt::{PAPER_PROMPT, PLACEHOLDERS, PromptTemplate};
-pub use provider::{ApiKey, ProviderConfig, ProviderKind};
+pub use provider::{ApiKey, ProviderConfig, ProviderKind, api_key_for};
 pub use query::{Candidate, ImageData, Selection, SelectionQuery, sniff_mime};
 pub use retry::{RetryPolicy, is_retryable_status, parse_http_date, retry_after};
-pub use selector::{AsyncSelection, Selector};
+pub use selector::{AsyncSelection, Selector, deadline_after};

@@ -37,8 +37,15 @@ pub trait Selector: Send + Sync {
     /// # Errors
     /// As [`Selector::select`].
     fn select_within(&self, query: &SelectionQuery, budget: Duration) -> Result<Selection, VlmError> {
-        self.select(query, Instant::now() + budget)
+        self.select(query, deadline_after(budget))
     }
+}
+
+/// The instant `budget` from now, saturating: a budget too large for an [`Instant`] (a profile
+/// saying `1e30` seconds) means "no deadline in practice" instead of a panic.
+pub fn deadline_after(budget: Duration) -> Instant {
+    let now = Instant::now();
+    now.checked_add(budget).or_else(|| now.checked_add(Duration::from_secs(100 * 365 * 86_400))).unwrap_or(now)
 }
 
 impl<S: Selector + ?Sized> Selector for Arc<S> {
@@ -127,7 +134,7 @@ impl AsyncSelection {
         if self.in_flight {
             return Err(VlmError::Busy);
         }
-        let job = Job { query, deadline: Instant::now() + budget };
+        let job = Job { query, deadline: deadline_after(budget) };
         self.jobs.send(job).map_err(|_| VlmError::WorkerGone)?;
         self.in_flight = true;
         Ok(())

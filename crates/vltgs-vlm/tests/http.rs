@@ -78,6 +78,7 @@ fn selector(kind: ProviderKind, server: &str, timeout_ms: u64, attempts: u32) ->
             max_backoff: Duration::from_millis(100),
         },
         use_system_proxy: false,
+        ..HttpOptions::default()
     };
     HttpSelector::new(config, options).unwrap()
 }

@@ -20,6 +20,7 @@ fn ollama(server: &MockServer, timeout_ms: u64) -> HttpSelector {
             max_backoff: Duration::from_millis(50),
         },
         use_system_proxy: false,
+        ..HttpOptions::default()
     };
     HttpSelector::new(config, options).unwrap()
 }
@@ -85,7 +86,7 @@ fn a_failing_model_falls_back_to_the_heuristic_within_the_deadline() {
 #[test]
 fn a_vote_across_three_servers_runs_them_in_parallel() {
     let a = answering("{'trajectory': [1]}", 300);
-    let b = answering("Trajectory 3", 300);
+    let b = answering("```json\n{\"trajectory\": [3]}\n```", 300);
     let c = answering("{\"trajectory\": 3}", 300);
     let vote = Vote::new(vec![Box::new(ollama(&a, 2000)), Box::new(ollama(&b, 2000)), Box::new(ollama(&c, 2000))]);
     let t = Instant::now();

@@ -9,7 +9,9 @@
 
 use serde_json::{Value, json};
 
-use super::{Header, HttpRequest, ProviderConfig, ProviderKind, ProviderReply, join_nonempty, malformed, no_answer};
+use super::{
+    Header, HttpRequest, ProviderConfig, ProviderKind, ProviderReply, join_nonempty, malformed, no_answer, truncated,
+};
 use crate::{SelectionQuery, VlmError};
 
 const KIND: ProviderKind = ProviderKind::Anthropic;
@@ -84,6 +86,7 @@ pub fn parse_response(v: &Value) -> Result<ProviderReply, VlmError> {
     };
     let stop = v.get("stop_reason").and_then(Value::as_str).unwrap_or("unknown");
     match of_type("text", "text") {
+        Some(text) if stop == "max_tokens" => Err(truncated(KIND, "stop_reason max_tokens", &text)),
         Some(text) if stop != "refusal" => Ok(ProviderReply { text, reasoning: of_type("thinking", "thinking") }),
         _ => Err(no_answer(KIND, format!("no text (stop_reason {stop})"))),
     }

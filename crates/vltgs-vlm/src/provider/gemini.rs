@@ -11,7 +11,9 @@
 
 use serde_json::{Value, json};
 
-use super::{Header, HttpRequest, ProviderConfig, ProviderKind, ProviderReply, join_nonempty, malformed, no_answer};
+use super::{
+    Header, HttpRequest, ProviderConfig, ProviderKind, ProviderReply, join_nonempty, malformed, no_answer, truncated,
+};
 use crate::{SelectionQuery, VlmError};
 
 const KIND: ProviderKind = ProviderKind::Gemini;
@@ -80,11 +82,10 @@ pub fn parse_response(v: &Value) -> Result<ProviderReply, VlmError> {
                 .collect::<Vec<_>>(),
         )
     };
+    let finish = candidate.get("finishReason").and_then(Value::as_str);
     match texts(false) {
+        Some(text) if finish == Some("MAX_TOKENS") => Err(truncated(KIND, "finishReason MAX_TOKENS", &text)),
         Some(text) => Ok(ProviderReply { text, reasoning: texts(true) }),
-        None => {
-            let finish = candidate.get("finishReason").and_then(Value::as_str).unwrap_or("unknown");
-            Err(no_answer(KIND, format!("no text (finishReason {finish})")))
-        }
+        None => Err(no_answer(KIND, format!("no text (finishReason {})", finish.unwrap_or("unknown")))),
     }
 }

@@ -134,6 +134,59 @@ impl fmt::Debug for ApiKey {
     }
 }
 
+/// The host of an `http(s)://` URL, without user info, port or IPv6 brackets, lower case.
+fn url_host(url: &str) -> Option<String> {
+    let rest = url.split_once("://")?.1;
+    let authority = rest.split(['/', '?', '#']).next()?;
+    let host_port = authority.rsplit_once('@').map_or(authority, |(_, h)| h);
+    let host =
+        if let Some(v6) = host_port.strip_prefix('[') { v6.split_once(']')?.0 } else { host_port.split(':').next()? };
+    (!host.is_empty()).then(|| host.to_ascii_lowercase())
+}
+
+/// Whether a key may be sent to `url`: https anywhere, http only to this machine.
+fn key_may_travel_to(url: &str) -> bool {
+    if url.get(..8).is_some_and(|s| s.eq_ignore_ascii_case("https://")) {
+        return true;
+    }
+    match url_host(url) {
+        Some(host) if host == "localhost" || host.ends_with(".localhost") => true,
+        Some(host) => host.parse::<std::net::IpAddr>().is_ok_and(|ip| ip.is_loopback()),
+        None => false,
+    }
+}
+
+/// The key for a `kind` endpoint at `base_url`, by the rule that keeps a cloud key at home:
+///
+/// - `explicit_var` names a variable: its key (it must be set); `Some("")` means no key;
+/// - no variable named: the kind's usual variable (`OPENAI_API_KEY`...) when `base_url` is the
+///   kind's public endpoint and the variable is set, else no key. A self-hosted server at
+///   another URL never receives the environment's cloud key unless it is named.
+///
+/// # Errors
+/// [`VlmError::MissingApiKey`] when the named variable is unset; [`VlmError::InvalidConfig`]
+/// when it holds a malformed key.
+///
+/// ```
+/// use vltgs_vlm::{ProviderKind, provider::api_key_for};
+/// // A vLLM server on the LAN gets no key unless one is named.
+/// assert_eq!(api_key_for(ProviderKind::OpenAi, "http://10.0.0.7:8000/v1", None).unwrap(), None);
+/// assert!(api_key_for(ProviderKind::OpenAi, "http://10.0.0.7:8000/v1", Some("VLTGS_DOC_UNSET")).is_err());
+/// ```
+pub fn api_key_for(kind: ProviderKind, base_url: &str, explicit_var: Option<&str>) -> Result<Option<ApiKey>, VlmError> {
+    match explicit_var.map(str::trim) {
+        Some("") => Ok(None),
+        Some(var) => ApiKey::from_env(var).map(Some),
+        None => {
+            let default = base_url.trim().trim_end_matches('/') == kind.default_base_url();
+            match kind.default_api_key_env() {
+                Some(var) if default && std::env::var_os(var).is_some() => ApiKey::from_env(var).map(Some),
+                _ => Ok(None),
+            }
+        }
+    }
+}
+
 /// `text` scrubbed of `key` when there is one.
 pub(crate) fn scrub(key: Option<&ApiKey>, text: &str) -> String {
     key.map_or_else(|| text.to_owned(), |k| k.scrub(text))
@@ -197,6 +250,16 @@ impl ProviderConfig {
             return bad(
                 "base_url",
                 format!("{:?} is not an http:// or https:// URL", scrub(self.api_key.as_ref(), url)),
+            );
+        }
+        if self.api_key.is_some() && !key_may_travel_to(url) {
+            return bad(
+                "base_url",
+                format!(
+                    "{:?}: an API key is sent only over https:// or over http:// to a loopback address \
+                     (localhost, 127.0.0.0/8, [::1]); use https or drop the key",
+                    scrub(self.api_key.as_ref(), url)
+                ),
             );
         }
         if self.model.trim().is_empty() {
@@ -365,6 +428,12 @@ pub(crate) fn malformed(kind: ProviderKind, reason: impl Into<String>) -> VlmErr
 
 pub(crate) fn no_answer(kind: ProviderKind, reason: impl Into<String>) -> VlmError {
     VlmError::NoAnswer { provider: kind.to_string(), reason: reason.into() }
+}
+
+/// An answer the output token limit cut off: whatever id it seems to name, the model had not
+/// finished saying it.
+pub(crate) fn truncated(kind: ProviderKind, reason: &str, text: &str) -> VlmError {
+    VlmError::Truncated { provider: kind.to_string(), reason: reason.into(), answer: truncate(text, 200) }
 }
 
 /// Joins non-empty pieces with newlines; `None` when nothing is left.

@@ -8,7 +8,9 @@
 
 use serde_json::{Value, json};
 
-use super::{Header, HttpRequest, ProviderConfig, ProviderKind, ProviderReply, join_nonempty, malformed, no_answer};
+use super::{
+    Header, HttpRequest, ProviderConfig, ProviderKind, ProviderReply, join_nonempty, malformed, no_answer, truncated,
+};
 use crate::{SelectionQuery, VlmError};
 
 const KIND: ProviderKind = ProviderKind::Ollama;
@@ -61,6 +63,9 @@ pub fn parse_response(v: &Value) -> Result<ProviderReply, VlmError> {
     if text.trim().is_empty() {
         let reason = v.get("done_reason").and_then(Value::as_str).unwrap_or("unknown");
         return Err(no_answer(KIND, format!("empty content (done_reason {reason})")));
+    }
+    if v.get("done_reason").and_then(Value::as_str) == Some("length") {
+        return Err(truncated(KIND, "done_reason length", text));
     }
     Ok(ProviderReply { text: text.to_owned(), reasoning })
 }

@@ -10,7 +10,9 @@
 
 use serde_json::{Value, json};
 
-use super::{Header, HttpRequest, ProviderConfig, ProviderKind, ProviderReply, join_nonempty, malformed, no_answer};
+use super::{
+    Header, HttpRequest, ProviderConfig, ProviderKind, ProviderReply, join_nonempty, malformed, no_answer, truncated,
+};
 use crate::{SelectionQuery, VlmError};
 
 const KIND: ProviderKind = ProviderKind::OpenAi;
@@ -72,6 +74,9 @@ pub fn parse_response(v: &Value) -> Result<ProviderReply, VlmError> {
     if text.trim().is_empty() {
         let finish = choice.get("finish_reason").and_then(Value::as_str).unwrap_or("unknown");
         return Err(no_answer(KIND, format!("empty content (finish_reason {finish})")));
+    }
+    if choice.get("finish_reason").and_then(Value::as_str) == Some("length") {
+        return Err(truncated(KIND, "finish_reason length", &text));
     }
     Ok(ProviderReply { text, reasoning })
 }

@@ -39,8 +39,8 @@ fn decode(b64: &str) -> Vec<u8> {
 
 #[test]
 fn openai_request_shape() {
-    let r = build_request(&config(ProviderKind::OpenAi, "http://h:8000/v1/"), &query()).unwrap();
-    assert_eq!(r.url, "http://h:8000/v1/chat/completions");
+    let r = build_request(&config(ProviderKind::OpenAi, "https://h:8000/v1/"), &query()).unwrap();
+    assert_eq!(r.url, "https://h:8000/v1/chat/completions");
     assert_eq!(header(&r, "authorization"), Some(&*format!("Bearer {KEY}")));
     let b = &r.body;
     assert_eq!(b["model"], "some-model");
@@ -56,8 +56,8 @@ fn openai_request_shape() {
     let data = url.strip_prefix("data:image/png;base64,").unwrap();
     assert_eq!(decode(data), PNG);
     // The full endpoint is not doubled.
-    let r = build_request(&config(ProviderKind::OpenAi, "http://h/v1/chat/completions"), &query()).unwrap();
-    assert_eq!(r.url, "http://h/v1/chat/completions");
+    let r = build_request(&config(ProviderKind::OpenAi, "http://127.0.0.1/v1/chat/completions"), &query()).unwrap();
+    assert_eq!(r.url, "http://127.0.0.1/v1/chat/completions");
 }
 
 #[test]
@@ -82,8 +82,8 @@ fn ollama_request_shape() {
     let user = &b["messages"][1];
     assert_eq!(user["content"], PAPER_PROMPT);
     assert_eq!(decode(user["images"][0].as_str().unwrap()), PNG);
-    let r = build_request(&config(ProviderKind::Ollama, "http://h/api"), &query()).unwrap();
-    assert_eq!(r.url, "http://h/api/chat");
+    let r = build_request(&config(ProviderKind::Ollama, "http://localhost:11434/api"), &query()).unwrap();
+    assert_eq!(r.url, "http://localhost:11434/api/chat");
 }
 
 #[test]
@@ -279,4 +279,90 @@ fn provider_kinds_parse_and_print() {
     assert!("bard".parse::<ProviderKind>().is_err());
     let v: Value = serde_json::json!("openai");
     assert_eq!(serde_json::from_value::<ProviderKind>(v).unwrap(), ProviderKind::OpenAi);
+}
+
+#[test]
+fn a_key_travels_only_over_https_or_to_this_machine() {
+    let key = || ApiKey::new(KEY).unwrap();
+    for url in [
+        "https://api.openai.com/v1",
+        "http://localhost:8000/v1",
+        "http://vllm.localhost/v1",
+        "http://127.0.0.1:11434",
+        "http://127.8.9.10",
+        "http://[::1]:8000/v1",
+        "http://user@localhost:8000",
+    ] {
+        let c = ProviderConfig::new(ProviderKind::OpenAi, "m").with_base_url(url).with_api_key(key());
+        assert!(c.validate().is_ok(), "{url}");
+    }
+    for url in [
+        "http://10.0.0.7:8000/v1",
+        "http://api.openai.com/v1",
+        "http://localhost.evil.com/v1",
+        "http://127.0.0.1.nip.io",
+        "http://localhost@evil.com/v1",
+        "http://[::2]/v1",
+    ] {
+        let c = ProviderConfig::new(ProviderKind::OpenAi, "m").with_base_url(url).with_api_key(key());
+        match c.validate() {
+            Err(VlmError::InvalidConfig { field, reason }) => {
+                assert_eq!(field, "base_url", "{url}");
+                assert!(reason.contains("only over https://"), "{url}: {reason}");
+            }
+            other => panic!("{url}: {other:?}"),
+        }
+        // Without a key, plain http anywhere is the user's business.
+        assert!(ProviderConfig::new(ProviderKind::OpenAi, "m").with_base_url(url).validate().is_ok(), "{url}");
+    }
+}
+
+#[test]
+fn an_environment_key_goes_only_to_the_default_endpoint_unless_named() {
+    for kind in ProviderKind::ALL {
+        // Whatever OPENAI_API_KEY & co. hold on this machine, a custom server gets none of it.
+        assert_eq!(api_key_for(kind, "http://10.0.0.7:8000/v1", None), Ok(None), "{kind}");
+        assert_eq!(api_key_for(kind, "http://10.0.0.7:8000/v1", Some("")), Ok(None), "{kind}");
+        assert_eq!(
+            api_key_for(kind, kind.default_base_url(), Some("VLTGS_VLM_TEST_SURELY_UNSET_VAR")),
+            Err(VlmError::MissingApiKey { var: "VLTGS_VLM_TEST_SURELY_UNSET_VAR".into() })
+        );
+    }
+    // A named variable is used for any URL (HOME is set wherever tests run, and key-shaped).
+    if std::env::var("HOME").is_ok_and(|h| ApiKey::new(h).is_ok()) {
+        assert!(api_key_for(ProviderKind::OpenAi, "http://localhost:8000/v1", Some("HOME")).unwrap().is_some());
+    }
+    // Ollama has no usual variable: never a key unless named.
+    assert_eq!(api_key_for(ProviderKind::Ollama, ProviderKind::Ollama.default_base_url(), None), Ok(None));
+}
+
+#[test]
+fn an_answer_cut_off_at_the_token_limit_is_an_error_for_every_provider() {
+    let cases: [(ProviderKind, &[u8]); 4] = [
+        (
+            ProviderKind::OpenAi,
+            br#"{"choices":[{"message":{"role":"assistant","content":"{'trajectory': [2"},"finish_reason":"length"}]}"#,
+        ),
+        (
+            ProviderKind::Ollama,
+            br#"{"message":{"role":"assistant","content":"Trajectory 2 is"},"done":true,"done_reason":"length"}"#,
+        ),
+        (
+            ProviderKind::Anthropic,
+            br#"{"content":[{"type":"text","text":"{'trajectory': [2]} because tra"}],"stop_reason":"max_tokens"}"#,
+        ),
+        (
+            ProviderKind::Gemini,
+            br#"{"candidates":[{"content":{"parts":[{"text":"{'trajectory': [3]"}]},"finishReason":"MAX_TOKENS"}]}"#,
+        ),
+    ];
+    for (kind, body) in cases {
+        match parse_response(kind, body) {
+            Err(VlmError::Truncated { provider, answer, .. }) => {
+                assert_eq!(provider, kind.as_str());
+                assert!(answer.contains("rajectory"), "{kind}: {answer}");
+            }
+            other => panic!("{kind}: {other:?}"),
+        }
+    }
 }

@@ -1,41 +1,69 @@
 //! Reading a trajectory id out of what a model wrote.
 //!
-//! Models rarely answer exactly `{'trajectory': [3]}`. [`parse_answer`] applies these rules, in
-//! order, and stops at the first rule that finds anything:
+//! Two modes. [`ParseMode::Strict`], the default ([`parse_answer`]) and what the robot loop and
+//! the benchmark use, accepts only the paper's keyed form in the spellings real models produce;
+//! [`ParseMode::Lenient`] (`vltgs select --lenient`) also reads prose. The rules, in order; the
+//! first that finds anything decides:
 //!
 //! 0. **Thinking is set aside.** `<think>…</think>` and `<thinking>…</thinking>` blocks (reasoning
 //!    models served by vLLM, Ollama or llama.cpp put them in the content) are removed from the
 //!    text and returned as reasoning. An unclosed block runs to the end of the text.
-//! 1. **Keyed answer.** Every `trajectory` key (quoted with `'`, `"` or `` ` ``, or bare),
-//!    followed by `:` or `=`, and a value that is a number (`3`), a quoted number (`"3"`) or a
-//!    list of those (`[3]`, `['3']`). This covers the prompt's form with single or double quotes,
-//!    `{"trajectory": 3}`, JSON inside fenced code blocks (fences are just text) and JSON inside
-//!    prose. An empty list is rejected; a list with several different ids is rejected as
+//! 1. **Keyed answer** (both modes). Every `trajectory` key (quoted with `'`, `"` or `` ` ``, or
+//!    bare), followed by `:` or `=`, and a value that is a number (`3`), a quoted number (`"3"`)
+//!    or a list of those (`[3]`, `['3']`). This covers the prompt's form with single or double
+//!    quotes, `{"trajectory": 3}`, JSON inside fenced code blocks (fences are just text) and JSON
+//!    inside prose. An empty list is rejected; a list with several different ids is rejected as
 //!    ambiguous; the same id repeated (`[3, 3]`, or the object written twice) is one answer.
 //!    A key whose value is none of these (`Trajectory: the left one`) is not an answer and is
 //!    skipped.
-//! 2. **Named answer.** `trajectory 3`, `path #3`, `option 3`, `candidate no. 3`, `number 3`
-//!    (case-insensitive), and numbers listed right after one (`trajectory 1 or 2`, `path 2, 3
-//!    and 4`). Exactly one distinct id must be named: `trajectory 1 hits the curb, so
+//! 2. **Bare answer** (both modes). The whole answer, fences, `**` and a final `.` aside, is one
+//!    number or a one-number list: `3`, `[3]`, `` ```\n[3]\n``` ``.
+//! 3. **Named answer** (lenient only). `trajectory 3`, `path #3`, `option 3`, `candidate no. 3`,
+//!    `number 3` (case-insensitive), and numbers listed right after one (`trajectory 1 or 2`,
+//!    `path 2, 3 and 4`). Exactly one distinct id must be named: `trajectory 1 hits the curb, so
 //!    trajectory 2` is ambiguous and rejected.
-//! 3. **Lone number.** When the text contains exactly one integer (`3`, `[3]`, `**3**`,
-//!    `The best one is 3.`), that is the answer. Digits inside words (`GPT4`, `2nd`) do not count.
+//! 4. **Lone number** (lenient only). When the text contains exactly one integer that is not a
+//!    quantity (`The best one is 3.`), that is the answer. Digits inside words (`GPT4`, `2nd`) do
+//!    not count, nor do numbers followed by a unit or a plural (`3 paths`, `2 m`, `40 %`).
 //!
-//! Whatever rule matched, the id must be a candidate: `-1`, `7` of ids 1–5, or `2.5` are
+//! **Negation never yields an id**: a number (or key) whose clause, up to it, holds `not`, `n't`,
+//! `never`, `avoid`, `except`, `without`, `instead of`, `rather than`... is dropped, in both
+//! modes (`Avoid trajectory 2` names nothing; `Avoid trajectory 2; take trajectory 3` names 3).
+//! Clauses end at `.`, `,`, `;`, `:`, `!`, `?`, a line break and `but`.
+//!
+//! Whatever rule matched, the id must be a candidate: `-1`, `7` of ids 0–4, or `2.5` are
 //! errors, never clamped or rounded. Any other text is rejected with the rule that failed.
-//! The parser never panics, whatever the input (a property test checks it).
+//! The parser never panics, whatever the input (property tests check it; the long run,
+//! `cargo test -p vltgs-vlm --test parse_long -- --ignored`, feeds it and the four response
+//! decoders 200,000 cases per property: 10 s for both properties on 2 cores, December 2026).
+
+mod negation;
+
+use negation::{negated, quantity_after};
 
 use crate::VlmError;
 use crate::error::truncate;
+
+/// Which rules of the module documentation apply.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ParseMode {
+    /// Rules 0-2: the keyed form and a bare answer only. What a robot should act on.
+    #[default]
+    Strict,
+    /// Rules 0-4: also prose (`trajectory 3`, a lone number), for interactive use.
+    Lenient,
+}
 
 /// Which rule of the module documentation produced the id.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ParseRule {
     /// Rule 1: a `trajectory` key with a value.
     Keyed,
-    /// Rule 2: `trajectory 3`, `path #3`, `option 3`...
+    /// Rule 2: the whole answer is one number or a one-number list.
+    Bare,
+    /// Rule 3: `trajectory 3`, `path #3`, `option 3`...
     Named,
-    /// Rule 3: the only integer in the text.
+    /// Rule 4: the only integer in the text.
     LoneNumber,
 }
 
@@ -50,7 +78,8 @@ pub struct ParsedAnswer {
     pub thinking: Option<String>,
 }
 
-/// Reads one candidate id from `answer`; `valid` are the candidate ids of the query.
+/// Reads one candidate id from `answer` with the strict rules; `valid` are the candidate ids of
+/// the query.
 ///
 /// # Errors
 /// [`VlmError::Unparseable`] when no rule finds an id or the answer is ambiguous;
@@ -58,19 +87,44 @@ pub struct ParsedAnswer {
 ///
 /// ```
 /// use vltgs_vlm::{parse_answer, ParseRule};
-/// let a = parse_answer("Sure! ```json\n{\"trajectory\": [2]}\n```", &[1, 2, 3]).unwrap();
+/// let a = parse_answer("Sure! ```json\n{\"trajectory\": [2]}\n```", &[0, 1, 2]).unwrap();
 /// assert_eq!((a.id, a.rule), (2, ParseRule::Keyed));
-/// assert!(parse_answer("{'trajectory': [7]}", &[1, 2, 3]).is_err());
+/// assert!(parse_answer("{'trajectory': [7]}", &[0, 1, 2]).is_err());
+/// assert!(parse_answer("Trajectory 2", &[0, 1, 2]).is_err(), "prose is for the lenient mode");
 /// ```
 pub fn parse_answer(answer: &str, valid: &[u32]) -> Result<ParsedAnswer, VlmError> {
+    parse_answer_with(answer, valid, ParseMode::Strict)
+}
+
+/// Reads one candidate id from `answer` with the rules of `mode`.
+///
+/// # Errors
+/// As [`parse_answer`].
+///
+/// ```
+/// use vltgs_vlm::{parse_answer_with, ParseMode, ParseRule};
+/// let a = parse_answer_with("I would take trajectory #1.", &[0, 1, 2], ParseMode::Lenient).unwrap();
+/// assert_eq!((a.id, a.rule), (1, ParseRule::Named));
+/// assert!(parse_answer_with("Avoid trajectory 2", &[0, 1, 2], ParseMode::Lenient).is_err());
+/// assert!(parse_answer_with("all 3 paths hit the curb", &[0, 1, 2, 3], ParseMode::Lenient).is_err());
+/// ```
+pub fn parse_answer_with(answer: &str, valid: &[u32], mode: ParseMode) -> Result<ParsedAnswer, VlmError> {
     let (visible, thinking) = split_thinking(answer);
     let chars: Vec<char> = visible.chars().collect();
     let reject = |reason: String| VlmError::Unparseable { reason, answer: truncate(answer, 200) };
 
     let (values, rule) = {
-        let keyed = keyed_values(&chars).map_err(reject)?;
+        let (keyed, negated_keys) = keyed_values(&chars).map_err(reject)?;
+        if keyed.is_empty() && negated_keys > 0 {
+            // "Do not pick {'trajectory': [2]}": the only keyed answer is a negative one.
+            return Err(reject("the answer's trajectory key is negated".into()));
+        }
         if !keyed.is_empty() {
             (keyed, ParseRule::Keyed)
+        } else if let Some(n) = bare_value(&chars) {
+            (vec![n], ParseRule::Bare)
+        } else if mode == ParseMode::Strict {
+            (Vec::new(), ParseRule::Keyed)
         } else {
             let named = named_values(&chars);
             if !named.is_empty() { (named, ParseRule::Named) } else { (lone_numbers(&chars), ParseRule::LoneNumber) }
@@ -83,6 +137,9 @@ pub fn parse_answer(answer: &str, valid: &[u32]) -> Result<ParsedAnswer, VlmErro
         }
     }
     let number = match distinct.as_slice() {
+        [] if mode == ParseMode::Strict => {
+            return Err(reject("no {'trajectory': [n]} answer (strict rules; prose needs the lenient mode)".into()));
+        }
         [] => return Err(reject("no trajectory id in the answer".into())),
         [one] => *one,
         many => {
@@ -230,20 +287,24 @@ fn read_scalar(chars: &[char], at: usize) -> Option<(Number, usize)> {
     }
 }
 
-/// Rule 1. `Err` carries the rejection reason (an empty or non-numeric list).
-fn keyed_values(chars: &[char]) -> Result<Vec<Number>, String> {
+/// Rule 1: the values, and how many keys were dropped as negated. `Err` carries the rejection
+/// reason (an empty or non-numeric list).
+fn keyed_values(chars: &[char]) -> Result<(Vec<Number>, usize), String> {
     let mut out = Vec::new();
+    let mut dropped = 0;
     let mut at = 0;
     while at < chars.len() {
         if !starts_word_at(chars, at, "trajectory") {
             at += 1;
             continue;
         }
+        let key_at = at;
         let mut i = at + "trajectory".len();
         at = i;
         if chars.get(i).is_some_and(|&c| is_word(c)) {
             continue; // "trajectory_id", "trajectorys": another word
         }
+        let negative = negated(chars, key_at);
         if chars.get(i).is_some_and(|&c| is_quote(c)) {
             i += 1;
         }
@@ -270,14 +331,22 @@ fn keyed_values(chars: &[char]) -> Result<Vec<Number>, String> {
                     _ => return Err("the answer's trajectory list is not closed".into()),
                 }
             }
-            out.extend(items);
+            if negative {
+                dropped += 1;
+            } else {
+                out.extend(items);
+            }
             at = j;
         } else if let Some((n, end)) = read_scalar(chars, i) {
-            out.push(n);
+            if negative {
+                dropped += 1;
+            } else {
+                out.push(n);
+            }
             at = end;
         }
     }
-    Ok(out)
+    Ok((out, dropped))
 }
 
 /// Rule 2.
@@ -306,7 +375,10 @@ fn named_values(chars: &[char]) -> Vec<Number> {
         let Some((n, mut end)) = read_number(chars, i) else {
             continue;
         };
-        out.push(n);
+        let negative = negated(chars, at);
+        if !negative {
+            out.push(n);
+        }
         // "trajectory 1 or 2", "paths 2, 3 and 4": the numbers that follow are named too.
         loop {
             let j = skip_ws(chars, end);
@@ -323,7 +395,9 @@ fn named_values(chars: &[char]) -> Vec<Number> {
             let k = if chars.get(k) == Some(&'#') { k + 1 } else { k };
             match read_number(chars, k) {
                 Some((n, e)) => {
-                    out.push(n);
+                    if !negative {
+                        out.push(n);
+                    }
                     end = e;
                 }
                 None => break,
@@ -333,7 +407,28 @@ fn named_values(chars: &[char]) -> Vec<Number> {
     out
 }
 
-/// Rule 3: every free-standing number of the text.
+/// Rule 2: the whole text is `3`, `[3]`, `**3**`, `` `3` `` or a fenced block holding one of
+/// those, optionally followed by a full stop.
+fn bare_value(chars: &[char]) -> Option<Number> {
+    let text: String = chars.iter().collect();
+    let mut t = text.trim();
+    if let Some(inner) = t.strip_prefix("```").and_then(|r| r.strip_suffix("```")) {
+        // A fence may name a language on its first line: "```json\n[3]\n```".
+        t = match inner.split_once('\n') {
+            Some((first, rest)) if first.trim().chars().all(char::is_alphanumeric) => rest,
+            _ => inner,
+        }
+        .trim();
+    }
+    let t = t.strip_suffix('.').unwrap_or(t).trim();
+    let t = t.trim_matches(|c| c == '*' || c == '`').trim();
+    let t = t.strip_prefix('[').and_then(|r| r.strip_suffix(']')).unwrap_or(t);
+    let inner: Vec<char> = t.chars().collect();
+    let (n, end) = read_scalar(&inner, 0)?;
+    (skip_ws(&inner, end) == inner.len()).then_some(n)
+}
+
+/// Rule 4: every free-standing number of the text that is neither negated nor a quantity.
 fn lone_numbers(chars: &[char]) -> Vec<Number> {
     let mut out = Vec::new();
     let mut at = 0;
@@ -344,7 +439,9 @@ fn lone_numbers(chars: &[char]) -> Vec<Number> {
         if starts && !glued {
             match read_number(chars, at) {
                 Some((n, end)) => {
-                    out.push(n);
+                    if !negated(chars, at) && !quantity_after(chars, end) {
+                        out.push(n);
+                    }
                     at = end;
                 }
                 None => {
@@ -363,170 +460,4 @@ fn lone_numbers(chars: &[char]) -> Vec<Number> {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    const IDS: [u32; 5] = [1, 2, 3, 4, 5];
-
-    fn id(text: &str) -> Result<u32, VlmError> {
-        parse_answer(text, &IDS).map(|a| a.id)
-    }
-
-    fn rule(text: &str) -> ParseRule {
-        parse_answer(text, &IDS).unwrap().rule
-    }
-
-    #[test]
-    fn the_prompt_form_with_either_quote() {
-        assert_eq!(id("{'trajectory': [3]}"), Ok(3));
-        assert_eq!(id("{\"trajectory\": [3]}"), Ok(3));
-        assert_eq!(id("{`trajectory`: [3]}"), Ok(3));
-        assert_eq!(id("{‘trajectory’: [3]}"), Ok(3));
-        assert_eq!(id("{trajectory: [ 3 ]}"), Ok(3));
-        assert_eq!(rule("{'trajectory': [3]}"), ParseRule::Keyed);
-    }
-
-    #[test]
-    fn scalar_and_quoted_values() {
-        assert_eq!(id("{\"trajectory\": 3}"), Ok(3));
-        assert_eq!(id("{\"trajectory\": \"4\"}"), Ok(4));
-        assert_eq!(id("{'trajectory': ['2']}"), Ok(2));
-        assert_eq!(id("{\"trajectory\": [3.0]}"), Ok(3));
-        assert_eq!(id("trajectory = 5"), Ok(5));
-        assert_eq!(id("{'trajectory': [#2]}"), Ok(2));
-    }
-
-    #[test]
-    fn fenced_code_and_prose_around_json() {
-        let fenced = "```json\n{\n  \"trajectory\": [2]\n}\n```";
-        assert_eq!(id(fenced), Ok(2));
-        let prose = "Looking at the image, path 1 crosses the grass and 3 hits the curb. \
-                     The safest is the second one.\n\n{'trajectory': [2]}\n\nHope this helps!";
-        assert_eq!(id(prose), Ok(2), "the keyed answer wins over numbers in prose");
-    }
-
-    #[test]
-    fn the_same_answer_repeated_is_one_answer() {
-        assert_eq!(id("{'trajectory': [3, 3]}"), Ok(3));
-        assert_eq!(id("{'trajectory': [3]} ... so: {'trajectory': [3]}"), Ok(3));
-    }
-
-    #[test]
-    fn named_trajectory_phrases() {
-        assert_eq!(id("Trajectory 3"), Ok(3));
-        assert_eq!(id("I would pick trajectory #4, it stays on the pavement."), Ok(4));
-        assert_eq!(id("Path no. 2 is best"), Ok(2));
-        assert_eq!(id("Option 1."), Ok(1));
-        assert_eq!(id("trajectory number 5"), Ok(5));
-        assert_eq!(rule("Trajectory 3"), ParseRule::Named);
-        // One number named, others in prose: the named one counts.
-        assert_eq!(id("Trajectory 3, about 12 m long"), Ok(3));
-    }
-
-    #[test]
-    fn a_lone_number() {
-        assert_eq!(id("3"), Ok(3));
-        assert_eq!(id("  [5]\n"), Ok(5));
-        assert_eq!(id("**2**"), Ok(2));
-        assert_eq!(id("The best one is 4."), Ok(4));
-        assert_eq!(id("As GPT4 I choose 2"), Ok(2), "digits inside a word do not count");
-        assert_eq!(rule("3"), ParseRule::LoneNumber);
-    }
-
-    #[test]
-    fn several_numbers_are_ambiguous() {
-        for text in [
-            "{'trajectory': [1, 3]}",
-            "{'trajectory': [1]} or maybe {'trajectory': [2]}",
-            "Trajectory 1 hits the curb, so trajectory 2",
-            "Trajectory 1 or 2",
-            "trajectories 2, 3 and 4",
-            "path #1 / #3",
-            "1 or 2",
-            "Either 2 or 3 would work.",
-        ] {
-            match id(text) {
-                Err(VlmError::Unparseable { reason, .. }) => {
-                    assert!(reason.contains("ambiguous"), "{text}: {reason}")
-                }
-                other => panic!("{text}: expected ambiguous, got {other:?}"),
-            }
-        }
-    }
-
-    #[test]
-    fn out_of_range_and_non_integer_ids() {
-        assert_eq!(id("{'trajectory': [7]}"), Err(VlmError::InvalidId { id: 7, valid: IDS.to_vec() }));
-        assert!(matches!(id("{'trajectory': [0]}"), Err(VlmError::InvalidId { id: 0, .. })));
-        assert!(matches!(id("trajectory: -1"), Err(VlmError::InvalidId { id: -1, .. })));
-        assert!(matches!(id("{'trajectory': [2.5]}"), Err(VlmError::Unparseable { .. })));
-        assert!(matches!(id("{'trajectory': [99999999999999999999999]}"), Err(VlmError::Unparseable { .. })));
-        assert!(matches!(id("trajectory 4294967297"), Err(VlmError::InvalidId { .. })));
-    }
-
-    #[test]
-    fn empty_and_garbage_answers() {
-        for text in [
-            "{'trajectory': []}",
-            "{'trajectory': [ ]}",
-            "{'trajectory': [left]}",
-            "{'trajectory': [3",
-            "",
-            "I cannot help with that.",
-            "```json\n{}\n```",
-        ] {
-            assert!(matches!(id(text), Err(VlmError::Unparseable { .. })), "{text:?} -> {:?}", id(text));
-        }
-    }
-
-    #[test]
-    fn a_key_without_a_number_is_not_an_answer() {
-        assert_eq!(id("Trajectory: the left one. Answer: 2"), Ok(2));
-    }
-
-    #[test]
-    fn thinking_blocks_are_set_aside() {
-        let text = "<think>Trajectory 1 hits the curb; trajectory 5 is long.</think>\n{'trajectory': [2]}";
-        let a = parse_answer(text, &IDS).unwrap();
-        assert_eq!(a.id, 2);
-        assert_eq!(a.thinking.as_deref(), Some("Trajectory 1 hits the curb; trajectory 5 is long."));
-        // Ran out of tokens while thinking: nothing visible.
-        assert!(parse_answer("<THINK>maybe trajectory 3", &IDS).is_err());
-    }
-
-    #[test]
-    fn the_error_carries_the_answer_truncated() {
-        let long = "x".repeat(1000);
-        match id(&long) {
-            Err(VlmError::Unparseable { answer, .. }) => assert!(answer.chars().count() <= 201),
-            other => panic!("{other:?}"),
-        }
-    }
-
-    mod prop {
-        use super::*;
-        use proptest::prelude::*;
-
-        proptest! {
-            #[test]
-            fn never_panics_and_only_returns_valid_ids(text in "\\PC*", ids in proptest::collection::vec(0u32..20, 0..6)) {
-                if let Ok(a) = parse_answer(&text, &ids) {
-                    prop_assert!(ids.contains(&a.id));
-                }
-            }
-
-            #[test]
-            fn never_panics_on_answer_like_text(text in "[\\[\\]{}'\"`:=#,.\\- 0-9a-zT<>/]{0,40}|(trajectory|path|<think>|</think>|[0-9]|\\[|\\]|'|:| )*") {
-                let _ = parse_answer(&text, &IDS);
-            }
-
-            #[test]
-            fn the_prompt_form_survives_digit_free_prose(
-                before in "[a-zA-Z ,!\\n]{0,60}", after in "[a-zA-Z ,!\\n]{0,60}", pick in 1u32..=5,
-            ) {
-                let text = format!("{before}{{'trajectory': [{pick}]}}{after}");
-                prop_assert_eq!(id(&text), Ok(pick));
-            }
-        }
-    }
-}
+mod tests;
