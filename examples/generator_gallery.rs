@@ -57,15 +57,19 @@ fn main() -> Result<()> {
                 label: (i == 0).then(|| "ground truth (true map)".to_string()),
             })
             .collect();
-        layers.extend(
-            candidates
-                .iter()
-                .enumerate()
-                .map(|(i, p)| MapLayer::new(with_origin(p), COLOURS[i % 5], 3.0, format!("candidate {i}"))),
-        );
-        let top = render_map_layers(&frame.geometric_map, &layers, None, 2);
+        // The camera shows only the candidates in view, numbered 0.. without gaps (as the
+        // selector sees them); the map names each candidate with the number it got there.
         let renderer = OverlayRenderer::new(vltgs::eval::camera_model(&frame.camera)?);
-        let overlay = renderer.render(&frame.image, &candidates, None)?.image;
+        let drawn = renderer.render_in_view(&frame.image, &candidates, None)?;
+        layers.extend(candidates.iter().enumerate().map(|(i, p)| {
+            let label = match drawn.shown.iter().position(|&k| k == i) {
+                Some(j) if !drawn.overlay.visible_numbers().is_empty() => format!("#{j}"),
+                _ => "out of view".to_string(),
+            };
+            MapLayer::new(with_origin(p), COLOURS[i % 5], 3.0, label)
+        }));
+        let top = render_map_layers(&frame.geometric_map, &layers, None, 2);
+        let overlay = drawn.overlay.image;
         let h = top.height();
         let w = (overlay.width() as f64 * h as f64 / overlay.height() as f64).round() as u32;
         let overlay = imageops::resize(&overlay, w, h, imageops::FilterType::Triangle);

@@ -85,8 +85,10 @@ fn main() -> Result<()> {
     let photo = image::open(dir.join("frame0.jpg"))?.to_rgb8();
     let renderer = OverlayRenderer::new(camera)
         .with_projection(GroundProjection { ground_z: ground, ..GroundProjection::default() })?;
-    let overlay = renderer.render(&photo, &candidates, None)?;
-    println!("candidates in the camera's view: {:?}", overlay.visible_numbers());
+    // Only the candidates in view, numbered 0.. without gaps, as the selector would see them.
+    let drawn = renderer.render_in_view(&photo, &candidates, None)?;
+    println!("candidates in the camera's view (generator order): {:?}", drawn.shown);
+    let overlay = drawn.overlay;
     let h = top.height();
     let w = (overlay.image.width() as f64 * h as f64 / overlay.image.height() as f64).round() as u32;
     let shown = imageops::resize(&overlay.image, w, h, imageops::FilterType::Triangle);
