@@ -33,6 +33,8 @@ enum Command {
     Train(cli::train::TrainArgs),
     /// Reproduce the paper's Table I and ablations on the simulator (VL-TGS vs MTG, PIVOT, CoNVOI).
     BenchNav(cli::bench_nav::BenchNavArgs),
+    /// Score a vision-language model's choices on a fixed set of numbered overlays with known best answers.
+    VlmEval(cli::vlm_eval::VlmEvalArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -47,6 +49,7 @@ fn main() -> std::process::ExitCode {
         Command::Dataset(args) => cli::dataset::run(&args),
         Command::Train(args) => cli::train::run(&args),
         Command::BenchNav(args) => cli::bench_nav::run(&args),
+        Command::VlmEval(args) => cli::vlm_eval::run(&args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -81,10 +81,11 @@ fn scenarios(names: &Option<Vec<String>>) -> Result<Vec<ScenarioKind>> {
     names
         .iter()
         .map(|n| {
-            ScenarioKind::BENCHMARK
-                .into_iter()
-                .find(|k| k.name() == n.trim())
-                .with_context(|| format!("unknown scenario '{n}' (flower_bed, curb, crosswalk or corner)"))
+            let kind: ScenarioKind = n.parse()?;
+            if !ScenarioKind::BENCHMARK.contains(&kind) {
+                bail!("scenario '{n}' is not a benchmark scenario (flower_bed, curb, crosswalk or corner)");
+            }
+            Ok(kind)
         })
         .collect()
 }

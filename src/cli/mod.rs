@@ -10,3 +10,4 @@ pub mod plot;
 pub mod select;
 pub mod sim;
 pub mod train;
+pub mod vlm_eval;

@@ -29,17 +29,7 @@ pub struct SimArgs {
 }
 
 fn parse_scenario(s: &str) -> Result<ScenarioKind, String> {
-    let all = [
-        ScenarioKind::FlowerBed,
-        ScenarioKind::Curb,
-        ScenarioKind::Crosswalk,
-        ScenarioKind::Corner,
-        ScenarioKind::Campus,
-    ];
-    let key = s.trim().to_ascii_lowercase().replace(['-', ' '], "_");
-    all.into_iter()
-        .find(|k| k.name() == key || k.name().replace('_', "") == key)
-        .ok_or_else(|| format!("unknown scenario {s:?} (flower_bed, curb, crosswalk, corner, campus)"))
+    s.parse::<ScenarioKind>().map_err(|e| e.to_string())
 }
 
 /// Runs `vltgs sim`.

@@ -45,6 +45,11 @@
 //! ([`improvement_percent`]), both ablations and every per-frame record;
 //! [`markdown_table`] lays it out like Table I, [`render_figure`] draws a scenario's figure.
 //! The crate does no file I/O: the `vltgs bench-nav` command writes the files.
+//!
+//! # Scoring a VLM ([`vlm_eval`])
+//! A fixed set of numbered overlays with known best answers ([`vlm_eval::make_set`]) and the
+//! figures of any selector on it ([`vlm_eval::score_answers`]), beside the heuristic, the
+//! oracle and a random selector: what `vltgs vlm-eval` runs.
 
 mod bench;
 mod error;
@@ -54,6 +59,7 @@ pub mod protocol;
 mod score;
 mod select;
 mod table;
+pub mod vlm_eval;
 
 pub use bench::{
     BenchConfig, BenchReport, CANDIDATE_CEILING_TRAVERSABILITY, Cell, FigureData, FrameRecord, Improvement, MethodInfo,

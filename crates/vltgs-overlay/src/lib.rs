@@ -61,7 +61,7 @@ pub use depth::{ProjectedPoint, draw_depth_points, turbo};
 pub use encode::{Chroma, EncodedImage, encode_jpeg, encode_jpeg_with, encode_png, resize, resize_to_width};
 pub use error::OverlayError;
 pub use kitti::KittiCalib;
-pub use overlay::{InViewOverlay, Label, Overlay, OverlayRenderer, draw_overlay};
+pub use overlay::{InViewOverlay, Label, Overlay, OverlayRenderer, draw_caption, draw_overlay};
 pub use project::{GroundProjection, ProjectedPath};
 pub use scene::synthetic_frame;
 pub use style::{FONT_BYTES, OverlayStyle};

@@ -155,6 +155,25 @@ pub fn draw_overlay(
     Ok(labels)
 }
 
+/// Writes `text` in a dark bar across the top of `img` (`height` pixels tall), in the overlay's
+/// font: captions for contact sheets and figures, drawn by the same code as the labels.
+pub fn draw_caption(img: &mut RgbImage, text: &str, height: u32) {
+    let height = height.min(img.height());
+    if height == 0 || img.width() == 0 {
+        return;
+    }
+    for y in 0..height {
+        for x in 0..img.width() {
+            img.put_pixel(x, y, image::Rgb([20, 20, 20]));
+        }
+    }
+    let font = font();
+    let size = (height as f32 * 0.7).max(1.0);
+    let (w, _) = text_extent(&font, text, size);
+    let center = Point2::new(f64::from(w * 0.5 + height as f32 * 0.3), f64::from(height) * 0.5);
+    text_centered(img, &font, text, size, center, image::Rgb([255, 255, 255]));
+}
+
 /// Renders overlays at the size sent to the VLM: the frame is downscaled to at most
 /// `max_width` pixels wide (keeping its aspect ratio) and the paths are drawn at that size, so
 /// lines and digits stay sharp.

@@ -46,6 +46,12 @@ pub enum SimError {
         /// Why, in words.
         reason: &'static str,
     },
+    /// A scenario name that is not one of [`crate::ScenarioKind::NAMED`].
+    #[error("unknown scenario {name:?} (flower_bed, curb, crosswalk, corner or campus)")]
+    UnknownScenario {
+        /// The name given.
+        name: String,
+    },
     /// A value from vltgs-core was rejected.
     #[error(transparent)]
     Core(#[from] vltgs_core::CoreError),

@@ -32,6 +32,15 @@ impl ScenarioKind {
     pub const BENCHMARK: [ScenarioKind; 4] =
         [ScenarioKind::FlowerBed, ScenarioKind::Curb, ScenarioKind::Crosswalk, ScenarioKind::Corner];
 
+    /// Every scenario with a generator (all but [`ScenarioKind::Custom`]).
+    pub const NAMED: [ScenarioKind; 5] = [
+        ScenarioKind::FlowerBed,
+        ScenarioKind::Curb,
+        ScenarioKind::Crosswalk,
+        ScenarioKind::Corner,
+        ScenarioKind::Campus,
+    ];
+
     /// A lower-case name, e.g. `"flower_bed"`.
     pub const fn name(self) -> &'static str {
         match self {
@@ -42,6 +51,26 @@ impl ScenarioKind {
             ScenarioKind::Campus => "campus",
             ScenarioKind::Custom => "custom",
         }
+    }
+}
+
+/// The one spelling table of scenario names: [`ScenarioKind::name`], case-insensitive, with `-`,
+/// ` ` or nothing for the underscore (`flower_bed`, `Flower-Bed`, `flowerbed`). `custom` is not a
+/// name: a custom world needs its layout.
+///
+/// ```
+/// use vltgs_sim::ScenarioKind;
+/// assert_eq!("flower-bed".parse::<ScenarioKind>().unwrap(), ScenarioKind::FlowerBed);
+/// assert!("meadow".parse::<ScenarioKind>().is_err());
+/// ```
+impl std::str::FromStr for ScenarioKind {
+    type Err = SimError;
+    fn from_str(s: &str) -> Result<Self, SimError> {
+        let key = s.trim().to_ascii_lowercase().replace(['-', ' '], "_");
+        ScenarioKind::NAMED
+            .into_iter()
+            .find(|k| k.name() == key || k.name().replace('_', "") == key)
+            .ok_or_else(|| SimError::UnknownScenario { name: s.to_owned() })
     }
 }
 

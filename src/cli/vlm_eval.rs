@@ -1,0 +1,296 @@
+//! `vltgs vlm-eval`: make the evaluation set of numbered overlays, and score selectors on it.
+
+use std::io::{BufRead, Write};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::Duration;
+
+use anyhow::{Context, Result, bail};
+use vltgs_eval::vlm_eval::{
+    FrameAnswer, OfflineSelector, SetFrame, SetMeta, SetSpec, ask_all, contact_sheet, make_set, offline_answers,
+    report_markdown, score_answers, set_meta,
+};
+use vltgs_vlm::{
+    HttpOptions, HttpSelector, ParseMode, PromptTemplate, ProviderConfig, ProviderKind, RetryPolicy, api_key_for,
+};
+
+/// Arguments of `vltgs vlm-eval`.
+#[derive(Debug, clap::Args)]
+pub struct VlmEvalArgs {
+    #[command(subcommand)]
+    command: VlmEvalCommand,
+}
+
+#[derive(Debug, clap::Subcommand)]
+enum VlmEvalCommand {
+    /// Make the evaluation set (deterministic: the same files on every run).
+    Make(MakeArgs),
+    /// Score the offline selectors and, with --provider and --model, a model on a set.
+    Run(RunArgs),
+}
+
+#[derive(Debug, clap::Args)]
+#[command(
+    after_help = "Writes <out>/set.json, <out>/frames.jsonl and <out>/images/<id>.jpg (schema: docs/VLM-EVAL.md)."
+)]
+struct MakeArgs {
+    /// Output folder (created).
+    #[arg(long)]
+    out: PathBuf,
+    /// The small set (2 scenes x 2 frames per scenario, 640-pixel images) instead of the full one.
+    #[arg(long)]
+    small: bool,
+    /// Scenes per scenario (default: 10, or 2 with --small).
+    #[arg(long)]
+    scenes: Option<usize>,
+    /// Frames per scene (default: 5, or 2 with --small).
+    #[arg(long)]
+    frames_per_scene: Option<usize>,
+    /// Image width sent, pixels (default: 1024, or 640 with --small).
+    #[arg(long)]
+    max_width: Option<u32>,
+    /// JPEG quality 1-100 (default: 85, or 80 with --small).
+    #[arg(long)]
+    jpeg_quality: Option<u8>,
+    /// CVAE weights (default: the embedded weights).
+    #[arg(long)]
+    weights: Option<PathBuf>,
+}
+
+#[derive(Debug, clap::Args)]
+#[command(
+    after_help = "Always scores the heuristic, the oracle (ground truth: a ceiling) and a random selector. With\n\
+--provider and --model it also asks the model about every frame; answers are cached in\n\
+<out>/answers/<provider>-<model>.jsonl and a rerun asks only the frames without a valid answer.\n\
+Writes <out>/report.json, <out>/report.md and, for the model, <out>/wrong.png."
+)]
+struct RunArgs {
+    /// The set folder (`vltgs vlm-eval make --out`).
+    #[arg(long)]
+    set: PathBuf,
+    /// Output folder (default: <set>/results).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// The API protocol (openai, ollama, anthropic, gemini).
+    #[arg(long, value_parser = parse_provider, requires = "model")]
+    provider: Option<ProviderKind>,
+    /// Model name.
+    #[arg(long, requires = "provider")]
+    model: Option<String>,
+    /// Base URL (default: the provider's public endpoint).
+    #[arg(long)]
+    base_url: Option<String>,
+    /// Environment variable with the API key ("" for none; default: the provider's usual variable,
+    /// for its public endpoint only).
+    #[arg(long)]
+    api_key_env: Option<String>,
+    /// A TOML prompt file with `template` and/or `system` (default: the paper's prompt).
+    #[arg(long)]
+    prompt: Option<PathBuf>,
+    /// Read prose answers too (default: the strict rules the robot uses).
+    #[arg(long)]
+    lenient: bool,
+    /// Questions in flight at once.
+    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..=64))]
+    concurrency: u32,
+    /// Time per question, retries included, seconds.
+    #[arg(long, default_value_t = 30.0)]
+    deadline_s: f64,
+    /// Output token limit.
+    #[arg(long)]
+    max_tokens: Option<u32>,
+    /// Seed of the random selector.
+    #[arg(long, default_value_t = 0)]
+    random_seed: u64,
+}
+
+fn parse_provider(s: &str) -> Result<ProviderKind, String> {
+    s.parse::<ProviderKind>().map_err(|e| e.to_string())
+}
+
+/// Runs `vltgs vlm-eval`.
+pub fn run(args: &VlmEvalArgs) -> Result<()> {
+    match &args.command {
+        VlmEvalCommand::Make(a) => make(a),
+        VlmEvalCommand::Run(a) => score(a),
+    }
+}
+
+fn make(args: &MakeArgs) -> Result<()> {
+    let base = if args.small { SetSpec::small() } else { SetSpec::full() };
+    let spec = SetSpec {
+        scenes: args.scenes.unwrap_or(base.scenes),
+        frames_per_scene: args.frames_per_scene.unwrap_or(base.frames_per_scene),
+        max_width: args.max_width.unwrap_or(base.max_width),
+        jpeg_quality: args.jpeg_quality.unwrap_or(base.jpeg_quality),
+        ..base
+    };
+    let cvae = match &args.weights {
+        Some(p) => vltgs_cvae::Generator::load(p).with_context(|| format!("CVAE weights {}", p.display()))?,
+        None => vltgs_cvae::Generator::embedded().context("the embedded CVAE weights")?,
+    };
+    let frames = make_set(&spec, &cvae)?;
+    let images = args.out.join("images");
+    std::fs::create_dir_all(&images).with_context(|| format!("cannot create {}", images.display()))?;
+    let mut lines = String::new();
+    for f in &frames {
+        let path = args.out.join(&f.record.image);
+        std::fs::write(&path, &f.jpeg).with_context(|| format!("cannot write {}", path.display()))?;
+        lines.push_str(&serde_json::to_string(&f.record)?);
+        lines.push('\n');
+    }
+    write(&args.out.join("frames.jsonl"), lines.as_bytes())?;
+    let meta = set_meta(&spec, &cvae, frames.len());
+    write(&args.out.join("set.json"), format!("{}\n", serde_json::to_string_pretty(&meta)?).as_bytes())?;
+    let matter = frames.iter().filter(|f| f.record.matters).count();
+    println!("{} frames ({matter} where the choice matters) in {}", frames.len(), args.out.display());
+    Ok(())
+}
+
+fn write(path: &Path, bytes: &[u8]) -> Result<()> {
+    std::fs::write(path, bytes).with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// Reads `set.json` and `frames.jsonl`.
+fn read_set(dir: &Path) -> Result<(SetMeta, Vec<SetFrame>)> {
+    let meta_path = dir.join("set.json");
+    let text = std::fs::read_to_string(&meta_path)
+        .with_context(|| format!("cannot read {} (not a set?)", meta_path.display()))?;
+    let meta: SetMeta =
+        serde_json::from_str(&text).with_context(|| format!("{} is not a set.json", meta_path.display()))?;
+    if meta.schema != vltgs_eval::vlm_eval::SCHEMA_VERSION {
+        bail!(
+            "{}: schema {} (this vltgs reads {})",
+            meta_path.display(),
+            meta.schema,
+            vltgs_eval::vlm_eval::SCHEMA_VERSION
+        );
+    }
+    let frames_path = dir.join("frames.jsonl");
+    let file = std::fs::File::open(&frames_path).with_context(|| format!("cannot read {}", frames_path.display()))?;
+    let mut frames = Vec::new();
+    for (n, line) in std::io::BufReader::new(file).lines().enumerate() {
+        let line = line.with_context(|| format!("{} line {}", frames_path.display(), n + 1))?;
+        if line.trim().is_empty() {
+            continue;
+        }
+        let frame: SetFrame = serde_json::from_str(&line)
+            .with_context(|| format!("{} line {} is not a frame", frames_path.display(), n + 1))?;
+        frames.push(frame);
+    }
+    if frames.len() != meta.frames {
+        bail!("{} holds {} frames, set.json says {}", frames_path.display(), frames.len(), meta.frames);
+    }
+    Ok((meta, frames))
+}
+
+fn read_cache(path: &Path) -> Result<Vec<FrameAnswer>> {
+    let Ok(file) = std::fs::File::open(path) else { return Ok(Vec::new()) };
+    let mut out = Vec::new();
+    for (n, line) in std::io::BufReader::new(file).lines().enumerate() {
+        let line = line.with_context(|| format!("{} line {}", path.display(), n + 1))?;
+        // A line cut off by an interrupted run is dropped: that frame is asked again.
+        if let Ok(a) = serde_json::from_str::<FrameAnswer>(&line) {
+            out.push(a);
+        }
+    }
+    Ok(out)
+}
+
+fn slug(s: &str) -> String {
+    s.chars().map(|c| if c.is_ascii_alphanumeric() || "-_.".contains(c) { c } else { '_' }).collect()
+}
+
+fn score(args: &RunArgs) -> Result<()> {
+    let (meta, set) = read_set(&args.set)?;
+    let out = args.out.clone().unwrap_or_else(|| args.set.join("results"));
+    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    let mut options = vec![
+        ("set".to_string(), args.set.display().to_string()),
+        ("images".to_string(), format!("{} px wide, JPEG quality {}", meta.spec.max_width, meta.spec.jpeg_quality)),
+        ("numbers".to_string(), "at the last point of each path in view, 0..m without gaps (render_in_view)".into()),
+        ("generator".to_string(), meta.generator.clone()),
+    ];
+    let mut rows = vec![
+        score_answers("heuristic", &set, &offline_answers(&set, OfflineSelector::Heuristic)),
+        score_answers("oracle (ground truth)", &set, &offline_answers(&set, OfflineSelector::Oracle)),
+        score_answers("random", &set, &offline_answers(&set, OfflineSelector::Random(args.random_seed))),
+    ];
+    let mut wrong = None;
+    if let (Some(kind), Some(model)) = (args.provider, &args.model) {
+        let prompt = match &args.prompt {
+            Some(p) => {
+                let text =
+                    std::fs::read_to_string(p).with_context(|| format!("cannot read prompt file {}", p.display()))?;
+                PromptTemplate::from_toml_str(&text).with_context(|| format!("prompt file {}", p.display()))?
+            }
+            None => PromptTemplate::default(),
+        };
+        options.push(("prompt".into(), args.prompt.as_ref().map_or("the paper's".into(), |p| p.display().to_string())));
+        options.push(("answers read".into(), if args.lenient { "lenient rules" } else { "strict rules" }.into()));
+        let deadline = Duration::try_from_secs_f64(args.deadline_s)
+            .ok()
+            .filter(|d| !d.is_zero())
+            .with_context(|| format!("--deadline-s {} is not a positive number of seconds", args.deadline_s))?;
+        options
+            .push(("deadline per question".into(), format!("{} s, concurrency {}", args.deadline_s, args.concurrency)));
+        let mut config = ProviderConfig::new(kind, model.clone());
+        if let Some(url) = &args.base_url {
+            config.base_url = url.clone();
+        }
+        config.api_key = api_key_for(kind, &config.base_url, args.api_key_env.as_deref())?;
+        config.system = prompt.system().map(str::to_owned);
+        config.max_tokens = args.max_tokens;
+        let options_http = HttpOptions {
+            request_timeout: deadline,
+            retry: RetryPolicy::default(),
+            use_system_proxy: true,
+            parse: if args.lenient { ParseMode::Lenient } else { ParseMode::Strict },
+        };
+        let selector = HttpSelector::new(config, options_http)?;
+        let name = format!("{kind}:{model}");
+        let cache_dir = out.join("answers");
+        std::fs::create_dir_all(&cache_dir).with_context(|| format!("cannot create {}", cache_dir.display()))?;
+        let cache_path = cache_dir.join(format!("{}.jsonl", slug(&format!("{kind}-{model}"))));
+        let cached: Vec<FrameAnswer> = read_cache(&cache_path)?;
+        let done: std::collections::HashSet<String> =
+            cached.iter().filter(|a| a.chosen().is_some()).map(|a| a.frame.clone()).collect();
+        let todo: Vec<(SetFrame, Vec<u8>)> = set
+            .iter()
+            .filter(|f| !done.contains(f.id.as_str()))
+            .map(|f| {
+                let p = args.set.join(&f.image);
+                std::fs::read(&p).map(|b| (f.clone(), b)).with_context(|| format!("cannot read {}", p.display()))
+            })
+            .collect::<Result<_>>()?;
+        eprintln!("{name}: {} frames cached, asking {}", done.len(), todo.len());
+        let file = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&cache_path)
+            .with_context(|| format!("cannot open {}", cache_path.display()))?;
+        let file = Mutex::new(file);
+        let fresh = ask_all(&todo, &selector, &prompt, deadline, args.concurrency as usize, &|a| {
+            if let (Ok(line), Ok(mut f)) = (serde_json::to_string(a), file.lock()) {
+                let _ = writeln!(f, "{line}");
+            }
+        });
+        // The newest answer of each frame counts.
+        let mut answers: Vec<FrameAnswer> =
+            cached.into_iter().filter(|a| a.chosen().is_some() && done.contains(&a.frame)).collect();
+        answers.extend(fresh);
+        rows.push(score_answers(&name, &set, &answers));
+        let image = |f: &SetFrame| image::open(args.set.join(&f.image)).ok().map(|i| i.to_rgb8());
+        wrong = contact_sheet(&set, &answers, &image, 24);
+    }
+    let report = serde_json::json!({"set": meta, "options": options, "rows": rows});
+    write(&out.join("report.json"), format!("{}\n", serde_json::to_string_pretty(&report)?).as_bytes())?;
+    let md = report_markdown(&rows, &options);
+    write(&out.join("report.md"), md.as_bytes())?;
+    if let Some(sheet) = wrong {
+        let p = out.join("wrong.png");
+        sheet.save(&p).with_context(|| format!("cannot write {}", p.display()))?;
+    }
+    print!("{md}");
+    Ok(())
+}
