@@ -80,8 +80,11 @@ fn answer(stream: TcpStream, status: u16, body: &str, delay_ms: u64) -> Option<(
 }
 
 fn said(text: &str) -> String {
-    serde_json::json!({"choices": [{"message": {"role": "assistant", "content": text}, "finish_reason": "stop"}]})
-        .to_string()
+    serde_json::json!({
+        "choices": [{"message": {"role": "assistant", "content": text}, "finish_reason": "stop"}],
+        "usage": {"prompt_tokens": 800, "completion_tokens": 12},
+    })
+    .to_string()
 }
 
 #[test]
@@ -179,6 +182,8 @@ fn a_scripted_model_is_scored_figure_by_figure_and_resumes() {
         (row["out_of_format"].as_u64(), row["errors"].as_u64(), row["invalid_ids"].as_u64()),
         (Some(1), Some(1), Some(1))
     );
+    assert_eq!(row["tokens_per_answer"], serde_json::json!([800.0, 12.0]));
+    assert_eq!(row["answers_with_tokens"], 17);
     let latency = row["latency_ms"].as_array().unwrap();
     assert!(latency[2].as_f64().unwrap() >= 400.0, "the slow answer is the max: {latency:?}");
     assert!(out.path().join("wrong.png").exists());

@@ -36,6 +36,7 @@ impl Selector for Fake {
             raw_answer: format!("{{'trajectory': [{id}]}}"),
             latency: self.delay,
             provider: "fake".into(),
+            usage: None,
             reasoning: None,
         })
     }

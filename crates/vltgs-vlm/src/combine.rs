@@ -215,6 +215,7 @@ impl Selector for Vote {
             raw_answer,
             latency: start.elapsed(),
             provider: self.name(),
+            usage: None,
             reasoning: Some(format!(
                 "{count} of {} valid vote(s) for {id} (tally {}; {} failed)",
                 valid.len(),
@@ -253,6 +254,7 @@ mod tests {
                 raw_answer: id.to_string(),
                 latency: self.delay,
                 provider: self.name(),
+                usage: None,
                 reasoning: None,
             })
         }

@@ -199,6 +199,7 @@ impl HttpSelector {
                 raw_answer: reply.text,
                 latency: start.elapsed(),
                 provider: self.config.label(),
+                usage: reply.usage,
                 reasoning: (!reasoning.is_empty()).then(|| reasoning.join("\n")),
             })
         });

@@ -30,6 +30,7 @@ impl Selector for Heuristic {
             raw_answer: String::new(),
             latency: start.elapsed(),
             provider: self.name(),
+            usage: None,
             reasoning: Some(format!("lowest goal distance, {:.2} m", best.goal_distance_m)),
         })
     }
@@ -97,6 +98,7 @@ impl Selector for Oracle {
             raw_answer: String::new(),
             latency: start.elapsed(),
             provider: self.name(),
+            usage: None,
             reasoning: Some(format!("highest ground-truth score, {score}")),
         })
     }

@@ -174,4 +174,16 @@ pub struct Selection {
     /// The model's reasoning when it gave any (thinking blocks, `<think>` text), or a
     /// combinator's explanation (vote tally); `None` otherwise.
     pub reasoning: Option<String>,
+    /// Tokens the server reported for the answering request (`None` offline or when the API
+    /// did not say).
+    pub usage: Option<TokenUsage>,
+}
+
+/// Tokens one request used, as the provider reported them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+pub struct TokenUsage {
+    /// Prompt tokens, the image included.
+    pub input: u64,
+    /// Answer tokens, reasoning included where the API counts it there.
+    pub output: u64,
 }

@@ -200,6 +200,7 @@ mod tests {
                 raw_answer: String::new(),
                 latency: self.0,
                 provider: self.name(),
+                usage: None,
                 reasoning: None,
             })
         }

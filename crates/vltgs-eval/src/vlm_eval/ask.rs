@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
-use vltgs_vlm::{Candidate, ImageData, PromptTemplate, SelectionQuery, Selector, VlmError};
+use vltgs_vlm::{Candidate, ImageData, PromptTemplate, SelectionQuery, Selector, TokenUsage, VlmError};
 
 use super::SetFrame;
 
@@ -36,6 +36,9 @@ pub struct FrameAnswer {
     pub latency_ms: f64,
     /// The model's text, when there was one.
     pub raw_answer: Option<String>,
+    /// Tokens the API reported for the answer (valid answers only).
+    #[serde(default)]
+    pub usage: Option<TokenUsage>,
 }
 
 impl FrameAnswer {
@@ -101,6 +104,7 @@ pub fn offline_answers(set: &[SetFrame], selector: OfflineSelector) -> Vec<Frame
                 outcome: pick.map_or_else(|| AnswerOutcome::Error("no candidate".into()), AnswerOutcome::Chosen),
                 latency_ms: 0.0,
                 raw_answer: None,
+                usage: None,
             }
         })
         .collect()
@@ -115,6 +119,7 @@ pub fn frame_query(frame: &SetFrame, jpeg: Vec<u8>, prompt: &PromptTemplate) -> 
 }
 
 fn classify(frame: &SetFrame, result: Result<vltgs_vlm::Selection, VlmError>, latency: Duration) -> FrameAnswer {
+    let usage = result.as_ref().ok().and_then(|s| s.usage);
     let (outcome, raw_answer) = match result {
         Ok(s) => (AnswerOutcome::Chosen(s.id), Some(s.raw_answer)),
         Err(VlmError::InvalidId { id, .. }) => (AnswerOutcome::InvalidId(id), None),
@@ -128,7 +133,7 @@ fn classify(frame: &SetFrame, result: Result<vltgs_vlm::Selection, VlmError>, la
         Err(e @ VlmError::Truncated { .. }) => (AnswerOutcome::OutOfFormat(e.to_string()), None),
         Err(e) => (AnswerOutcome::Error(e.to_string()), None),
     };
-    FrameAnswer { frame: frame.id.clone(), outcome, latency_ms: latency.as_secs_f64() * 1e3, raw_answer }
+    FrameAnswer { frame: frame.id.clone(), outcome, latency_ms: latency.as_secs_f64() * 1e3, raw_answer, usage }
 }
 
 /// Asks `selector` about each `(frame, jpeg)` with `prompt`, at most `concurrency` questions at
@@ -172,6 +177,7 @@ pub fn ask_all(
                 outcome: AnswerOutcome::Error("not asked".into()),
                 latency_ms: 0.0,
                 raw_answer: None,
+                usage: None,
             })
         })
         .collect()

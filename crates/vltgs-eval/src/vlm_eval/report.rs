@@ -45,6 +45,11 @@ pub struct SelectorReport {
     pub errors: usize,
     /// Latency percentiles over all questions, milliseconds: p50, p90, max (`None` offline).
     pub latency_ms: Option<[f64; 3]>,
+    /// Mean input and output tokens per answer, over the answers whose API reported them
+    /// (`None` when none did).
+    pub tokens_per_answer: Option<[f64; 2]>,
+    /// How many answers reported tokens.
+    pub answers_with_tokens: usize,
 }
 
 fn mean(values: &[f64]) -> Option<f64> {
@@ -71,6 +76,7 @@ pub fn score_answers(selector: &str, set: &[SetFrame], answers: &[FrameAnswer]) 
     let mut heur_t = Vec::new();
     let mut heur_f = Vec::new();
     let mut latencies = Vec::new();
+    let mut tokens: Vec<[f64; 2]> = Vec::new();
     for (i, frame) in set.iter().enumerate() {
         matters += usize::from(frame.matters);
         let Some(answer) = by_frame.get(frame.id.as_str()) else {
@@ -78,6 +84,9 @@ pub fn score_answers(selector: &str, set: &[SetFrame], answers: &[FrameAnswer]) 
             continue;
         };
         latencies.push(answer.latency_ms);
+        if let Some(u) = answer.usage {
+            tokens.push([u.input as f64, u.output as f64]);
+        }
         match &answer.outcome {
             AnswerOutcome::Chosen(id) => {
                 let Some(c) = frame.candidate(*id) else {
@@ -121,6 +130,11 @@ pub fn score_answers(selector: &str, set: &[SetFrame], answers: &[FrameAnswer]) 
         errors,
         latency_ms: (timed && !latencies.is_empty())
             .then(|| [quantile(&latencies, 0.5), quantile(&latencies, 0.9), *latencies.last().expect("not empty")]),
+        tokens_per_answer: (!tokens.is_empty()).then(|| {
+            let n = tokens.len() as f64;
+            [tokens.iter().map(|t| t[0]).sum::<f64>() / n, tokens.iter().map(|t| t[1]).sum::<f64>() / n]
+        }),
+        answers_with_tokens: tokens.len(),
     }
 }
 
@@ -145,14 +159,15 @@ pub fn report_markdown(rows: &[SelectorReport], options: &[(String, String)]) ->
     );
     let _ = writeln!(
         t,
-        "| selector | accuracy | accuracy where it matters | traversability (oracle, heuristic) | Fréchet (oracle, heuristic) | answered | out of format | invalid ids | errors | latency p50 / p90 / max |"
+        "| selector | accuracy | accuracy where it matters | traversability (oracle, heuristic) | Fréchet (oracle, heuristic) | answered | out of format | invalid ids | errors | latency p50 / p90 / max | tokens in / out per answer |"
     );
-    let _ = writeln!(t, "|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(t, "|---|---|---|---|---|---|---|---|---|---|---|");
     for r in rows {
         let latency = r.latency_ms.map_or_else(|| "–".into(), |[a, b, c]| format!("{a:.0} / {b:.0} / {c:.0} ms"));
+        let tokens = r.tokens_per_answer.map_or_else(|| "–".into(), |[i, o]| format!("{i:.0} / {o:.0}"));
         let _ = writeln!(
             t,
-            "| {} | {} | {} | {} ({}, {}) | {} ({}, {}) | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} ({}, {}) | {} ({}, {}) | {} | {} | {} | {} | {} | {} |",
             r.selector,
             pct(r.accuracy_all),
             pct(r.accuracy_matters),
@@ -166,7 +181,8 @@ pub fn report_markdown(rows: &[SelectorReport], options: &[(String, String)]) ->
             r.out_of_format,
             r.invalid_ids,
             r.errors,
-            latency
+            latency,
+            tokens
         );
     }
     if !options.is_empty() {
@@ -259,7 +275,9 @@ mod tests {
     }
 
     fn answer(frame: &str, outcome: AnswerOutcome, ms: f64) -> FrameAnswer {
-        FrameAnswer { frame: frame.into(), outcome, latency_ms: ms, raw_answer: None }
+        let usage = matches!(outcome, AnswerOutcome::Chosen(_))
+            .then_some(vltgs_vlm::TokenUsage { input: 1000, output: ms as u64 / 10 });
+        FrameAnswer { frame: frame.into(), outcome, latency_ms: ms, raw_answer: None, usage }
     }
 
     #[test]
@@ -288,6 +306,8 @@ mod tests {
         assert_eq!(r.oracle_frechet_m, Some(0.35));
         assert_eq!(r.heuristic_traversability, Some(0.7)); // 0.4 and 1.0
         assert_eq!(r.latency_ms, Some([200.0, 400.0, 400.0]));
+        // The two valid answers reported 1000 in and 10, 30 out.
+        assert_eq!((r.tokens_per_answer, r.answers_with_tokens), (Some([1000.0, 20.0]), 2));
         let oracle = score_answers("o", &set, &offline_answers(&set, OfflineSelector::Oracle));
         assert_eq!((oracle.accuracy_all, oracle.latency_ms), (Some(1.0), None));
         let heuristic = score_answers("h", &set, &offline_answers(&set, OfflineSelector::Heuristic));

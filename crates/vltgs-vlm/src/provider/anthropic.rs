@@ -87,7 +87,11 @@ pub fn parse_response(v: &Value) -> Result<ProviderReply, VlmError> {
     let stop = v.get("stop_reason").and_then(Value::as_str).unwrap_or("unknown");
     match of_type("text", "text") {
         Some(text) if stop == "max_tokens" => Err(truncated(KIND, "stop_reason max_tokens", &text)),
-        Some(text) if stop != "refusal" => Ok(ProviderReply { text, reasoning: of_type("thinking", "thinking") }),
+        Some(text) if stop != "refusal" => Ok(ProviderReply {
+            text,
+            reasoning: of_type("thinking", "thinking"),
+            usage: super::usage_at(v.get("usage"), "input_tokens", "output_tokens"),
+        }),
         _ => Err(no_answer(KIND, format!("no text (stop_reason {stop})"))),
     }
 }

@@ -85,7 +85,11 @@ pub fn parse_response(v: &Value) -> Result<ProviderReply, VlmError> {
     let finish = candidate.get("finishReason").and_then(Value::as_str);
     match texts(false) {
         Some(text) if finish == Some("MAX_TOKENS") => Err(truncated(KIND, "finishReason MAX_TOKENS", &text)),
-        Some(text) => Ok(ProviderReply { text, reasoning: texts(true) }),
+        Some(text) => Ok(ProviderReply {
+            text,
+            reasoning: texts(true),
+            usage: super::usage_at(v.get("usageMetadata"), "promptTokenCount", "candidatesTokenCount"),
+        }),
         None => Err(no_answer(KIND, format!("no text (finishReason {})", finish.unwrap_or("unknown")))),
     }
 }

@@ -353,6 +353,14 @@ pub struct ProviderReply {
     pub text: String,
     /// Reasoning the server returned separately (thinking blocks, `reasoning_content`).
     pub reasoning: Option<String>,
+    /// The request's token counts, when the response carries them.
+    pub usage: Option<crate::TokenUsage>,
+}
+
+/// Token counts at `input` and `output` of `v` (two non-negative integers), else `None`.
+pub(crate) fn usage_at(v: Option<&Value>, input: &str, output: &str) -> Option<crate::TokenUsage> {
+    let v = v?;
+    Some(crate::TokenUsage { input: v.get(input)?.as_u64()?, output: v.get(output)?.as_u64()? })
 }
 
 /// Builds the request for `query` with `config`'s protocol.

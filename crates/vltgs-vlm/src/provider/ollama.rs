@@ -67,5 +67,6 @@ pub fn parse_response(v: &Value) -> Result<ProviderReply, VlmError> {
     if v.get("done_reason").and_then(Value::as_str) == Some("length") {
         return Err(truncated(KIND, "done_reason length", text));
     }
-    Ok(ProviderReply { text: text.to_owned(), reasoning })
+    let usage = super::usage_at(Some(v), "prompt_eval_count", "eval_count");
+    Ok(ProviderReply { text: text.to_owned(), reasoning, usage })
 }

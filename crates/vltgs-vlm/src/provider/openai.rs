@@ -78,5 +78,6 @@ pub fn parse_response(v: &Value) -> Result<ProviderReply, VlmError> {
     if choice.get("finish_reason").and_then(Value::as_str) == Some("length") {
         return Err(truncated(KIND, "finish_reason length", &text));
     }
-    Ok(ProviderReply { text, reasoning })
+    let usage = super::usage_at(v.get("usage"), "prompt_tokens", "completion_tokens");
+    Ok(ProviderReply { text, reasoning, usage })
 }

@@ -366,3 +366,28 @@ fn an_answer_cut_off_at_the_token_limit_is_an_error_for_every_provider() {
         }
     }
 }
+
+#[test]
+fn token_counts_are_read_where_each_api_reports_them() {
+    let cases: [(ProviderKind, &[u8]); 4] = [
+        (
+            ProviderKind::OpenAi,
+            br#"{"choices":[{"message":{"content":"[1]"},"finish_reason":"stop"}],"usage":{"prompt_tokens":812,"completion_tokens":7}}"#,
+        ),
+        (ProviderKind::Ollama, br#"{"message":{"content":"[1]"},"done":true,"prompt_eval_count":812,"eval_count":7}"#),
+        (
+            ProviderKind::Anthropic,
+            br#"{"content":[{"type":"text","text":"[1]"}],"stop_reason":"end_turn","usage":{"input_tokens":812,"output_tokens":7}}"#,
+        ),
+        (
+            ProviderKind::Gemini,
+            br#"{"candidates":[{"content":{"parts":[{"text":"[1]"}]},"finishReason":"STOP"}],"usageMetadata":{"promptTokenCount":812,"candidatesTokenCount":7}}"#,
+        ),
+    ];
+    for (kind, body) in cases {
+        let reply = parse_response(kind, body).unwrap();
+        assert_eq!(reply.usage, Some(crate::TokenUsage { input: 812, output: 7 }), "{kind}");
+    }
+    let bare = parse_response(ProviderKind::OpenAi, br#"{"choices":[{"message":{"content":"[1]"}}]}"#).unwrap();
+    assert_eq!(bare.usage, None);
+}
