@@ -55,6 +55,10 @@ struct MakeArgs {
     /// CVAE weights (default: the embedded weights).
     #[arg(long)]
     weights: Option<PathBuf>,
+    /// Where the numbers go: `end` (each path's last point on the image, as the robot draws
+    /// them) or `middle` (halfway along each visible line).
+    #[arg(long, default_value = "end", value_parser = ["end", "middle"])]
+    labels: String,
 }
 
 #[derive(Debug, clap::Args)]
@@ -123,6 +127,7 @@ fn make(args: &MakeArgs) -> Result<()> {
         frames_per_scene: args.frames_per_scene.unwrap_or(base.frames_per_scene),
         max_width: args.max_width.unwrap_or(base.max_width),
         jpeg_quality: args.jpeg_quality.unwrap_or(base.jpeg_quality),
+        labels: if args.labels == "middle" { vltgs_overlay::LabelAt::Middle } else { vltgs_overlay::LabelAt::End },
         ..base
     };
     let cvae = match &args.weights {
@@ -208,7 +213,14 @@ fn score(args: &RunArgs) -> Result<()> {
     let mut options = vec![
         ("set".to_string(), args.set.display().to_string()),
         ("images".to_string(), format!("{} px wide, JPEG quality {}", meta.spec.max_width, meta.spec.jpeg_quality)),
-        ("numbers".to_string(), "at the last point of each path in view, 0..m without gaps (render_in_view)".into()),
+        (
+            "numbers".to_string(),
+            match meta.spec.labels {
+                vltgs_overlay::LabelAt::End => "at the last point of each path in view, 0..m without gaps",
+                vltgs_overlay::LabelAt::Middle => "halfway along each path in view, 0..m without gaps",
+            }
+            .into(),
+        ),
         ("generator".to_string(), meta.generator.clone()),
     ];
     let mut rows = vec![

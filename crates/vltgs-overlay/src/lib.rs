@@ -62,6 +62,6 @@ pub use encode::{Chroma, EncodedImage, encode_jpeg, encode_jpeg_with, encode_png
 pub use error::OverlayError;
 pub use kitti::KittiCalib;
 pub use overlay::{InViewOverlay, Label, Overlay, OverlayRenderer, draw_caption, draw_overlay};
-pub use project::{GroundProjection, ProjectedPath};
+pub use project::{GroundProjection, LabelAt, ProjectedPath};
 pub use scene::synthetic_frame;
 pub use style::{FONT_BYTES, OverlayStyle};

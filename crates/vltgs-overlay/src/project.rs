@@ -20,11 +20,25 @@ pub struct GroundProjection {
     /// How far outside the image lines are kept, pixels, so that thick strokes end at the border
     /// without a visible cap.
     pub margin: f64,
+    /// Where along its visible part a path's number goes.
+    pub label_at: LabelAt,
+}
+
+/// Where a path's number is anchored ([`ProjectedPath::label_anchor`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LabelAt {
+    /// The last point of the path on the image: its end when visible, else where it leaves the
+    /// image (the paper's figures).
+    #[default]
+    End,
+    /// Halfway along the visible part of the path, in pixels: numbers sit on the lines, away
+    /// from where paths fan out and end side by side.
+    Middle,
 }
 
 impl Default for GroundProjection {
     fn default() -> Self {
-        Self { ground_z: 0.0, include_origin: true, max_step: 0.25, margin: 16.0 }
+        Self { ground_z: 0.0, include_origin: true, max_step: 0.25, margin: 16.0, label_at: LabelAt::End }
     }
 }
 
@@ -222,10 +236,32 @@ impl CameraModel {
         pts.extend(path.points().iter().map(|p| Point3::new(p.x, p.y, opts.ground_z)));
         let runs = self.project_polyline(&pts, opts.max_step, opts.margin);
         let exact = self.image_rect(0.0);
-        let label_anchor =
-            runs.iter().rev().find_map(|run| clip_to_rect(run, &exact).last().and_then(|r| r.last().copied()));
+        let label_anchor = match opts.label_at {
+            LabelAt::End => {
+                runs.iter().rev().find_map(|run| clip_to_rect(run, &exact).last().and_then(|r| r.last().copied()))
+            }
+            LabelAt::Middle => {
+                let inside: Vec<Vec<Point2<f64>>> = runs.iter().flat_map(|run| clip_to_rect(run, &exact)).collect();
+                halfway(&inside)
+            }
+        };
         Ok(ProjectedPath { runs, label_anchor })
     }
+}
+
+/// The point halfway along `runs` (their pixel lengths added up), or the first point of a
+/// run when they have no length; `None` when there is no point.
+fn halfway(runs: &[Vec<Point2<f64>>]) -> Option<Point2<f64>> {
+    let total: f64 = runs.iter().flat_map(|r| r.windows(2)).map(|w| (w[1] - w[0]).norm()).sum();
+    let mut left = total * 0.5;
+    for w in runs.iter().flat_map(|r| r.windows(2)) {
+        let d = (w[1] - w[0]).norm();
+        if d > 0.0 && left <= d {
+            return Some(w[0] + (w[1] - w[0]) * (left / d));
+        }
+        left -= d;
+    }
+    runs.iter().find_map(|r| r.first().copied())
 }
 
 /// Keeps the part of a camera-frame segment with depth `z >= near`.
@@ -260,6 +296,13 @@ mod tests {
         assert!((p.label_anchor.unwrap() - end).norm() < 1e-9);
         // Every point is on the image plus margin.
         assert!(run.iter().all(|q| q.x >= -16.5 && q.x <= 1295.5 && q.y >= -16.5 && q.y <= 735.5));
+        // Numbers halfway along: on the line, half its visible pixel length from either end.
+        let mid = GroundProjection { label_at: LabelAt::Middle, ..GroundProjection::default() };
+        let m = cam().project_ground_path(&path, &mid).unwrap().label_anchor.unwrap();
+        let inside = clip_to_rect(run, &cam().image_rect(0.0));
+        let (first, last) = (inside[0][0], *inside[0].last().unwrap());
+        assert!(((m - first).norm() - (last - m).norm()).abs() < 1.0, "{m} between {first} and {last}");
+        assert!((m.x - end.x).abs() < 1.0, "a straight path ahead stays on the image's centre column");
     }
 
     #[test]

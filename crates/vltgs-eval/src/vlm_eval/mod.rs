@@ -43,7 +43,7 @@ pub use report::{SelectorReport, contact_sheet, report_markdown, score_answers};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use vltgs_overlay::{OverlayRenderer, encode_jpeg};
+use vltgs_overlay::{GroundProjection, LabelAt, OverlayRenderer, encode_jpeg};
 use vltgs_sim::{ScenarioKind, WorldConfig, generate};
 
 use crate::methods::{CandidateGenerator, CvaeOutputs, CvaePooled, goal_distance};
@@ -77,6 +77,30 @@ pub struct SetSpec {
     pub max_width: u32,
     /// JPEG quality of the images sent, 1..=100.
     pub jpeg_quality: u8,
+    /// Where the numbers are drawn: `end` (the last point of each path on the image, as the
+    /// robot draws them) or `middle` (halfway along the visible line).
+    #[serde(with = "label_names", default)]
+    pub labels: LabelAt,
+}
+
+mod label_names {
+    use serde::{Deserialize, Deserializer, Serializer};
+    use vltgs_overlay::LabelAt;
+
+    pub fn serialize<S: Serializer>(v: &LabelAt, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(match v {
+            LabelAt::End => "end",
+            LabelAt::Middle => "middle",
+        })
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<LabelAt, D::Error> {
+        match String::deserialize(d)?.as_str() {
+            "end" => Ok(LabelAt::End),
+            "middle" => Ok(LabelAt::Middle),
+            other => Err(serde::de::Error::custom(format!("unknown label placement {other:?} (end or middle)"))),
+        }
+    }
 }
 
 impl SetSpec {
@@ -92,6 +116,7 @@ impl SetSpec {
             first_seed: SET_FIRST_SEED,
             max_width: 1024,
             jpeg_quality: 85,
+            labels: LabelAt::End,
         }
     }
 
@@ -243,7 +268,9 @@ fn frame_record(
     // VL-TGS's pooling uses no randomness; the rng only satisfies the trait.
     let mut rng = <ChaCha8Rng as rand::SeedableRng>::seed_from_u64(seed);
     let set = CvaePooled::default().propose(frame, &outputs, &mut rng)?;
-    let renderer = OverlayRenderer::new(camera_model(&frame.frame.camera)?).with_max_width(spec.max_width)?;
+    let renderer = OverlayRenderer::new(camera_model(&frame.frame.camera)?)
+        .with_max_width(spec.max_width)?
+        .with_projection(GroundProjection { label_at: spec.labels, ..GroundProjection::default() })?;
     let drawn = renderer.render_in_view(&frame.frame.image, &set.paths, None)?;
     if drawn.overlay.visible_numbers().is_empty() {
         return Ok(None);
