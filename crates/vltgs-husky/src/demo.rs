@@ -115,7 +115,10 @@ pub fn run_scene(
     let goal = GoalResolver::new(Goal::Gps(scene.goal_fix)).in_robot_frame(&frame)?;
     perception.push(&frame)?;
     let prepared = perception.prepare(&frame, goal)?;
-    let result = selector.select_within(&prepared.query, budget);
+    let result = match prepared.unaskable() {
+        Some(why) => Err(why),
+        None => selector.select_within(&prepared.query, budget),
+    };
     let outcome = resolve(&prepared, &result, Duration::ZERO, Duration::MAX, false);
     let (chosen, fallback) = match &outcome {
         Outcome::Applied(c) => (Some(c.id), false),

@@ -9,7 +9,7 @@ use vltgs_candidates::{Candidate, CandidateBuffer, ShortlistConfig};
 use vltgs_core::{GeoFix, LocalTangentPlane, Path2, Point2, PointCloud, Pose2, Twist2};
 use vltgs_cvae::Generator;
 use vltgs_overlay::{EncodedImage, InViewOverlay, Overlay, OverlayRenderer, encode_jpeg};
-use vltgs_vlm::{ImageData, PromptTemplate, SelectionQuery};
+use vltgs_vlm::{ImageData, PromptTemplate, SelectionQuery, VlmError};
 
 use crate::{HuskyError, Profile};
 
@@ -101,6 +101,9 @@ pub struct Prepared {
     pub jpeg: EncodedImage,
     /// The query for the selector: ids are the numbers drawn, `0..shown.len()`.
     pub query: SelectionQuery,
+    /// Whether the frame had a camera image (without one the overlay is drawn on grey, for the
+    /// log, and the selector is not asked: [`Prepared::unaskable`]).
+    pub camera_image: bool,
     /// Generator time.
     pub generate_time: Duration,
     /// Pool + shortlist + overlay + JPEG time.
@@ -111,6 +114,16 @@ impl Prepared {
     /// The candidate behind the number `id` drawn on the image (what a selector answers).
     pub fn candidate(&self, id: u32) -> Option<&Candidate> {
         self.shown.get(id as usize).and_then(|&k| self.candidates.get(k))
+    }
+
+    /// Why the selector must not be asked about this frame, when it must not: without a camera
+    /// image the overlay is lines on grey, and a VLM's pick among them would be a guess that
+    /// the loop would then drive. The loop resolves such a frame at once with this error, so
+    /// the heuristic's pick is used (or the current path kept) and the outcome says why.
+    pub fn unaskable(&self) -> Option<VlmError> {
+        (!self.camera_image).then(|| VlmError::InvalidQuery {
+            reason: "no camera image with this frame: the selector was not asked".into(),
+        })
     }
 
     /// The number drawn for the pooled candidate with index `k`, if it was drawn.
@@ -222,6 +235,7 @@ impl Perception {
             shown,
             jpeg,
             query,
+            camera_image: frame.image.is_some(),
             generate_time: self.last_generate_time,
             prepare_time: start.elapsed(),
         })

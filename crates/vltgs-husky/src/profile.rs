@@ -291,13 +291,13 @@ impl Profile {
         let d = &self.dwa;
         check("dwa.rate_hz", d.rate_hz, d.rate_hz >= 1.0 && d.rate_hz <= 200.0, "1..=200 Hz")?;
         check("dwa.v_max", d.v_max, d.v_max > 0.0 && d.v_max <= 10.0, "0 < v_max <= 10 m/s")?;
-        check("dwa.omega_max", d.omega_max, d.omega_max > 0.0, "> 0 rad/s")?;
-        check("dwa.accel", d.accel, d.accel > 0.0, "> 0 m/s²")?;
-        check("dwa.alpha", d.alpha, d.alpha > 0.0, "> 0 rad/s²")?;
+        check("dwa.omega_max", d.omega_max, d.omega_max > 0.0 && d.omega_max <= 20.0, "0 < omega_max <= 20 rad/s")?;
+        check("dwa.accel", d.accel, d.accel > 0.0 && d.accel <= 50.0, "0 < accel <= 50 m/s²")?;
+        check("dwa.alpha", d.alpha, d.alpha > 0.0 && d.alpha <= 100.0, "0 < alpha <= 100 rad/s²")?;
         for v in d.footprint {
             check("dwa.footprint", v, v > 0.0 && v < 10.0, "[length, width], each in (0, 10) m")?;
         }
-        check("dwa.safety_margin", d.safety_margin, d.safety_margin >= 0.0, ">= 0 m")?;
+        check("dwa.safety_margin", d.safety_margin, (0.0..=5.0).contains(&d.safety_margin), "0..=5 m")?;
         check("dwa.horizon_s", d.horizon_s, d.horizon_s > 0.0 && d.horizon_s <= 20.0, "0 < horizon <= 20 s")?;
         let c = &self.camera;
         check("camera.width", c.width as f64, c.width > 0 && c.width <= 8192, "1..=8192 px")?;
@@ -310,11 +310,21 @@ impl Profile {
         check("camera.pitch_down_deg", c.pitch_down_deg, c.pitch_down_deg.abs() < 90.0, "in (-90, 90) degrees")?;
         check("camera.yaw_deg", c.yaw_deg, c.yaw_deg.abs() <= 180.0, "in [-180, 180] degrees")?;
         check("lidar.yaw_deg", self.lidar.yaw_deg, self.lidar.yaw_deg.abs() <= 180.0, "in [-180, 180] degrees")?;
-        check("camera.overlay_max_width", c.overlay_max_width as f64, c.overlay_max_width >= 64, ">= 64 px")?;
+        check(
+            "camera.overlay_max_width",
+            c.overlay_max_width as f64,
+            (64..=8192).contains(&c.overlay_max_width),
+            "64..=8192 px",
+        )?;
         check("camera.jpeg_quality", c.jpeg_quality as f64, (1..=100).contains(&c.jpeg_quality), "1..=100")?;
         let s = &self.selector;
         check("selector.deadline_s", s.deadline_s, s.deadline_s > 0.0 && s.deadline_s <= 600.0, "0 < s <= 600")?;
-        check("selector.max_answer_age_s", s.max_answer_age_s, s.max_answer_age_s > 0.0, "> 0 s")?;
+        check(
+            "selector.max_answer_age_s",
+            s.max_answer_age_s,
+            s.max_answer_age_s > 0.0 && s.max_answer_age_s <= 600.0,
+            "0 < s <= 600",
+        )?;
         if s.provider != "heuristic" && s.provider.parse::<vltgs_vlm::ProviderKind>().is_err() {
             return Err(HuskyError::ProfileValue {
                 key: "selector.provider",
@@ -324,8 +334,14 @@ impl Profile {
         }
         let k = &self.candidates;
         check("candidates.generations", k.generations as f64, (1..=16).contains(&k.generations), "1..=16")?;
-        check("candidates.max_age_s", k.max_age_s, k.max_age_s > 0.0, "> 0 s")?;
-        check("candidates.dedup_threshold_m", k.dedup_threshold_m, k.dedup_threshold_m >= 0.0, ">= 0 m")?;
+        check("candidates.max_age_s", k.max_age_s, k.max_age_s > 0.0 && k.max_age_s <= 600.0, "0 < s <= 600")?;
+        check(
+            "candidates.dedup_threshold_m",
+            k.dedup_threshold_m,
+            (0.0..=20.0).contains(&k.dedup_threshold_m),
+            "0..=20 m",
+        )?;
+        check("candidates.max_count", k.max_count as f64, k.max_count <= 99, "0..=99 (0: no cap)")?;
         for (key, topic) in [
             ("topics.lidar", &self.topics.lidar),
             ("topics.camera", &self.topics.camera),
@@ -451,6 +467,36 @@ mod tests {
         assert!(e.contains("width"), "{e}");
         let e = Profile::from_toml_str("[selector]\nprovider = \"magic\"\n").unwrap_err().to_string();
         assert!(e.contains("selector.provider"), "{e}");
+    }
+
+    #[test]
+    fn every_duration_rate_and_limit_is_bounded() {
+        // Each of these once passed validation and could overflow a Duration or an Instant.
+        for (section, key, value) in [
+            ("dwa", "rate_hz", "1e20"),
+            ("dwa", "omega_max", "1e20"),
+            ("dwa", "accel", "1e20"),
+            ("dwa", "alpha", "1e20"),
+            ("dwa", "safety_margin", "1e20"),
+            ("dwa", "horizon_s", "1e20"),
+            ("selector", "deadline_s", "1e20"),
+            ("selector", "max_answer_age_s", "1e20"),
+            ("candidates", "max_age_s", "1e20"),
+            ("candidates", "dedup_threshold_m", "1e20"),
+            ("candidates", "max_count", "100000"),
+            ("camera", "overlay_max_width", "100000"),
+        ] {
+            let e = Profile::from_toml_str(&format!("[{section}]\n{key} = {value}\n")).unwrap_err().to_string();
+            assert!(e.contains(&format!("{section}.{key}")), "{section}.{key}: {e}");
+        }
+        // The largest accepted values build a loop configuration without overflowing.
+        let p = Profile::from_toml_str(
+            "[dwa]\nrate_hz = 200.0\nhorizon_s = 20.0\n[selector]\ndeadline_s = 600.0\nmax_answer_age_s = 600.0\n\
+             [candidates]\nmax_age_s = 600.0\n",
+        )
+        .unwrap();
+        let c = crate::LoopConfig::from_profile(&p, std::time::Duration::MAX);
+        assert_eq!(c.max_answer_age, std::time::Duration::from_secs(600));
     }
 
     #[test]

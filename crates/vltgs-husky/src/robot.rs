@@ -106,6 +106,13 @@ impl ReplayRobot {
         self
     }
 
+    /// The same recording with its camera images dropped: what the loop does when the camera
+    /// is gone (it must not ask a VLM about lines on a grey frame).
+    pub fn without_images(mut self) -> Self {
+        self.frames.iter_mut().for_each(|f| f.image = None);
+        self
+    }
+
     /// The frames.
     pub fn frames(&self) -> &[SensorFrame] {
         &self.frames

@@ -197,7 +197,7 @@ pub fn run_realtime(
     let mut in_flight: Option<Arc<Prepared>> = None;
     let mut last_tick: Option<Instant> = None;
     let mut k: u32 = 0;
-    let result = loop {
+    let result = 'ticks: loop {
         let deadline = start + config.period * k;
         let now = Instant::now();
         if deadline > now {
@@ -230,6 +230,29 @@ pub fn run_realtime(
             match msg {
                 FromPerception::Prepared(p) => {
                     asked = false;
+                    if let Some(why) = p.unaskable() {
+                        // No camera image: no question; decide now, as a failed answer would.
+                        let p: Arc<Prepared> = Arc::from(p);
+                        let result = Err(why);
+                        let outcome =
+                            resolve(&p, &result, Duration::ZERO, config.max_answer_age, controller.is_tracking());
+                        if let Some(c) = outcome.choice()
+                            && let Err(e) = controller.apply(c)
+                        {
+                            break 'ticks Err(e);
+                        }
+                        report.count(&outcome);
+                        let record = DecisionRecord {
+                            prepared: p,
+                            result: result.map_err(|e| e.to_string()),
+                            outcome,
+                            applied_at_s: now_s,
+                        };
+                        if let Err(e) = sink.decision(&record) {
+                            break 'ticks Err(e);
+                        }
+                        continue;
+                    }
                     if !worker.is_busy() && in_flight.is_none() {
                         let p: Arc<Prepared> = Arc::from(p);
                         if let Err(e) = worker.submit(p.query.clone(), config.selector_budget) {
@@ -330,9 +353,15 @@ pub fn run_simulated(
             });
             match result {
                 Ok(Some(p)) => {
-                    let answer = selector.select_within(&p.query, config.selector_budget);
-                    let measured = answer.as_ref().map_or(config.selector_budget, |s| s.latency);
-                    let apply_at = now_s + config.simulated_latency.max(measured).as_secs_f64();
+                    let (answer, apply_at) = match p.unaskable() {
+                        // No camera image: no question, decided at once.
+                        Some(why) => (Err(why), now_s),
+                        None => {
+                            let answer = selector.select_within(&p.query, config.selector_budget);
+                            let measured = answer.as_ref().map_or(config.selector_budget, |s| s.latency);
+                            (answer, now_s + config.simulated_latency.max(measured).as_secs_f64())
+                        }
+                    };
                     pending = Some((Arc::new(p), answer, apply_at));
                 }
                 Ok(None) => {}

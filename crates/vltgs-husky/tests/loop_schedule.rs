@@ -63,12 +63,17 @@ impl LoopSink for Record {
 }
 
 fn run(selector: Fake, seconds: f64) -> (Record, vltgs_husky::LoopReport) {
+    run_on(selector, seconds, false)
+}
+
+fn run_on(selector: Fake, seconds: f64, without_images: bool) -> (Record, vltgs_husky::LoopReport) {
     let profile = Profile::husky();
     let scene = scene();
     let generator = Arc::new(vltgs_cvae::Generator::embedded().expect("embedded weights"));
     let perception = Perception::new(generator, &profile, Default::default()).unwrap();
     let mut controller = Controller::new(&profile).unwrap();
-    let mut replay = scene.replay.with_linger(seconds);
+    let replay = if without_images { scene.replay.without_images() } else { scene.replay };
+    let mut replay = replay.with_linger(seconds);
     let config = LoopConfig::from_profile(&profile, Duration::from_secs_f64(seconds + 5.0));
     let mut sink = Record::default();
     let report = run_realtime(
@@ -124,4 +129,18 @@ fn a_failing_selector_falls_back_to_the_heuristic() {
     // Later failures keep the fallback path rather than replace it.
     assert!(rec.decisions.iter().skip(1).all(|d| matches!(d.outcome, Outcome::Kept { .. })));
     assert_eq!(rec.ticks.last().unwrap().tracking, Some(choice.id));
+}
+
+#[test]
+fn without_a_camera_image_the_selector_is_not_asked_and_the_heuristic_drives() {
+    // A selector that would fail the test if it were asked: its answer would be the highest id.
+    let (rec, report) = run_on(Fake { delay: Duration::ZERO, fail: false }, 1.0, true);
+    let first = rec.decisions.first().expect("a decision");
+    assert!(!first.prepared.camera_image);
+    let Outcome::Fallback { choice, reason } = &first.outcome else { panic!("{:?}", first.outcome) };
+    assert!(reason.contains("no camera image"), "{reason}");
+    assert_eq!(choice.source, ChoiceSource::Fallback);
+    assert_eq!(Some(choice.id), first.prepared.heuristic_id());
+    assert!(rec.decisions.iter().all(|d| d.result.as_ref().is_err_and(|e| e.contains("selector was not asked"))));
+    assert!(report.fallbacks >= 1);
 }
