@@ -232,23 +232,8 @@ pub fn run_realtime(
                     asked = false;
                     if let Some(why) = p.unaskable() {
                         // No camera image: no question; decide now, as a failed answer would.
-                        let p: Arc<Prepared> = Arc::from(p);
-                        let result = Err(why);
-                        let outcome =
-                            resolve(&p, &result, Duration::ZERO, config.max_answer_age, controller.is_tracking());
-                        if let Some(c) = outcome.choice()
-                            && let Err(e) = controller.apply(c)
-                        {
-                            break 'ticks Err(e);
-                        }
-                        report.count(&outcome);
-                        let record = DecisionRecord {
-                            prepared: p,
-                            result: result.map_err(|e| e.to_string()),
-                            outcome,
-                            applied_at_s: now_s,
-                        };
-                        if let Err(e) = sink.decision(&record) {
+                        let decided = decide(Arc::from(p), Err(why), now_s, config, controller, &mut report, sink);
+                        if let Err(e) = decided {
                             break 'ticks Err(e);
                         }
                         continue;
@@ -270,24 +255,10 @@ pub fn run_realtime(
             }
         }
         if let Some(result) = worker.poll() {
-            if let Some(p) = in_flight.take() {
-                let age = Duration::from_secs_f64((now_s - p.stamp_s).max(0.0));
-                let outcome = resolve(&p, &result, age, config.max_answer_age, controller.is_tracking());
-                if let Some(c) = outcome.choice()
-                    && let Err(e) = controller.apply(c)
-                {
-                    break Err(e);
-                }
-                report.count(&outcome);
-                let record = DecisionRecord {
-                    prepared: p,
-                    result: result.map_err(|e| e.to_string()),
-                    outcome,
-                    applied_at_s: now_s,
-                };
-                if let Err(e) = sink.decision(&record) {
-                    break Err(e);
-                }
+            if let Some(p) = in_flight.take()
+                && let Err(e) = decide(p, result, now_s, config, controller, &mut report, sink)
+            {
+                break Err(e);
             }
             want_query = true;
         }
@@ -318,6 +289,31 @@ pub fn run_realtime(
     // The thread exits once its channel closes; it may be finishing one frame.
     let _ = perception_thread.join();
     result.map(|()| report)
+}
+
+/// What an answer (or the reason there is none) does at `now_s`: resolved against the frame's
+/// age, applied to the controller, counted and recorded.
+fn decide(
+    p: Arc<Prepared>,
+    result: Result<Selection, VlmError>,
+    now_s: f64,
+    config: &LoopConfig,
+    controller: &mut Controller,
+    report: &mut LoopReport,
+    sink: &mut dyn LoopSink,
+) -> Result<(), HuskyError> {
+    let age = Duration::from_secs_f64((now_s - p.stamp_s).max(0.0));
+    let outcome = resolve(&p, &result, age, config.max_answer_age, controller.is_tracking());
+    if let Some(c) = outcome.choice() {
+        controller.apply(c)?;
+    }
+    report.count(&outcome);
+    sink.decision(&DecisionRecord {
+        prepared: p,
+        result: result.map_err(|e| e.to_string()),
+        outcome,
+        applied_at_s: now_s,
+    })
 }
 
 /// Runs the loop on a simulated clock: `config.period` per tick, as fast as the machine goes.
@@ -370,18 +366,7 @@ pub fn run_simulated(
         }
         if pending.as_ref().is_some_and(|(_, _, at)| now_s + 1e-9 >= *at) {
             let Some((p, result, _)) = pending.take() else { unreachable!("checked just above") };
-            let age = Duration::from_secs_f64((now_s - p.stamp_s).max(0.0));
-            let outcome = resolve(&p, &result, age, config.max_answer_age, controller.is_tracking());
-            if let Some(c) = outcome.choice() {
-                controller.apply(c)?;
-            }
-            report.count(&outcome);
-            sink.decision(&DecisionRecord {
-                prepared: p,
-                result: result.map_err(|e| e.to_string()),
-                outcome,
-                applied_at_s: now_s,
-            })?;
+            decide(p, result, now_s, config, controller, &mut report, sink)?;
         }
         let work = Instant::now();
         let (command, status) = control_tick(robot, controller, now_s, sensed.odom_from_robot, sensed.scan.as_deref())?;
