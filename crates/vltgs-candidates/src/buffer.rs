@@ -131,6 +131,11 @@ impl CandidateBuffer {
         self.generations.is_empty()
     }
 
+    /// The stamps of the generations held, newest first, seconds.
+    pub fn stamps(&self) -> Vec<f64> {
+        self.generations.iter().map(|g| g.stamp_s).collect()
+    }
+
     /// Forgets every generation (after a relocalisation or a clock reset).
     pub fn clear(&mut self) {
         self.generations.clear();

@@ -101,6 +101,9 @@ pub struct Prepared {
     pub jpeg: EncodedImage,
     /// The query for the selector: ids are the numbers drawn, `0..shown.len()`.
     pub query: SelectionQuery,
+    /// Stamps of the generations in the candidate buffer when the frame was prepared, newest
+    /// first, seconds: one per selection cycle (Algorithm 1's t generations).
+    pub pooled_stamps: Vec<f64>,
     /// Whether the frame had a camera image (without one the overlay is drawn on grey, for the
     /// log, and the selector is not asked: [`Prepared::unaskable`]).
     pub camera_image: bool,
@@ -236,6 +239,7 @@ impl Perception {
             jpeg,
             query,
             camera_image: frame.image.is_some(),
+            pooled_stamps: self.buffer.stamps(),
             generate_time: self.last_generate_time,
             prepare_time: start.elapsed(),
         })

@@ -174,9 +174,15 @@ pub fn run_realtime(
                     job = (newer.0, job.1 || newer.1);
                 }
                 let (frame, want_query) = job;
+                // Algorithm 1 pools the generations of consecutive *selection cycles*: a frame
+                // enters the candidate buffer only when a cycle starts (a query is wanted), so
+                // the t pooled generations are one selector answer apart, not one LiDAR frame.
+                if !want_query {
+                    continue;
+                }
                 let result = goal.in_robot_frame(&frame).and_then(|g| {
                     perception.push(&frame)?;
-                    if want_query { perception.prepare(&frame, g).map(Some) } else { Ok(None) }
+                    perception.prepare(&frame, g).map(Some)
                 });
                 let msg = match result {
                     Ok(Some(p)) => FromPerception::Prepared(Box::new(p)),
@@ -336,16 +342,16 @@ pub fn run_simulated(
         let now_s = k as f64 * period;
         let sensed = robot.sense(now_s)?;
         if let Some(mut frame) = sensed.frame.clone() {
+            // A generation enters the pool only when a selection cycle starts (Algorithm 1).
             let result = goal.in_robot_frame(&frame).and_then(|g| {
-                perception.push(&frame)?;
-                if pending.is_none() {
-                    if frame.image.is_none() {
-                        frame.image = robot.camera_image()?;
-                    }
-                    perception.prepare(&frame, g).map(Some)
-                } else {
-                    Ok(None)
+                if pending.is_some() {
+                    return Ok(None);
                 }
+                perception.push(&frame)?;
+                if frame.image.is_none() {
+                    frame.image = robot.camera_image()?;
+                }
+                perception.prepare(&frame, g).map(Some)
             });
             match result {
                 Ok(Some(p)) => {

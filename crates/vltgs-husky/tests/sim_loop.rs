@@ -60,6 +60,15 @@ fn the_simulated_robot_moves_under_the_loops_commands() {
         let gap = w[1].prepared.stamp_s - w[0].applied_at_s;
         assert!((-1e-9..0.1 + 1e-9).contains(&gap), "re-prompted {gap:.3} s after an answer");
     }
+    // Algorithm 1 pools one generation per selection cycle: the two pooled generations are one
+    // answer (1.5 s) apart, not one LiDAR frame (0.1 s).
+    assert_eq!(rec.decisions[0].prepared.pooled_stamps.len(), 1);
+    for d in &rec.decisions[1..] {
+        let s = &d.prepared.pooled_stamps;
+        assert_eq!(s.len(), 2, "t = 2 generations: {s:?}");
+        assert_eq!(s[0], d.prepared.stamp_s);
+        assert!(s[0] - s[1] >= 1.5 - 1e-9, "pooled generations {:.2} s apart", s[0] - s[1]);
+    }
     // Nothing tracked before the first answer, then always something; the robot moved.
     let first = rec.decisions[0].applied_at_s;
     assert!(rec.ticks.iter().filter(|t| t.now_s < first).all(|t| t.tracking.is_none()));
