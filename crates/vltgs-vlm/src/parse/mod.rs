@@ -34,7 +34,7 @@
 //! Whatever rule matched, the id must be a candidate: `-1`, `7` of ids 0–4, or `2.5` are
 //! errors, never clamped or rounded. Any other text is rejected with the rule that failed.
 //! The parser never panics, whatever the input (property tests check it; the long run,
-//! `cargo test -p vltgs-vlm --test parse_long -- --ignored`, feeds it and the four response
+//! `cargo test --workspace --test parse_long -- --ignored`, feeds it and the four response
 //! decoders 200,000 cases per property: 10 s for both properties on 2 cores, December 2026).
 
 mod negation;
