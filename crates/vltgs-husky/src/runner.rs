@@ -12,6 +12,8 @@
 //! period per tick. Each answer is applied [`LoopConfig::simulated_latency`] after its frame (at
 //! least the selector's real latency), which models a VLM without waiting for one.
 
+use std::cell::Cell;
+use std::panic::AssertUnwindSafe;
 use std::sync::Arc;
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
@@ -150,8 +152,28 @@ enum FromPerception {
     Failed(f64, HuskyError),
 }
 
+/// Runs `body` with the robot and, however it ends (its result, an error, a panic), commands
+/// [`Twist2::ZERO`] at the loop's last clock reading: no exit leaves the robot driving its last
+/// command. A panic is resumed after the stop.
+fn stop_after<T>(
+    robot: &mut dyn Robot,
+    body: impl FnOnce(&mut dyn Robot, &Cell<f64>) -> Result<T, HuskyError>,
+) -> Result<T, HuskyError> {
+    let clock = Cell::new(0.0);
+    let outcome = std::panic::catch_unwind(AssertUnwindSafe(|| body(&mut *robot, &clock)));
+    let stop = robot.command(clock.get(), Twist2::ZERO);
+    match outcome {
+        Ok(result) => {
+            let value = result?;
+            stop.map(|()| value)
+        }
+        Err(panic) => std::panic::resume_unwind(panic),
+    }
+}
+
 /// Runs the loop in real time until the robot finishes (and no selection is in flight) or
-/// `config.max_duration` passes. The robot is used from the calling thread only.
+/// `config.max_duration` passes, then stops the robot (also on error and panic). The robot is
+/// used from the calling thread only.
 pub fn run_realtime(
     robot: &mut dyn Robot,
     mut perception: Perception,
@@ -161,140 +183,143 @@ pub fn run_realtime(
     config: &LoopConfig,
     sink: &mut dyn LoopSink,
 ) -> Result<LoopReport, HuskyError> {
-    let mut worker = AsyncSelection::spawn(selector);
-    let (frame_tx, frame_rx) = mpsc::channel::<(SensorFrame, bool)>();
-    let (prep_tx, prep_rx) = mpsc::channel::<FromPerception>();
-    let mut goal = goal;
-    let perception_thread = std::thread::Builder::new()
-        .name("vltgs-husky-perception".into())
-        .spawn(move || {
-            while let Ok(mut job) = frame_rx.recv() {
-                // Behind? Take the newest frame; a query is wanted if any queued frame asked.
-                while let Ok(newer) = frame_rx.try_recv() {
-                    job = (newer.0, job.1 || newer.1);
-                }
-                let (frame, want_query) = job;
-                // Algorithm 1 pools the generations of consecutive *selection cycles*: a frame
-                // enters the candidate buffer only when a cycle starts (a query is wanted), so
-                // the t pooled generations are one selector answer apart, not one LiDAR frame.
-                if !want_query {
-                    continue;
-                }
-                let result = goal.in_robot_frame(&frame).and_then(|g| {
-                    perception.push(&frame)?;
-                    perception.prepare(&frame, g).map(Some)
-                });
-                let msg = match result {
-                    Ok(Some(p)) => FromPerception::Prepared(Box::new(p)),
-                    Ok(None) => continue,
-                    Err(e) => FromPerception::Failed(frame.stamp_s, e),
-                };
-                if prep_tx.send(msg).is_err() {
-                    break;
-                }
-            }
-        })
-        .map_err(|e| HuskyError::file("perception thread", e))?;
-
-    let start = Instant::now();
-    let mut report = LoopReport::default();
-    let mut want_query = true; // the control side asked for a query and none has arrived yet
-    let mut asked = false; // a frame was sent with want_query since the last prepared query
-    let mut in_flight: Option<Arc<Prepared>> = None;
-    let mut last_tick: Option<Instant> = None;
-    let mut k: u32 = 0;
-    let result = 'ticks: loop {
-        let deadline = start + config.period * k;
-        let now = Instant::now();
-        if deadline > now {
-            std::thread::sleep(deadline - now);
-        }
-        let tick_start = Instant::now();
-        let now_s = tick_start.duration_since(start).as_secs_f64();
-        if let Some(prev) = last_tick {
-            report.max_tick_gap_s = report.max_tick_gap_s.max(tick_start.duration_since(prev).as_secs_f64());
-        }
-        last_tick = Some(tick_start);
-
-        let sensed = match robot.sense(now_s) {
-            Ok(s) => s,
-            Err(e) => break Err(e),
-        };
-        if let Some(mut frame) = sensed.frame.clone() {
-            let ask = want_query && !asked;
-            if ask && frame.image.is_none() {
-                match robot.camera_image() {
-                    Ok(img) => frame.image = img,
-                    Err(e) => break Err(e),
-                }
-            }
-            asked |= ask;
-            // The perception thread ends only with this function: a send cannot fail before.
-            let _ = frame_tx.send((frame, ask));
-        }
-        while let Ok(msg) = prep_rx.try_recv() {
-            match msg {
-                FromPerception::Prepared(p) => {
-                    asked = false;
-                    if let Some(why) = p.unaskable() {
-                        // No camera image: no question; decide now, as a failed answer would.
-                        let decided = decide(Arc::from(p), Err(why), now_s, config, controller, &mut report, sink);
-                        if let Err(e) = decided {
-                            break 'ticks Err(e);
-                        }
+    stop_after(robot, move |robot, clock| {
+        let mut worker = AsyncSelection::spawn(selector);
+        let (frame_tx, frame_rx) = mpsc::channel::<(SensorFrame, bool)>();
+        let (prep_tx, prep_rx) = mpsc::channel::<FromPerception>();
+        let mut goal = goal;
+        let perception_thread = std::thread::Builder::new()
+            .name("vltgs-husky-perception".into())
+            .spawn(move || {
+                while let Ok(mut job) = frame_rx.recv() {
+                    // Behind? Take the newest frame; a query is wanted if any queued frame asked.
+                    while let Ok(newer) = frame_rx.try_recv() {
+                        job = (newer.0, job.1 || newer.1);
+                    }
+                    let (frame, want_query) = job;
+                    // Algorithm 1 pools the generations of consecutive *selection cycles*: a frame
+                    // enters the candidate buffer only when a cycle starts (a query is wanted), so
+                    // the t pooled generations are one selector answer apart, not one LiDAR frame.
+                    if !want_query {
                         continue;
                     }
-                    if !worker.is_busy() && in_flight.is_none() {
-                        let p: Arc<Prepared> = Arc::from(p);
-                        if let Err(e) = worker.submit(p.query.clone(), config.selector_budget) {
-                            sink.perception_error(p.stamp_s, &HuskyError::Vlm(e));
-                        } else {
-                            want_query = false;
-                            in_flight = Some(p);
-                        }
+                    let result = goal.in_robot_frame(&frame).and_then(|g| {
+                        perception.push(&frame)?;
+                        perception.prepare(&frame, g).map(Some)
+                    });
+                    let msg = match result {
+                        Ok(Some(p)) => FromPerception::Prepared(Box::new(p)),
+                        Ok(None) => continue,
+                        Err(e) => FromPerception::Failed(frame.stamp_s, e),
+                    };
+                    if prep_tx.send(msg).is_err() {
+                        break;
                     }
                 }
-                FromPerception::Failed(stamp, e) => {
-                    asked = false;
-                    sink.perception_error(stamp, &e);
-                }
+            })
+            .map_err(|e| HuskyError::file("perception thread", e))?;
+
+        let start = Instant::now();
+        let mut report = LoopReport::default();
+        let mut want_query = true; // the control side asked for a query and none has arrived yet
+        let mut asked = false; // a frame was sent with want_query since the last prepared query
+        let mut in_flight: Option<Arc<Prepared>> = None;
+        let mut last_tick: Option<Instant> = None;
+        let mut k: u32 = 0;
+        let result = 'ticks: loop {
+            let deadline = start + config.period * k;
+            let now = Instant::now();
+            if deadline > now {
+                std::thread::sleep(deadline - now);
             }
-        }
-        if let Some(result) = worker.poll() {
-            if let Some(p) = in_flight.take()
-                && let Err(e) = decide(p, result, now_s, config, controller, &mut report, sink)
-            {
-                break Err(e);
+            let tick_start = Instant::now();
+            let now_s = tick_start.duration_since(start).as_secs_f64();
+            clock.set(now_s);
+            if let Some(prev) = last_tick {
+                report.max_tick_gap_s = report.max_tick_gap_s.max(tick_start.duration_since(prev).as_secs_f64());
             }
-            want_query = true;
-        }
-        let (command, status) =
-            match control_tick(robot, controller, now_s, sensed.odom_from_robot, sensed.scan.as_deref()) {
-                Ok(x) => x,
+            last_tick = Some(tick_start);
+
+            let sensed = match robot.sense(now_s) {
+                Ok(s) => s,
                 Err(e) => break Err(e),
             };
-        report.ticks += 1;
-        let record = TickRecord {
-            now_s,
-            command,
-            status,
-            tracking: controller.current().map(|c| c.id),
-            work: tick_start.elapsed(),
+            if let Some(mut frame) = sensed.frame.clone() {
+                let ask = want_query && !asked;
+                if ask && frame.image.is_none() {
+                    match robot.camera_image() {
+                        Ok(img) => frame.image = img,
+                        Err(e) => break Err(e),
+                    }
+                }
+                asked |= ask;
+                // The perception thread ends only with this function: a send cannot fail before.
+                let _ = frame_tx.send((frame, ask));
+            }
+            while let Ok(msg) = prep_rx.try_recv() {
+                match msg {
+                    FromPerception::Prepared(p) => {
+                        asked = false;
+                        if let Some(why) = p.unaskable() {
+                            // No camera image: no question; decide now, as a failed answer would.
+                            let decided = decide(Arc::from(p), Err(why), now_s, config, controller, &mut report, sink);
+                            if let Err(e) = decided {
+                                break 'ticks Err(e);
+                            }
+                            continue;
+                        }
+                        if !worker.is_busy() && in_flight.is_none() {
+                            let p: Arc<Prepared> = Arc::from(p);
+                            if let Err(e) = worker.submit(p.query.clone(), config.selector_budget) {
+                                sink.perception_error(p.stamp_s, &HuskyError::Vlm(e));
+                            } else {
+                                want_query = false;
+                                in_flight = Some(p);
+                            }
+                        }
+                    }
+                    FromPerception::Failed(stamp, e) => {
+                        asked = false;
+                        sink.perception_error(stamp, &e);
+                    }
+                }
+            }
+            if let Some(result) = worker.poll() {
+                if let Some(p) = in_flight.take()
+                    && let Err(e) = decide(p, result, now_s, config, controller, &mut report, sink)
+                {
+                    break Err(e);
+                }
+                want_query = true;
+            }
+            let (command, status) =
+                match control_tick(robot, controller, now_s, sensed.odom_from_robot, sensed.scan.as_deref()) {
+                    Ok(x) => x,
+                    Err(e) => break Err(e),
+                };
+            report.ticks += 1;
+            let record = TickRecord {
+                now_s,
+                command,
+                status,
+                tracking: controller.current().map(|c| c.id),
+                work: tick_start.elapsed(),
+            };
+            if let Err(e) = sink.tick(&record) {
+                break Err(e);
+            }
+            report.duration_s = now_s;
+            let done = sensed.finished && in_flight.is_none() && !asked;
+            if done || now_s >= config.max_duration.as_secs_f64() {
+                break Ok(());
+            }
+            k += 1;
         };
-        if let Err(e) = sink.tick(&record) {
-            break Err(e);
-        }
-        report.duration_s = now_s;
-        let done = sensed.finished && in_flight.is_none() && !asked;
-        if done || now_s >= config.max_duration.as_secs_f64() {
-            break Ok(());
-        }
-        k += 1;
-    };
-    drop(frame_tx);
-    // The thread exits once its channel closes; it may be finishing one frame.
-    let _ = perception_thread.join();
-    result.map(|()| report)
+        drop(frame_tx);
+        // The thread exits once its channel closes; it may be finishing one frame.
+        let _ = perception_thread.join();
+        result.map(|()| report)
+    })
 }
 
 /// What an answer (or the reason there is none) does at `now_s`: resolved against the frame's
@@ -324,7 +349,8 @@ fn decide(
 
 /// Runs the loop on a simulated clock: `config.period` per tick, as fast as the machine goes.
 /// Each answer is applied `config.simulated_latency` after its frame (simulated time), or after
-/// the selector's measured latency when that is longer.
+/// the selector's measured latency when that is longer. However it ends, the robot is then
+/// stopped.
 pub fn run_simulated(
     robot: &mut dyn Robot,
     perception: &mut Perception,
@@ -334,61 +360,65 @@ pub fn run_simulated(
     config: &LoopConfig,
     sink: &mut dyn LoopSink,
 ) -> Result<LoopReport, HuskyError> {
-    let mut report = LoopReport::default();
-    let mut pending: Option<(Arc<Prepared>, Result<Selection, VlmError>, f64)> = None;
-    let period = config.period.as_secs_f64();
-    let mut k: u64 = 0;
-    loop {
-        let now_s = k as f64 * period;
-        let sensed = robot.sense(now_s)?;
-        if let Some(mut frame) = sensed.frame.clone() {
-            // A generation enters the pool only when a selection cycle starts (Algorithm 1).
-            let result = goal.in_robot_frame(&frame).and_then(|g| {
-                if pending.is_some() {
-                    return Ok(None);
+    stop_after(robot, |robot, clock| {
+        let mut report = LoopReport::default();
+        let mut pending: Option<(Arc<Prepared>, Result<Selection, VlmError>, f64)> = None;
+        let period = config.period.as_secs_f64();
+        let mut k: u64 = 0;
+        loop {
+            let now_s = k as f64 * period;
+            clock.set(now_s);
+            let sensed = robot.sense(now_s)?;
+            if let Some(mut frame) = sensed.frame.clone() {
+                // A generation enters the pool only when a selection cycle starts (Algorithm 1).
+                let result = goal.in_robot_frame(&frame).and_then(|g| {
+                    if pending.is_some() {
+                        return Ok(None);
+                    }
+                    perception.push(&frame)?;
+                    if frame.image.is_none() {
+                        frame.image = robot.camera_image()?;
+                    }
+                    perception.prepare(&frame, g).map(Some)
+                });
+                match result {
+                    Ok(Some(p)) => {
+                        let (answer, apply_at) = match p.unaskable() {
+                            // No camera image: no question, decided at once.
+                            Some(why) => (Err(why), now_s),
+                            None => {
+                                let answer = selector.select_within(&p.query, config.selector_budget);
+                                let measured = answer.as_ref().map_or(config.selector_budget, |s| s.latency);
+                                (answer, now_s + config.simulated_latency.max(measured).as_secs_f64())
+                            }
+                        };
+                        pending = Some((Arc::new(p), answer, apply_at));
+                    }
+                    Ok(None) => {}
+                    Err(e) => sink.perception_error(frame.stamp_s, &e),
                 }
-                perception.push(&frame)?;
-                if frame.image.is_none() {
-                    frame.image = robot.camera_image()?;
-                }
-                perception.prepare(&frame, g).map(Some)
-            });
-            match result {
-                Ok(Some(p)) => {
-                    let (answer, apply_at) = match p.unaskable() {
-                        // No camera image: no question, decided at once.
-                        Some(why) => (Err(why), now_s),
-                        None => {
-                            let answer = selector.select_within(&p.query, config.selector_budget);
-                            let measured = answer.as_ref().map_or(config.selector_budget, |s| s.latency);
-                            (answer, now_s + config.simulated_latency.max(measured).as_secs_f64())
-                        }
-                    };
-                    pending = Some((Arc::new(p), answer, apply_at));
-                }
-                Ok(None) => {}
-                Err(e) => sink.perception_error(frame.stamp_s, &e),
             }
+            if pending.as_ref().is_some_and(|(_, _, at)| now_s + 1e-9 >= *at) {
+                let Some((p, result, _)) = pending.take() else { unreachable!("checked just above") };
+                decide(p, result, now_s, config, controller, &mut report, sink)?;
+            }
+            let work = Instant::now();
+            let (command, status) =
+                control_tick(robot, controller, now_s, sensed.odom_from_robot, sensed.scan.as_deref())?;
+            report.ticks += 1;
+            report.max_tick_gap_s = period;
+            sink.tick(&TickRecord {
+                now_s,
+                command,
+                status,
+                tracking: controller.current().map(|c| c.id),
+                work: work.elapsed(),
+            })?;
+            report.duration_s = now_s;
+            if sensed.finished || now_s >= config.max_duration.as_secs_f64() {
+                return Ok(report);
+            }
+            k += 1;
         }
-        if pending.as_ref().is_some_and(|(_, _, at)| now_s + 1e-9 >= *at) {
-            let Some((p, result, _)) = pending.take() else { unreachable!("checked just above") };
-            decide(p, result, now_s, config, controller, &mut report, sink)?;
-        }
-        let work = Instant::now();
-        let (command, status) = control_tick(robot, controller, now_s, sensed.odom_from_robot, sensed.scan.as_deref())?;
-        report.ticks += 1;
-        report.max_tick_gap_s = period;
-        sink.tick(&TickRecord {
-            now_s,
-            command,
-            status,
-            tracking: controller.current().map(|c| c.id),
-            work: work.elapsed(),
-        })?;
-        report.duration_s = now_s;
-        if sensed.finished || now_s >= config.max_duration.as_secs_f64() {
-            return Ok(report);
-        }
-        k += 1;
-    }
+    })
 }

@@ -3,10 +3,11 @@
 use std::sync::Arc;
 use std::time::Duration;
 
+use vltgs_core::Twist2;
 use vltgs_husky::sim::SimRobot;
 use vltgs_husky::{
-    Controller, DecisionRecord, Goal, GoalResolver, HuskyError, LoopConfig, LoopSink, Perception, Profile, TickRecord,
-    run_simulated,
+    Controller, DecisionRecord, Goal, GoalResolver, HuskyError, LoopConfig, LoopSink, Perception, Profile, Robot,
+    Sensed, TickRecord, run_realtime, run_simulated,
 };
 use vltgs_sim::{ScenarioKind, WorldConfig};
 use vltgs_vlm::Heuristic;
@@ -75,4 +76,77 @@ fn the_simulated_robot_moves_under_the_loops_commands() {
     assert!(rec.ticks.iter().filter(|t| t.now_s >= first).all(|t| t.tracking.is_some()));
     assert!(robot.distance() > 0.5, "drove {:.2} m", robot.distance());
     assert!((robot.pose().translation() - start).norm() > 0.5);
+}
+
+/// A simulated robot whose sensors fail (an error, or a panic in the driver) from `fail_at_s`.
+struct Faulty {
+    inner: SimRobot,
+    fail_at_s: f64,
+    panic: bool,
+    commands: Vec<(f64, Twist2)>,
+}
+
+impl Robot for Faulty {
+    fn sense(&mut self, now_s: f64) -> Result<Sensed, HuskyError> {
+        if now_s >= self.fail_at_s {
+            if self.panic {
+                panic!("injected driver panic");
+            }
+            return Err(HuskyError::Recording { what: "faulty robot".into(), reason: "injected sensor fault".into() });
+        }
+        self.inner.sense(now_s)
+    }
+    fn command(&mut self, now_s: f64, command: Twist2) -> Result<(), HuskyError> {
+        self.commands.push((now_s, command));
+        self.inner.command(now_s, command)
+    }
+    fn camera_image(&mut self) -> Result<Option<Arc<image::RgbImage>>, HuskyError> {
+        self.inner.camera_image()
+    }
+}
+
+fn faulty(panic: bool, fail_at_s: f64) -> (Faulty, GoalResolver, Perception, Controller, Profile) {
+    let world = vltgs_sim::generate(ScenarioKind::Curb, 1, &WorldConfig::default()).unwrap();
+    let goal = GoalResolver::new(Goal::Gps(world.goal_fix()));
+    let profile = Profile::husky();
+    let robot =
+        Faulty { inner: SimRobot::new(world, profile.dwa.footprint, 1.0), fail_at_s, panic, commands: Vec::new() };
+    let perception =
+        Perception::new(Arc::new(vltgs_cvae::Generator::embedded().unwrap()), &profile, Default::default()).unwrap();
+    let controller = Controller::new(&profile).unwrap();
+    (robot, goal, perception, controller, profile)
+}
+
+#[test]
+fn every_exit_stops_the_robot() {
+    // A sensor error ends the simulated run, with a stop as the last command.
+    let (mut robot, mut goal, mut perception, mut controller, profile) = faulty(false, 3.0);
+    let config = LoopConfig {
+        simulated_latency: Duration::from_millis(500),
+        ..LoopConfig::from_profile(&profile, Duration::from_secs(10))
+    };
+    let mut rec = Record::default();
+    let e = run_simulated(&mut robot, &mut perception, &Heuristic, &mut goal, &mut controller, &config, &mut rec)
+        .unwrap_err();
+    assert!(e.to_string().contains("injected sensor fault"), "{e}");
+    assert!(robot.commands.iter().any(|(_, c)| c.v > 0.05), "it was driving");
+    assert_eq!(robot.commands.last().map(|c| c.1), Some(Twist2::ZERO));
+    // A panic in the driver: the stop is sent, then the panic goes on.
+    let (mut robot, mut goal, mut perception, mut controller, _) = faulty(true, 3.0);
+    let mut rec = Record::default();
+    let panicked = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        run_simulated(&mut robot, &mut perception, &Heuristic, &mut goal, &mut controller, &config, &mut rec)
+    }));
+    assert!(panicked.is_err());
+    assert!(robot.commands.iter().any(|(_, c)| c.v > 0.05));
+    assert_eq!(robot.commands.last().map(|c| c.1), Some(Twist2::ZERO));
+    // The real-time loop likewise, on a normal end too.
+    for (fail_at_s, max_s) in [(0.6, 5.0), (f64::INFINITY, 0.6)] {
+        let (mut robot, goal, perception, mut controller, profile) = faulty(false, fail_at_s);
+        let config = LoopConfig::from_profile(&profile, Duration::from_secs_f64(max_s));
+        let mut rec = Record::default();
+        let result = run_realtime(&mut robot, perception, Heuristic, goal, &mut controller, &config, &mut rec);
+        assert_eq!(result.is_err(), fail_at_s.is_finite());
+        assert_eq!(robot.commands.last().map(|c| c.1), Some(Twist2::ZERO), "fail at {fail_at_s}");
+    }
 }
