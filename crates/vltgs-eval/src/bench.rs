@@ -287,14 +287,7 @@ pub fn run_benchmark(
             let mut records = Vec::new();
             let mut figure = None;
             for frame in &frames {
-                let outputs = if needs_cvae {
-                    CvaeOutputs {
-                        now: cvae.generate(&frame.scans()[..], &frame.frame.odometry.velocities)?,
-                        previous: cvae.generate(&frame.previous.scans[..], &frame.previous.velocities)?,
-                    }
-                } else {
-                    CvaeOutputs::default()
-                };
+                let outputs = if needs_cvae { CvaeOutputs::of(frame, cvae)? } else { CvaeOutputs::default() };
                 let outcomes: Vec<Result<(CandidateSet, Chosen), EvalError>> =
                     config.methods.par_iter().map(|m| run_method(m, frame, &outputs, vlm)).collect();
                 let want_figure =

@@ -24,6 +24,16 @@ pub struct CvaeOutputs {
     pub previous: Vec<Path2>,
 }
 
+impl CvaeOutputs {
+    /// Runs `cvae` on the frame's current and previous generation.
+    pub fn of(frame: &EvalFrame, cvae: &vltgs_cvae::Generator) -> Result<Self, EvalError> {
+        Ok(CvaeOutputs {
+            now: cvae.generate(&frame.scans()[..], &frame.frame.odometry.velocities)?,
+            previous: cvae.generate(&frame.previous.scans[..], &frame.previous.velocities)?,
+        })
+    }
+}
+
 /// What a generator proposes for one frame. Candidate `k` has id `k`.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct CandidateSet {

@@ -261,10 +261,7 @@ fn frame_record(
     cvae: &vltgs_cvae::Generator,
     spec: &SetSpec,
 ) -> Result<Option<MadeFrame>, EvalError> {
-    let outputs = CvaeOutputs {
-        now: cvae.generate(&frame.scans()[..], &frame.frame.odometry.velocities)?,
-        previous: cvae.generate(&frame.previous.scans[..], &frame.previous.velocities)?,
-    };
+    let outputs = CvaeOutputs::of(frame, cvae)?;
     // VL-TGS's pooling uses no randomness; the rng only satisfies the trait.
     let mut rng = <ChaCha8Rng as rand::SeedableRng>::seed_from_u64(seed);
     let set = CvaePooled::default().propose(frame, &outputs, &mut rng)?;
