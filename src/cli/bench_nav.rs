@@ -10,9 +10,7 @@ use vltgs_eval::{
     BenchConfig, Protocol, SelectorKind, VlmSetup, markdown_table, paper_methods, render_figure, run_benchmark,
 };
 use vltgs_sim::{ScenarioKind, WorldConfig};
-use vltgs_vlm::{
-    HttpOptions, HttpSelector, ParseMode, PromptTemplate, ProviderConfig, ProviderKind, RetryPolicy, api_key_for,
-};
+use vltgs_vlm::{HttpOptions, HttpSelector, ParseMode, PromptTemplate, ProviderConfig, ProviderKind, RetryPolicy};
 
 /// Arguments of `vltgs bench-nav`.
 #[derive(Debug, clap::Args)]
@@ -100,9 +98,12 @@ fn vlm(args: &BenchNavArgs) -> Result<Option<VlmSetup>> {
     if !(args.vlm_deadline_s.is_finite() && args.vlm_deadline_s > 0.0) {
         bail!("--vlm-deadline-s must be a positive number of seconds, got {}", args.vlm_deadline_s);
     }
-    let mut config = ProviderConfig::new(args.vlm_provider, args.vlm_model.clone());
-    config.base_url = url.clone();
-    config.api_key = api_key_for(args.vlm_provider, url, args.vlm_api_key_env.as_deref())?;
+    let config = ProviderConfig::for_endpoint(
+        args.vlm_provider,
+        args.vlm_model.clone(),
+        Some(url),
+        args.vlm_api_key_env.as_deref(),
+    )?;
     let deadline = Duration::try_from_secs_f64(args.vlm_deadline_s)
         .with_context(|| format!("--vlm-deadline-s {}", args.vlm_deadline_s))?;
     let options = HttpOptions {

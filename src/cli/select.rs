@@ -7,7 +7,7 @@ use std::time::Duration;
 use anyhow::{Context, Result, bail};
 use vltgs_vlm::{
     Candidate, HttpOptions, HttpSelector, ImageData, ParseMode, PromptTemplate, ProviderConfig, ProviderKind,
-    RetryPolicy, SelectionQuery, Selector, api_key_for, sniff_mime,
+    RetryPolicy, SelectionQuery, Selector, sniff_mime,
 };
 
 /// Arguments of `vltgs select`.
@@ -111,11 +111,12 @@ pub fn run(args: &SelectArgs) -> Result<()> {
         }
         None => PromptTemplate::default(),
     };
-    let mut config = ProviderConfig::new(args.provider, args.model.clone());
-    if let Some(url) = &args.base_url {
-        config.base_url = url.clone();
-    }
-    config.api_key = api_key_for(args.provider, &config.base_url, args.api_key_env.as_deref())?;
+    let mut config = ProviderConfig::for_endpoint(
+        args.provider,
+        args.model.clone(),
+        args.base_url.as_deref(),
+        args.api_key_env.as_deref(),
+    )?;
     config.system = prompt.system().map(str::to_owned);
     config.max_tokens = args.max_tokens;
     config.temperature = args.temperature;

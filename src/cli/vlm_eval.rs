@@ -10,9 +10,7 @@ use vltgs_eval::vlm_eval::{
     FrameAnswer, OfflineSelector, SetFrame, SetMeta, SetSpec, ask_all, contact_sheet, make_set, offline_answers,
     report_markdown, score_answers, set_meta,
 };
-use vltgs_vlm::{
-    HttpOptions, HttpSelector, ParseMode, PromptTemplate, ProviderConfig, ProviderKind, RetryPolicy, api_key_for,
-};
+use vltgs_vlm::{HttpOptions, HttpSelector, ParseMode, PromptTemplate, ProviderConfig, ProviderKind, RetryPolicy};
 
 /// Arguments of `vltgs vlm-eval`.
 #[derive(Debug, clap::Args)]
@@ -246,11 +244,8 @@ fn score(args: &RunArgs) -> Result<()> {
             .with_context(|| format!("--deadline-s {} is not a positive number of seconds", args.deadline_s))?;
         options
             .push(("deadline per question".into(), format!("{} s, concurrency {}", args.deadline_s, args.concurrency)));
-        let mut config = ProviderConfig::new(kind, model.clone());
-        if let Some(url) = &args.base_url {
-            config.base_url = url.clone();
-        }
-        config.api_key = api_key_for(kind, &config.base_url, args.api_key_env.as_deref())?;
+        let mut config =
+            ProviderConfig::for_endpoint(kind, model.clone(), args.base_url.as_deref(), args.api_key_env.as_deref())?;
         config.system = prompt.system().map(str::to_owned);
         config.max_tokens = args.max_tokens;
         let options_http = HttpOptions {

@@ -1,6 +1,6 @@
 //! Building the selector a profile names.
 
-use vltgs_vlm::{Heuristic, HttpOptions, HttpSelector, ProviderConfig, ProviderKind, Selector, api_key_for};
+use vltgs_vlm::{Heuristic, HttpOptions, HttpSelector, ProviderConfig, ProviderKind, Selector};
 
 use crate::{HuskyError, SelectorProfile};
 
@@ -25,10 +25,7 @@ pub fn build_selector(profile: &SelectorProfile) -> Result<Box<dyn Selector>, Hu
             expected: "a model name for a VLM provider",
         });
     }
-    let mut config = ProviderConfig::new(kind, profile.model.clone());
-    if !profile.base_url.is_empty() {
-        config.base_url = profile.base_url.clone();
-    }
-    config.api_key = api_key_for(kind, &config.base_url, profile.api_key_env.as_deref())?;
+    let base_url = (!profile.base_url.is_empty()).then_some(profile.base_url.as_str());
+    let config = ProviderConfig::for_endpoint(kind, profile.model.clone(), base_url, profile.api_key_env.as_deref())?;
     Ok(Box::new(HttpSelector::new(config, HttpOptions::default())?))
 }

@@ -26,7 +26,7 @@ use std::time::Duration;
 
 use serde::Deserialize;
 
-use crate::provider::{ProviderConfig, ProviderKind, api_key_for};
+use crate::provider::{ProviderConfig, ProviderKind};
 use crate::retry::RetryPolicy;
 use crate::{PromptTemplate, VlmError};
 
@@ -103,16 +103,11 @@ impl SelectorConfig {
         };
         let p = file.provider;
         let kind = p.kind;
-        let base_url = p.base_url.unwrap_or_else(|| kind.default_base_url().to_owned());
-        let api_key = api_key_for(kind, &base_url, p.api_key_env.as_deref())?;
         let provider = ProviderConfig {
-            kind,
-            base_url,
-            model: p.model,
-            api_key,
             system: prompt.system().map(str::to_owned),
             max_tokens: p.max_tokens,
             temperature: p.temperature,
+            ..ProviderConfig::for_endpoint(kind, p.model, p.base_url.as_deref(), p.api_key_env.as_deref())?
         };
         provider.validate()?;
         let t = file.timing;

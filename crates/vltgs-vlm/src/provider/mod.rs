@@ -227,6 +227,25 @@ impl ProviderConfig {
         }
     }
 
+    /// A config for `kind` and `model` at `base_url` (the kind's public endpoint when `None`),
+    /// carrying the key that [`api_key_for`] allows there for `api_key_env`.
+    ///
+    /// # Errors
+    /// As [`api_key_for`].
+    pub fn for_endpoint(
+        kind: ProviderKind,
+        model: impl Into<String>,
+        base_url: Option<&str>,
+        api_key_env: Option<&str>,
+    ) -> Result<Self, VlmError> {
+        let mut config = Self::new(kind, model);
+        if let Some(url) = base_url {
+            config.base_url = url.to_owned();
+        }
+        config.api_key = api_key_for(kind, &config.base_url, api_key_env)?;
+        Ok(config)
+    }
+
     /// Sets the base URL.
     pub fn with_base_url(mut self, url: impl Into<String>) -> Self {
         self.base_url = url.into();
