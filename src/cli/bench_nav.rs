@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -95,17 +95,13 @@ fn vlm(args: &BenchNavArgs) -> Result<Option<VlmSetup>> {
         }
         return Ok(None);
     };
-    if !(args.vlm_deadline_s.is_finite() && args.vlm_deadline_s > 0.0) {
-        bail!("--vlm-deadline-s must be a positive number of seconds, got {}", args.vlm_deadline_s);
-    }
+    let deadline = super::seconds("vlm-deadline-s", args.vlm_deadline_s)?;
     let config = ProviderConfig::for_endpoint(
         args.vlm_provider,
         args.vlm_model.clone(),
         Some(url),
         args.vlm_api_key_env.as_deref(),
     )?;
-    let deadline = Duration::try_from_secs_f64(args.vlm_deadline_s)
-        .with_context(|| format!("--vlm-deadline-s {}", args.vlm_deadline_s))?;
     let options = HttpOptions {
         request_timeout: deadline,
         retry: RetryPolicy::default(),

@@ -11,3 +11,13 @@ pub mod select;
 pub mod sim;
 pub mod train;
 pub mod vlm_eval;
+
+use std::time::Duration;
+
+/// The value of flag `--{flag}` as a duration: a positive, finite number of seconds that fits.
+pub fn seconds(flag: &str, s: f64) -> anyhow::Result<Duration> {
+    if !(s.is_finite() && s > 0.0) {
+        anyhow::bail!("--{flag} must be a positive number of seconds, got {s}");
+    }
+    anyhow::Context::with_context(Duration::try_from_secs_f64(s), || format!("--{flag} {s}"))
+}

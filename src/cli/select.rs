@@ -1,8 +1,8 @@
 //! `vltgs select`: ask a vision-language model to pick one of the numbered trajectories drawn on
 //! an image, with the paper's prompt.
 
+use super::seconds;
 use std::path::PathBuf;
-use std::time::Duration;
 
 use anyhow::{Context, Result, bail};
 use vltgs_vlm::{
@@ -71,13 +71,6 @@ pub struct SelectArgs {
 
 fn parse_provider(s: &str) -> Result<ProviderKind, String> {
     s.parse::<ProviderKind>().map_err(|e| e.to_string())
-}
-
-fn seconds(name: &str, s: f64) -> Result<Duration> {
-    if !(s.is_finite() && s > 0.0) {
-        bail!("--{name} must be a positive number of seconds, got {s}");
-    }
-    Duration::try_from_secs_f64(s).with_context(|| format!("--{name} {s}"))
 }
 
 fn read_image(path: &PathBuf) -> Result<ImageData> {

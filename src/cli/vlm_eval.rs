@@ -3,7 +3,6 @@
 use std::io::{BufRead, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
-use std::time::Duration;
 
 use anyhow::{Context, Result, bail};
 use vltgs_eval::vlm_eval::{
@@ -238,10 +237,7 @@ fn score(args: &RunArgs) -> Result<()> {
         };
         options.push(("prompt".into(), args.prompt.as_ref().map_or("the paper's".into(), |p| p.display().to_string())));
         options.push(("answers read".into(), if args.lenient { "lenient rules" } else { "strict rules" }.into()));
-        let deadline = Duration::try_from_secs_f64(args.deadline_s)
-            .ok()
-            .filter(|d| !d.is_zero())
-            .with_context(|| format!("--deadline-s {} is not a positive number of seconds", args.deadline_s))?;
+        let deadline = super::seconds("deadline-s", args.deadline_s)?;
         options
             .push(("deadline per question".into(), format!("{} s, concurrency {}", args.deadline_s, args.concurrency)));
         let mut config =
