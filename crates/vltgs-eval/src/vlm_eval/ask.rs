@@ -123,12 +123,8 @@ fn classify(frame: &SetFrame, result: Result<vltgs_vlm::Selection, VlmError>, la
     let (outcome, raw_answer) = match result {
         Ok(s) => (AnswerOutcome::Chosen(s.id), Some(s.raw_answer)),
         Err(VlmError::InvalidId { id, .. }) => (AnswerOutcome::InvalidId(id), None),
-        Err(e @ VlmError::Unparseable { .. }) => {
-            let raw = match &e {
-                VlmError::Unparseable { answer, .. } => Some(answer.clone()),
-                _ => None,
-            };
-            (AnswerOutcome::OutOfFormat(e.to_string()), raw)
+        Err(ref e @ VlmError::Unparseable { ref answer, .. }) => {
+            (AnswerOutcome::OutOfFormat(e.to_string()), Some(answer.clone()))
         }
         Err(e @ VlmError::Truncated { .. }) => (AnswerOutcome::OutOfFormat(e.to_string()), None),
         Err(e) => (AnswerOutcome::Error(e.to_string()), None),
