@@ -1,13 +1,13 @@
 //! `vltgs vlm-eval`: make the evaluation set of numbered overlays, and score selectors on it.
 
-use std::io::{BufRead, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use vltgs_eval::vlm_eval::{
-    FrameAnswer, OfflineSelector, SetFrame, SetMeta, SetSpec, ask_all, contact_sheet, make_set, offline_answers,
-    report_markdown, score_answers, set_meta,
+    OfflineSelector, SetFrame, SetMeta, SetSpec, ask_all, contact_sheet, frames_jsonl, make_set, meta_json,
+    offline_answers, read_answers, read_set, report_markdown, score_answers, set_meta, split_by_cache,
 };
 use vltgs_vlm::{HttpOptions, HttpSelector, ParseMode, PromptTemplate, ProviderConfig, ProviderKind, RetryPolicy};
 
@@ -134,16 +134,11 @@ fn make(args: &MakeArgs) -> Result<()> {
     let frames = make_set(&spec, &cvae)?;
     let images = args.out.join("images");
     std::fs::create_dir_all(&images).with_context(|| format!("cannot create {}", images.display()))?;
-    let mut lines = String::new();
     for f in &frames {
-        let path = args.out.join(&f.record.image);
-        std::fs::write(&path, &f.jpeg).with_context(|| format!("cannot write {}", path.display()))?;
-        lines.push_str(&serde_json::to_string(&f.record)?);
-        lines.push('\n');
+        write(&args.out.join(&f.record.image), &f.jpeg)?;
     }
-    write(&args.out.join("frames.jsonl"), lines.as_bytes())?;
-    let meta = set_meta(&spec, &cvae, frames.len());
-    write(&args.out.join("set.json"), format!("{}\n", serde_json::to_string_pretty(&meta)?).as_bytes())?;
+    write(&args.out.join("frames.jsonl"), frames_jsonl(&frames).as_bytes())?;
+    write(&args.out.join("set.json"), meta_json(&set_meta(&spec, &cvae, frames.len())).as_bytes())?;
     let matter = frames.iter().filter(|f| f.record.matters).count();
     println!("{} frames ({matter} where the choice matters) in {}", frames.len(), args.out.display());
     Ok(())
@@ -153,50 +148,14 @@ fn write(path: &Path, bytes: &[u8]) -> Result<()> {
     std::fs::write(path, bytes).with_context(|| format!("cannot write {}", path.display()))
 }
 
-/// Reads `set.json` and `frames.jsonl`.
-fn read_set(dir: &Path) -> Result<(SetMeta, Vec<SetFrame>)> {
-    let meta_path = dir.join("set.json");
-    let text = std::fs::read_to_string(&meta_path)
-        .with_context(|| format!("cannot read {} (not a set?)", meta_path.display()))?;
-    let meta: SetMeta =
-        serde_json::from_str(&text).with_context(|| format!("{} is not a set.json", meta_path.display()))?;
-    if meta.schema != vltgs_eval::vlm_eval::SCHEMA_VERSION {
-        bail!(
-            "{}: schema {} (this vltgs reads {})",
-            meta_path.display(),
-            meta.schema,
-            vltgs_eval::vlm_eval::SCHEMA_VERSION
-        );
-    }
-    let frames_path = dir.join("frames.jsonl");
-    let file = std::fs::File::open(&frames_path).with_context(|| format!("cannot read {}", frames_path.display()))?;
-    let mut frames = Vec::new();
-    for (n, line) in std::io::BufReader::new(file).lines().enumerate() {
-        let line = line.with_context(|| format!("{} line {}", frames_path.display(), n + 1))?;
-        if line.trim().is_empty() {
-            continue;
-        }
-        let frame: SetFrame = serde_json::from_str(&line)
-            .with_context(|| format!("{} line {} is not a frame", frames_path.display(), n + 1))?;
-        frames.push(frame);
-    }
-    if frames.len() != meta.frames {
-        bail!("{} holds {} frames, set.json says {}", frames_path.display(), frames.len(), meta.frames);
-    }
-    Ok((meta, frames))
-}
-
-fn read_cache(path: &Path) -> Result<Vec<FrameAnswer>> {
-    let Ok(file) = std::fs::File::open(path) else { return Ok(Vec::new()) };
-    let mut out = Vec::new();
-    for (n, line) in std::io::BufReader::new(file).lines().enumerate() {
-        let line = line.with_context(|| format!("{} line {}", path.display(), n + 1))?;
-        // A line cut off by an interrupted run is dropped: that frame is asked again.
-        if let Ok(a) = serde_json::from_str::<FrameAnswer>(&line) {
-            out.push(a);
-        }
-    }
-    Ok(out)
+/// Reads `set.json` and `frames.jsonl` of the set folder `dir`.
+fn read_set_dir(dir: &Path) -> Result<(SetMeta, Vec<SetFrame>)> {
+    let read = |name: &str, hint: &str| {
+        let p = dir.join(name);
+        std::fs::read_to_string(&p).with_context(|| format!("cannot read {}{hint}", p.display()))
+    };
+    let (meta, frames) = (read("set.json", " (not a set?)")?, read("frames.jsonl", "")?);
+    read_set(&meta, &frames).with_context(|| format!("set {}", dir.display()))
 }
 
 fn slug(s: &str) -> String {
@@ -204,7 +163,7 @@ fn slug(s: &str) -> String {
 }
 
 fn score(args: &RunArgs) -> Result<()> {
-    let (meta, set) = read_set(&args.set)?;
+    let (meta, set) = read_set_dir(&args.set)?;
     let out = args.out.clone().unwrap_or_else(|| args.set.join("results"));
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
     let mut options = vec![
@@ -255,18 +214,18 @@ fn score(args: &RunArgs) -> Result<()> {
         let cache_dir = out.join("answers");
         std::fs::create_dir_all(&cache_dir).with_context(|| format!("cannot create {}", cache_dir.display()))?;
         let cache_path = cache_dir.join(format!("{}.jsonl", slug(&format!("{kind}-{model}"))));
-        let cached: Vec<FrameAnswer> = read_cache(&cache_path)?;
-        let done: std::collections::HashSet<String> =
-            cached.iter().filter(|a| a.chosen().is_some()).map(|a| a.frame.clone()).collect();
-        let todo: Vec<(SetFrame, Vec<u8>)> = set
-            .iter()
-            .filter(|f| !done.contains(f.id.as_str()))
+        // No cache yet is an empty cache.
+        let cached = read_answers(&std::fs::read_to_string(&cache_path).unwrap_or_default());
+        let (mut answers, todo) = split_by_cache(&set, cached);
+        let done = answers.len();
+        let todo: Vec<(SetFrame, Vec<u8>)> = todo
+            .into_iter()
             .map(|f| {
                 let p = args.set.join(&f.image);
                 std::fs::read(&p).map(|b| (f.clone(), b)).with_context(|| format!("cannot read {}", p.display()))
             })
             .collect::<Result<_>>()?;
-        eprintln!("{name}: {} frames cached, asking {}", done.len(), todo.len());
+        eprintln!("{name}: {done} frames cached, asking {}", todo.len());
         let file = std::fs::OpenOptions::new()
             .create(true)
             .append(true)
@@ -278,9 +237,6 @@ fn score(args: &RunArgs) -> Result<()> {
                 let _ = writeln!(f, "{line}");
             }
         });
-        // The newest answer of each frame counts.
-        let mut answers: Vec<FrameAnswer> =
-            cached.into_iter().filter(|a| a.chosen().is_some() && done.contains(&a.frame)).collect();
         answers.extend(fresh);
         rows.push(score_answers(&name, &set, &answers));
         let image = |f: &SetFrame| image::open(args.set.join(&f.image)).ok().map(|i| i.to_rgb8());

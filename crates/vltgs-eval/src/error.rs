@@ -46,6 +46,14 @@ pub enum EvalError {
         /// The frame index.
         frame: usize,
     },
+    /// A vlm-eval set or answer file is not what `vltgs vlm-eval make` writes.
+    #[error("{what}: {reason}")]
+    SetFile {
+        /// The file (`set.json`, `frames.jsonl`).
+        what: String,
+        /// What is wrong with it.
+        reason: String,
+    },
     /// The simulator failed.
     #[error("simulator: {0}")]
     Sim(#[from] vltgs_sim::SimError),

@@ -35,9 +35,11 @@
 //! its spec and the weights.
 
 mod ask;
+mod files;
 mod report;
 
 pub use ask::{AnswerOutcome, FrameAnswer, OfflineSelector, ask_all, offline_answers};
+pub use files::{frames_jsonl, meta_json, read_answers, read_set, split_by_cache};
 pub use report::{SelectorReport, contact_sheet, report_markdown, score_answers};
 
 use rand_chacha::ChaCha8Rng;
