@@ -16,6 +16,8 @@ use vltgs_overlay::{CameraModel, Intrinsics, PlumbBob, camera_from_mount};
 
 use crate::HuskyError;
 
+mod validate;
+
 /// A robot profile. [`Default`] is [`Profile::husky`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -236,14 +238,6 @@ impl Default for CandidateProfile {
     }
 }
 
-fn check(key: &'static str, value: f64, ok: bool, expected: &'static str) -> Result<(), HuskyError> {
-    if value.is_finite() && ok {
-        Ok(())
-    } else {
-        Err(HuskyError::ProfileValue { key, value: value.to_string(), expected })
-    }
-}
-
 impl Profile {
     /// A Clearpath Husky A200 with a Velodyne VLP-16 on top and a RealSense D435i at the front,
     /// as vltgs-sim models it; DWA limits of [`DwaConfig::husky`] at 20 Hz; the Husky topics of
@@ -284,79 +278,6 @@ impl Profile {
     pub fn to_toml_string(&self) -> String {
         // Every field is a plain number, string, bool or fixed array: serialising cannot fail.
         toml::to_string_pretty(self).unwrap_or_default()
-    }
-
-    /// Checks every value, naming the first bad key.
-    pub fn validate(&self) -> Result<(), HuskyError> {
-        let d = &self.dwa;
-        check("dwa.rate_hz", d.rate_hz, d.rate_hz >= 1.0 && d.rate_hz <= 200.0, "1..=200 Hz")?;
-        check("dwa.v_max", d.v_max, d.v_max > 0.0 && d.v_max <= 10.0, "0 < v_max <= 10 m/s")?;
-        check("dwa.omega_max", d.omega_max, d.omega_max > 0.0 && d.omega_max <= 20.0, "0 < omega_max <= 20 rad/s")?;
-        check("dwa.accel", d.accel, d.accel > 0.0 && d.accel <= 50.0, "0 < accel <= 50 m/s²")?;
-        check("dwa.alpha", d.alpha, d.alpha > 0.0 && d.alpha <= 100.0, "0 < alpha <= 100 rad/s²")?;
-        for v in d.footprint {
-            check("dwa.footprint", v, v > 0.0 && v < 10.0, "[length, width], each in (0, 10) m")?;
-        }
-        check("dwa.safety_margin", d.safety_margin, (0.0..=5.0).contains(&d.safety_margin), "0..=5 m")?;
-        check("dwa.horizon_s", d.horizon_s, d.horizon_s > 0.0 && d.horizon_s <= 20.0, "0 < horizon <= 20 s")?;
-        let c = &self.camera;
-        check("camera.width", c.width as f64, c.width > 0 && c.width <= 8192, "1..=8192 px")?;
-        check("camera.height", c.height as f64, c.height > 0 && c.height <= 8192, "1..=8192 px")?;
-        let [fx, fy, cx, cy] = c.fx_fy_cx_cy;
-        check("camera.fx_fy_cx_cy", fx, fx > 0.0 && fy > 0.0 && cx.is_finite() && cy.is_finite(), "fx, fy > 0")?;
-        for v in c.distortion.iter().chain(&c.xyz).chain(&self.lidar.xyz) {
-            check("camera.distortion / camera.xyz / lidar.xyz", *v, v.abs() < 100.0, "finite")?;
-        }
-        check("camera.pitch_down_deg", c.pitch_down_deg, c.pitch_down_deg.abs() < 90.0, "in (-90, 90) degrees")?;
-        check("camera.yaw_deg", c.yaw_deg, c.yaw_deg.abs() <= 180.0, "in [-180, 180] degrees")?;
-        check("lidar.yaw_deg", self.lidar.yaw_deg, self.lidar.yaw_deg.abs() <= 180.0, "in [-180, 180] degrees")?;
-        check(
-            "camera.overlay_max_width",
-            c.overlay_max_width as f64,
-            (64..=8192).contains(&c.overlay_max_width),
-            "64..=8192 px",
-        )?;
-        check("camera.jpeg_quality", c.jpeg_quality as f64, (1..=100).contains(&c.jpeg_quality), "1..=100")?;
-        let s = &self.selector;
-        check("selector.deadline_s", s.deadline_s, s.deadline_s > 0.0 && s.deadline_s <= 600.0, "0 < s <= 600")?;
-        check(
-            "selector.max_answer_age_s",
-            s.max_answer_age_s,
-            s.max_answer_age_s > 0.0 && s.max_answer_age_s <= 600.0,
-            "0 < s <= 600",
-        )?;
-        if s.provider != "heuristic" && s.provider.parse::<vltgs_vlm::ProviderKind>().is_err() {
-            return Err(HuskyError::ProfileValue {
-                key: "selector.provider",
-                value: format!("{:?}", s.provider),
-                expected: "heuristic, openai, ollama, anthropic or gemini",
-            });
-        }
-        let k = &self.candidates;
-        check("candidates.generations", k.generations as f64, (1..=16).contains(&k.generations), "1..=16")?;
-        check("candidates.max_age_s", k.max_age_s, k.max_age_s > 0.0 && k.max_age_s <= 600.0, "0 < s <= 600")?;
-        check(
-            "candidates.dedup_threshold_m",
-            k.dedup_threshold_m,
-            (0.0..=20.0).contains(&k.dedup_threshold_m),
-            "0..=20 m",
-        )?;
-        check("candidates.max_count", k.max_count as f64, k.max_count <= 99, "0..=99 (0: no cap)")?;
-        for (key, topic) in [
-            ("topics.lidar", &self.topics.lidar),
-            ("topics.camera", &self.topics.camera),
-            ("topics.odometry", &self.topics.odometry),
-            ("topics.command", &self.topics.command),
-        ] {
-            if !topic.starts_with('/') || topic.len() < 2 {
-                return Err(HuskyError::ProfileValue {
-                    key,
-                    value: format!("{topic:?}"),
-                    expected: "an absolute topic name",
-                });
-            }
-        }
-        Ok(())
     }
 
     /// Control period, seconds.
@@ -445,7 +366,7 @@ mod tests {
     #[test]
     fn the_shipped_husky_toml_is_the_default() {
         // crates/vltgs-husky/husky.toml, written by `--example print_profile`.
-        assert_eq!(Profile::from_toml_str(include_str!("../husky.toml")).unwrap(), Profile::husky());
+        assert_eq!(Profile::from_toml_str(include_str!("../../husky.toml")).unwrap(), Profile::husky());
     }
 
     #[test]
