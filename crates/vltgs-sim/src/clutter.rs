@@ -131,6 +131,52 @@ const HEDGES: [[u8; 3]; 3] = [[46, 88, 40], [58, 100, 46], [38, 76, 36]];
 const CARS: [[u8; 3]; 6] =
     [[190, 30, 35], [30, 60, 140], [220, 220, 220], [35, 35, 38], [150, 150, 155], [90, 110, 70]];
 
+/// A box-shaped piece of clutter: sizes, how often it lies along the robot's heading, colours.
+struct BoxKind {
+    half_length: std::ops::Range<f64>,
+    half_width: std::ops::Range<f64>,
+    /// Probability of lying along the anchor's heading (± `jitter` rad) rather than at any yaw.
+    aligned: f64,
+    jitter: f64,
+    height: std::ops::Range<f64>,
+    colours: &'static [[u8; 3]],
+}
+
+/// A hedge or a flower-bed border.
+const HEDGE: BoxKind = BoxKind {
+    half_length: 1.0..4.5,
+    half_width: 0.25..0.55,
+    aligned: 0.5,
+    jitter: 0.3,
+    height: 0.5..1.4,
+    colours: &HEDGES,
+};
+/// A parked car.
+const CAR: BoxKind = BoxKind {
+    half_length: 2.1..2.45,
+    half_width: 0.85..0.95,
+    aligned: 0.6,
+    jitter: 0.2,
+    height: 1.4..1.65,
+    colours: &CARS,
+};
+
+/// Places one `kind` box at `at`. The draws keep their order (sizes, yaw, height, colour) so that
+/// a seed gives the same scene whatever the kind table looks like.
+fn place_box(p: &mut Placer<'_>, rng: &mut ChaCha8Rng, at: Point2, heading: f64, yaw_any: f64, kind: &BoxKind) -> bool {
+    let rect = Rect {
+        center: at,
+        half_length: rng.random_range(kind.half_length.clone()),
+        half_width: rng.random_range(kind.half_width.clone()),
+        yaw: if rng.random_bool(kind.aligned) {
+            heading + rng.random_range(-kind.jitter..kind.jitter)
+        } else {
+            yaw_any
+        },
+    };
+    p.building(rect, rng.random_range(kind.height.clone()), kind.colours[rng.random_range(0..kind.colours.len())])
+}
+
 fn place_one(p: &mut Placer<'_>, rng: &mut ChaCha8Rng, anchor: &Pose2, spec: &ClutterSpec) -> bool {
     let d = rng.random_range(spec.distance_m.0..spec.distance_m.1);
     // bearings bunch ahead (the sum of two uniforms), where the generator's paths go
@@ -159,26 +205,8 @@ fn place_one(p: &mut Placer<'_>, rng: &mut ChaCha8Rng, anchor: &Pose2, spec: &Cl
             let rect = Rect { center: at + offset, half_length: hl, half_width: hw, yaw };
             p.building(rect, rng.random_range(5.0..12.0), FACADES[rng.random_range(0..FACADES.len())])
         }
-        // a hedge or a flower-bed border
-        24..=35 => {
-            let rect = Rect {
-                center: at,
-                half_length: rng.random_range(1.0..4.5),
-                half_width: rng.random_range(0.25..0.55),
-                yaw: if rng.random_bool(0.5) { anchor.theta + rng.random_range(-0.3..0.3) } else { yaw_any },
-            };
-            p.building(rect, rng.random_range(0.5..1.4), HEDGES[rng.random_range(0..HEDGES.len())])
-        }
-        // a parked car
-        36..=45 => {
-            let rect = Rect {
-                center: at,
-                half_length: rng.random_range(2.1..2.45),
-                half_width: rng.random_range(0.85..0.95),
-                yaw: if rng.random_bool(0.6) { anchor.theta + rng.random_range(-0.2..0.2) } else { yaw_any },
-            };
-            p.building(rect, rng.random_range(1.4..1.65), CARS[rng.random_range(0..CARS.len())])
-        }
+        24..=35 => place_box(p, rng, at, anchor.theta, yaw_any, &HEDGE),
+        36..=45 => place_box(p, rng, at, anchor.theta, yaw_any, &CAR),
         46..=52 => p.obstacle(ObstacleKind::Bench, at, 0.9, 0.9, yaw_any, [150, 105, 60]),
         53..=59 => {
             let g = HEDGES[rng.random_range(0..HEDGES.len())];
