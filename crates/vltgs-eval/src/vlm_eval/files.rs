@@ -52,7 +52,7 @@ pub fn read_answers(text: &str) -> Vec<FrameAnswer> {
 
 /// Splits `set` by a cache: the valid cached answer of each frame that has one, and the frames
 /// still to ask (no answer, or only errors), in set order.
-pub fn split_by_cache<'a>(set: &'a [SetFrame], cached: Vec<FrameAnswer>) -> (Vec<FrameAnswer>, Vec<&'a SetFrame>) {
+pub fn split_by_cache(set: &[SetFrame], cached: Vec<FrameAnswer>) -> (Vec<FrameAnswer>, Vec<&SetFrame>) {
     let mut seen = HashSet::new();
     let valid: Vec<FrameAnswer> =
         cached.into_iter().filter(|a| a.chosen().is_some() && seen.insert(a.frame.clone())).collect();
