@@ -35,6 +35,12 @@ enum Command {
     BenchNav(cli::bench_nav::BenchNavArgs),
     /// Score a vision-language model's choices on a fixed set of numbered overlays with known best answers.
     VlmEval(cli::vlm_eval::VlmEvalArgs),
+    /// Drive a live robot over ROS 2 with the VL-TGS loop (feature `ros2`).
+    #[cfg(feature = "ros2")]
+    Run(cli::run::RunArgs),
+    /// Play a simulated Husky on ROS 2 (loopback), for `vltgs run` without a robot (feature `ros2`).
+    #[cfg(feature = "ros2")]
+    SimRobot(cli::sim_robot::SimRobotArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -50,6 +56,10 @@ fn main() -> std::process::ExitCode {
         Command::Train(args) => cli::train::run(&args),
         Command::BenchNav(args) => cli::bench_nav::run(&args),
         Command::VlmEval(args) => cli::vlm_eval::run(&args),
+        #[cfg(feature = "ros2")]
+        Command::Run(args) => cli::run::run(&args),
+        #[cfg(feature = "ros2")]
+        Command::SimRobot(args) => cli::sim_robot::run(&args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -7,8 +7,12 @@ pub mod drive;
 pub mod metrics;
 pub mod plan;
 pub mod plot;
+#[cfg(feature = "ros2")]
+pub mod run;
 pub mod select;
 pub mod sim;
+#[cfg(feature = "ros2")]
+pub mod sim_robot;
 pub mod train;
 pub mod vlm_eval;
 

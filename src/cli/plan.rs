@@ -8,7 +8,9 @@ use anyhow::{Context, Result, bail};
 use vltgs_core::{GeoFix, Point2};
 use vltgs_cvae::Generator;
 use vltgs_husky::log::DecisionLog;
-use vltgs_husky::{Controller, Goal, GoalResolver, LoopConfig, Perception, ReplayRobot, build_selector, run_realtime};
+use vltgs_husky::{
+    Controller, Goal, GoalResolver, LoopConfig, Perception, ReplayRobot, ThreadedSink, build_selector, run_realtime,
+};
 use vltgs_io::Recording;
 use vltgs_io::msg::NavSatFix;
 use vltgs_vlm::PromptTemplate;
@@ -41,7 +43,8 @@ pub struct PlanArgs {
     vlm: VlmArgs,
 }
 
-fn parse_pair(s: &str) -> Result<(f64, f64), String> {
+/// `X,Y` as two finite numbers (for `--goal` and `--goal-gps`).
+pub fn parse_pair(s: &str) -> Result<(f64, f64), String> {
     let parts: Vec<&str> = s.split(',').map(str::trim).collect();
     match parts.as_slice() {
         [a, b] => match (a.parse::<f64>(), b.parse::<f64>()) {
@@ -83,9 +86,14 @@ pub fn run(args: &PlanArgs) -> Result<()> {
         LoopConfig::from_profile(&profile, Duration::from_secs_f64(span + 2.0 * profile.selector.deadline_s + 5.0));
     println!("{}: {frames} frames over {span:.1} s, selector {}", args.mcap.display(), selector.name());
     let mut replay = replay;
-    let report =
-        run_realtime(&mut replay, perception, selector, GoalResolver::new(goal), &mut controller, &config, &mut log)?;
+    // The log is written on its own thread, off the control loop's; it is closed (and
+    // readable) however the run ends.
+    let mut sink = ThreadedSink::spawn(log, 4096)?;
+    let result =
+        run_realtime(&mut replay, perception, selector, GoalResolver::new(goal), &mut controller, &config, &mut sink);
+    let (log, lost) = sink.finish()?;
     log.finish()?;
+    let report = result.with_context(|| format!("the run stopped; decision log so far: {}", log_path.display()))?;
     println!(
         "{} decisions ({} applied, {} fallbacks, {} kept), {} control cycles at {:.1} Hz (longest gap {:.0} ms)",
         report.decisions,
@@ -95,6 +103,16 @@ pub fn run(args: &PlanArgs) -> Result<()> {
         report.ticks,
         if report.duration_s > 0.0 { (report.ticks.saturating_sub(1)) as f64 / report.duration_s } else { 0.0 },
         report.max_tick_gap_s * 1e3
+    );
+    println!(
+        "cycle start after its deadline: p50 {:.1} ms, p99 {:.1} ms, max {:.1} ms; {} deadlines skipped; \
+         {} faults (robot braked); dropped messages {:?}; log records lost {lost}",
+        report.jitter.p50_s * 1e3,
+        report.jitter.p99_s * 1e3,
+        report.jitter.max_s * 1e3,
+        report.missed_ticks,
+        report.faults,
+        report.dropped,
     );
     println!("decision log: {}", log_path.display());
     Ok(())

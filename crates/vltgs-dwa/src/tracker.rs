@@ -30,6 +30,12 @@ pub enum TrackStatus {
         /// The braking command (zero once stopped).
         command: Twist2,
     },
+    /// Told to stop by the caller ([`PathTracker::halt`]: a stale or faulted input): braking
+    /// as hard as the limits allow; the path is kept for when the fault clears.
+    Halted {
+        /// The braking command (zero once stopped).
+        command: Twist2,
+    },
 }
 
 impl TrackStatus {
@@ -39,7 +45,8 @@ impl TrackStatus {
             TrackStatus::Drive { command, .. }
             | TrackStatus::NoValidRollout { command }
             | TrackStatus::Arrived { command }
-            | TrackStatus::Idle { command } => command,
+            | TrackStatus::Idle { command }
+            | TrackStatus::Halted { command } => command,
         }
     }
 }
@@ -233,6 +240,16 @@ impl PathTracker {
         self.cycle()
     }
 
+    /// One control cycle that only brakes: the command nearest to standing still inside the
+    /// dynamic window of the last command, with neither odometry nor a scan. For a caller that
+    /// no longer trusts its inputs; the path is kept.
+    pub fn halt(&mut self) -> Result<TrackStatus, DwaError> {
+        let cfg = self.config;
+        let window = DynamicWindow::new(self.last_command, &cfg.limits, cfg.control_period, None)?;
+        self.last_command = window.brake();
+        Ok(TrackStatus::Halted { command: self.last_command })
+    }
+
     fn cycle(&mut self) -> Result<TrackStatus, DwaError> {
         let cfg = self.config;
         let window = DynamicWindow::new(self.last_command, &cfg.limits, cfg.control_period, None)?;
@@ -300,5 +317,24 @@ mod tests {
         assert!(t.update_odometry(Pose2 { x: f64::NAN, y: 0.0, theta: 0.0 }).is_err());
         assert!(t.set_velocity(Twist2::new(f64::INFINITY, 0.0)).is_err());
         assert_eq!(t.remaining(), None);
+    }
+
+    #[test]
+    fn halt_brakes_at_the_limits_and_keeps_the_path() {
+        let mut t = PathTracker::new(DwaConfig::husky()).unwrap();
+        t.set_path_here(&Path2::from_xy(&[(5.0, 0.0)]).unwrap()).unwrap();
+        t.set_velocity(Twist2::new(0.6, 0.5)).unwrap();
+        let mut speeds = Vec::new();
+        for _ in 0..40 {
+            let s = t.halt().unwrap();
+            let TrackStatus::Halted { command } = s else { panic!("{s:?}") };
+            speeds.push(command);
+        }
+        // The same first step as braking without a path: the limits, one period.
+        assert!((speeds[0].v - 0.35).abs() < 1e-12 && (speeds[0].omega - 0.18).abs() < 1e-12, "{:?}", speeds[0]);
+        assert!(speeds.windows(2).all(|w| w[1].v <= w[0].v && w[1].omega <= w[0].omega));
+        assert_eq!(*speeds.last().unwrap(), Twist2::ZERO);
+        assert!(t.remaining().is_some(), "the path is kept");
+        assert!(matches!(t.step_with_points(&[]).unwrap(), TrackStatus::Drive { .. }));
     }
 }

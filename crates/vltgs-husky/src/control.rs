@@ -148,10 +148,22 @@ impl Controller {
         self.current.is_some()
     }
 
-    /// One control cycle: odometry now and the newest scan (LiDAR frame).
+    /// One control cycle: odometry now and the newest scan (LiDAR frame). On arrival at the
+    /// path's end the choice is done with: nothing is tracked until the next one, so a failed
+    /// answer then falls back to the heuristic rather than "keep" a finished path.
     pub fn tick(&mut self, odom_from_robot: Pose2, scan: &PointCloud) -> Result<TrackStatus, HuskyError> {
         self.tracker.update_odometry(odom_from_robot)?;
         let status = self.tracker.step(scan)?;
+        if matches!(status, TrackStatus::Arrived { .. }) {
+            self.current = None;
+        }
+        self.ticks += 1;
+        Ok(status)
+    }
+
+    /// One control cycle that only brakes (an input is stale): the path is kept.
+    pub fn halt(&mut self) -> Result<TrackStatus, HuskyError> {
+        let status = self.tracker.halt()?;
         self.ticks += 1;
         Ok(status)
     }

@@ -78,6 +78,15 @@ pub enum HuskyError {
         /// What went wrong.
         reason: String,
     },
+    /// A fault of the live loop lasted too long, or cannot clear: the run ended with the
+    /// robot stopped.
+    #[error("the loop stopped the robot: {cause} (for {seconds:.1} s)")]
+    Fault {
+        /// What was wrong (stale inputs with their ages, a dead thread).
+        cause: String,
+        /// How long it lasted, seconds.
+        seconds: f64,
+    },
     /// An image could not be encoded or written.
     #[error("image {}: {source}", .path.display())]
     Image {

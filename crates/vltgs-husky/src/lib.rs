@@ -62,6 +62,7 @@ mod control;
 pub mod demo;
 pub mod drive;
 mod error;
+pub mod live;
 pub mod log;
 pub mod msgs;
 mod perception;
@@ -73,11 +74,17 @@ mod runner;
 pub mod scene;
 mod selection;
 pub mod sim;
+pub mod watchdog;
 
 pub use control::{Choice, ChoiceSource, Controller, Outcome, resolve};
 pub use error::HuskyError;
-pub use perception::{Goal, GoalResolver, Perception, Prepared, SensorFrame};
-pub use profile::{CameraProfile, CandidateProfile, DwaProfile, LidarProfile, Profile, SelectorProfile, TopicProfile};
+pub use perception::{Goal, GoalResolver, Perception, Prepared, SensorFrame, TrajectoryGenerator};
+pub use profile::{
+    CameraProfile, CandidateProfile, DwaProfile, LidarProfile, Profile, SelectorProfile, TopicProfile, WatchdogProfile,
+};
 pub use robot::{ReplayRobot, Robot, Sensed};
-pub use runner::{DecisionRecord, LoopConfig, LoopReport, LoopSink, NoSink, TickRecord, run_realtime, run_simulated};
+pub use runner::{
+    Collect, DecisionRecord, Jitter, LoopConfig, LoopReport, LoopSink, NoSink, ThreadedSink, TickRecord, run_realtime,
+    run_simulated,
+};
 pub use selection::build_selector;

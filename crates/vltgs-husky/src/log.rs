@@ -11,6 +11,8 @@
 //! | `/vltgs/prompt`, `/vltgs/raw_answer`, `/vltgs/outcome` | `std_msgs/String` | each decision |
 //! | `/vltgs/latency/selector`, `/vltgs/latency/generator` | `std_msgs/Float64`, seconds | each decision |
 //! | `/cmd_vel` (the profile's topic) | `geometry_msgs/Twist` or `TwistStamped` | each control cycle |
+//! | `/vltgs/fault` | `std_msgs/String`: `stop: CAUSE` when a watchdog brakes the robot, `clear: CAUSE` when it resumes | each fault |
+//! | `/vltgs/dropped` | `std_msgs/String`: `TOPIC: N dropped (TOTAL in all): REASON` | at most once a second per topic |
 //!
 //! Stamps are `start_ns` plus the loop's time.
 
@@ -25,6 +27,7 @@ use crate::HuskyError;
 use crate::control::Outcome;
 use crate::msgs::{Float64Msg, Int32Msg, StringMsg};
 use crate::runner::{DecisionRecord, LoopSink, TickRecord};
+use crate::watchdog::{DroppedRecord, FaultRecord};
 
 /// A [`LoopSink`] writing the decision log.
 pub struct DecisionLog {
@@ -148,5 +151,53 @@ impl LoopSink for DecisionLog {
 
     fn perception_error(&mut self, stamp_s: f64, error: &HuskyError) {
         tracing::warn!("perception failed on the frame at {stamp_s:.3} s: {error}");
+    }
+
+    fn fault(&mut self, r: &FaultRecord) -> Result<(), HuskyError> {
+        let text = format!("{}: {}", if r.active { "stop" } else { "clear" }, r.cause);
+        if r.active {
+            tracing::warn!("{text}");
+        } else {
+            tracing::info!("{text}");
+        }
+        let t = secs_ns(self.start_ns, r.at_s);
+        self.w()?.write("/vltgs/fault", t, &StringMsg { data: text })?;
+        Ok(())
+    }
+
+    fn input_dropped(&mut self, r: &DroppedRecord) -> Result<(), HuskyError> {
+        let text = format!("{}: {} dropped ({} in all): {}", r.topic, r.count, r.total, r.reason);
+        tracing::warn!("{text}");
+        let t = secs_ns(self.start_ns, r.at_s);
+        self.w()?.write("/vltgs/dropped", t, &StringMsg { data: text })?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use vltgs_io::Recording;
+
+    #[test]
+    fn faults_and_drops_are_in_the_log() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("log.mcap");
+        let mut log = DecisionLog::create(&path, 1_000_000_000, "/cmd_vel", false).unwrap();
+        log.fault(&FaultRecord { at_s: 2.0, cause: "odometry 0.20 s old (limit 0.15 s)".into(), active: true })
+            .unwrap();
+        log.fault(&FaultRecord { at_s: 3.5, cause: "odometry 0.20 s old (limit 0.15 s)".into(), active: false })
+            .unwrap();
+        let drop = DroppedRecord { at_s: 2.5, topic: "/points".into(), count: 3, total: 7, reason: "no x".into() };
+        log.input_dropped(&drop).unwrap();
+        log.finish().unwrap();
+        let rec = Recording::open(&path).unwrap();
+        let faults = rec.read_topic::<StringMsg>("/vltgs/fault").unwrap();
+        assert_eq!(faults.len(), 2);
+        assert_eq!(faults[0].0, 3_000_000_000);
+        assert_eq!(faults[0].1.data, "stop: odometry 0.20 s old (limit 0.15 s)");
+        assert!(faults[1].1.data.starts_with("clear: odometry"));
+        let drops = rec.read_topic::<StringMsg>("/vltgs/dropped").unwrap();
+        assert_eq!(drops[0].1.data, "/points: 3 dropped (7 in all): no x");
     }
 }

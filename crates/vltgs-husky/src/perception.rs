@@ -26,6 +26,8 @@ pub struct SensorFrame {
     pub odom_from_robot: Pose2,
     /// The camera image nearest in time, if any.
     pub image: Option<Arc<RgbImage>>,
+    /// When that image was taken, seconds on the same clock as `stamp_s`.
+    pub image_stamp_s: Option<f64>,
     /// The robot's GNSS fix, if any.
     pub fix: Option<GeoFix>,
 }
@@ -107,6 +109,11 @@ pub struct Prepared {
     /// Whether the frame had a camera image (without one the overlay is drawn on grey, for the
     /// log, and the selector is not asked: [`Prepared::unaskable`]).
     pub camera_image: bool,
+    /// How much older than the frame its camera image is, seconds (`None`: no image, or a
+    /// source that does not say).
+    pub image_age_s: Option<f64>,
+    /// The profile's `watchdog.camera_max_age_s`: an older image is not shown to the selector.
+    pub camera_max_age_s: f64,
     /// Generator time.
     pub generate_time: Duration,
     /// Pool + shortlist + overlay + JPEG time.
@@ -123,10 +130,24 @@ impl Prepared {
     /// image the overlay is lines on grey, and a VLM's pick among them would be a guess that
     /// the loop would then drive. The loop resolves such a frame at once with this error, so
     /// the heuristic's pick is used (or the current path kept) and the outcome says why.
+    ///
+    /// An image older than `camera_max_age_s` (a camera that stopped while the LiDAR goes on)
+    /// is treated the same way: what it shows is no longer in front of the robot.
     pub fn unaskable(&self) -> Option<VlmError> {
-        (!self.camera_image).then(|| VlmError::InvalidQuery {
-            reason: "no camera image with this frame: the selector was not asked".into(),
-        })
+        if !self.camera_image {
+            return Some(VlmError::InvalidQuery {
+                reason: "no camera image with this frame: the selector was not asked".into(),
+            });
+        }
+        match self.image_age_s {
+            Some(age) if age > self.camera_max_age_s => Some(VlmError::InvalidQuery {
+                reason: format!(
+                    "the camera image is {age:.2} s older than the frame (limit {:.2} s): the selector was not asked",
+                    self.camera_max_age_s
+                ),
+            }),
+            _ => None,
+        }
     }
 
     /// The number drawn for the pooled candidate with index `k`, if it was drawn.
@@ -141,10 +162,30 @@ impl Prepared {
     }
 }
 
+/// What proposes the K candidate paths of one frame: the MTG network
+/// ([`vltgs_cvae::Generator`]), or anything else with the same inputs (a constant fan for an
+/// ablation, a stand-in in tests).
+pub trait TrajectoryGenerator: Send + Sync + std::fmt::Debug {
+    /// How many scans (oldest first) and 10 Hz velocity samples one generation reads.
+    fn inputs(&self) -> (usize, usize);
+    /// The paths for `scans` (LiDAR frame) and `velocities`, robot frame, origin excluded.
+    fn generate(&self, scans: &[PointCloud], velocities: &[Twist2]) -> Result<Vec<Path2>, HuskyError>;
+}
+
+impl TrajectoryGenerator for Generator {
+    fn inputs(&self) -> (usize, usize) {
+        (self.config().scans, self.config().velocity_samples)
+    }
+    fn generate(&self, scans: &[PointCloud], velocities: &[Twist2]) -> Result<Vec<Path2>, HuskyError> {
+        Ok(Generator::generate(self, scans, velocities)?)
+    }
+}
+
 /// The generator, the candidate pool and the overlay renderer.
 #[derive(Debug)]
 pub struct Perception {
-    generator: Arc<Generator>,
+    generator: Arc<dyn TrajectoryGenerator>,
+    camera_max_age_s: f64,
     buffer: CandidateBuffer,
     shortlist: ShortlistConfig,
     renderer: OverlayRenderer,
@@ -157,11 +198,16 @@ pub struct Perception {
 
 impl Perception {
     /// The perception of `profile` with `generator` (shared: it is read-only) and the prompt.
-    pub fn new(generator: Arc<Generator>, profile: &Profile, prompt: PromptTemplate) -> Result<Self, HuskyError> {
+    pub fn new(
+        generator: Arc<dyn TrajectoryGenerator>,
+        profile: &Profile,
+        prompt: PromptTemplate,
+    ) -> Result<Self, HuskyError> {
         let renderer =
             OverlayRenderer::new(profile.camera_model()?).with_max_width(profile.camera.overlay_max_width)?;
         Ok(Perception {
             generator,
+            camera_max_age_s: profile.watchdog.camera_max_age_s,
             buffer: CandidateBuffer::new(profile.buffer_config())?,
             shortlist: profile.shortlist_config(),
             renderer,
@@ -174,8 +220,8 @@ impl Perception {
     }
 
     /// The generator.
-    pub fn generator(&self) -> &Generator {
-        &self.generator
+    pub fn generator(&self) -> &dyn TrajectoryGenerator {
+        self.generator.as_ref()
     }
 
     /// Forgets pooled candidates (after a jump in odometry, or between unrelated recordings).
@@ -185,22 +231,22 @@ impl Perception {
 
     /// Runs the generator on the frame and pools its paths; gives the K paths (robot frame).
     pub fn push(&mut self, frame: &SensorFrame) -> Result<&[Path2], HuskyError> {
-        let cfg = self.generator.config();
-        if frame.scans.len() < cfg.scans || frame.velocities.len() < cfg.velocity_samples {
+        let (n_scans, n_velocities) = self.generator.inputs();
+        if frame.scans.len() < n_scans || frame.velocities.len() < n_velocities {
             return Err(HuskyError::Recording {
                 what: format!("frame at {:.3} s", frame.stamp_s),
                 reason: format!(
                     "{} scans and {} velocities, the generator needs {} and {}",
                     frame.scans.len(),
                     frame.velocities.len(),
-                    cfg.scans,
-                    cfg.velocity_samples
+                    n_scans,
+                    n_velocities
                 ),
             });
         }
         let scans: Vec<PointCloud> =
-            frame.scans[frame.scans.len() - cfg.scans..].iter().map(|s| s.as_ref().clone()).collect();
-        let velocities = &frame.velocities[frame.velocities.len() - cfg.velocity_samples..];
+            frame.scans[frame.scans.len() - n_scans..].iter().map(|s| s.as_ref().clone()).collect();
+        let velocities = &frame.velocities[frame.velocities.len() - n_velocities..];
         let start = Instant::now();
         let paths = self.generator.generate(&scans, velocities)?;
         self.last_generate_time = start.elapsed();
@@ -239,6 +285,8 @@ impl Perception {
             jpeg,
             query,
             camera_image: frame.image.is_some(),
+            image_age_s: frame.image.as_ref().and(frame.image_stamp_s).map(|t| (frame.stamp_s - t).max(0.0)),
+            camera_max_age_s: self.camera_max_age_s,
             pooled_stamps: self.buffer.stamps(),
             generate_time: self.last_generate_time,
             prepare_time: start.elapsed(),

@@ -9,6 +9,7 @@ use vltgs_io::{Recording, SyncConfig, TopicMap};
 
 use crate::HuskyError;
 use crate::perception::SensorFrame;
+use crate::watchdog::{Arrivals, Dropped};
 
 /// What a robot reports at one control cycle.
 #[derive(Debug, Clone, Default)]
@@ -21,6 +22,14 @@ pub struct Sensed {
     pub frame: Option<SensorFrame>,
     /// The source has nothing more to give (end of a recording, end of a route).
     pub finished: bool,
+    /// When the newest valid message of each input was taken (loop seconds), for the
+    /// watchdogs: an input the source does not report is taken as never received.
+    pub arrivals: Arrivals,
+    /// Messages dropped since the last call (they did not decode or held non-finite values).
+    pub dropped: Vec<Dropped>,
+    /// The operator asked to stop (Ctrl-C, an e-stop button): the loop ends at once, with a
+    /// stop.
+    pub stop_requested: bool,
 }
 
 /// A robot: the loop reads it and drives it. `now_s` is the loop's clock in seconds from the
@@ -35,6 +44,13 @@ pub trait Robot {
     fn camera_image(&mut self) -> Result<Option<Arc<RgbImage>>, HuskyError> {
         Ok(None)
     }
+    /// The run is over: command a stop. The loop calls this on every exit (a normal end, an
+    /// error, a panic). `repeat_s` is how long a robot whose transport may lose a message
+    /// should keep repeating it (ROS 2 best-effort subscribers); the default sends one.
+    fn stop(&mut self, now_s: f64, repeat_s: f64) -> Result<(), HuskyError> {
+        let _ = repeat_s;
+        self.command(now_s, Twist2::ZERO)
+    }
 }
 
 /// A recording replayed on the loop's clock: frames are released when their time comes (relative
@@ -47,6 +63,7 @@ pub struct ReplayRobot {
     linger_s: f64,
     pose: Pose2,
     scan: Option<Arc<PointCloud>>,
+    arrivals: Arrivals,
     commands: Vec<(f64, Twist2)>,
 }
 
@@ -70,8 +87,10 @@ impl ReplayRobot {
                 Some(img) => Some(Arc::new(img.value.to_rgb()?)),
                 None => None,
             };
+            let loop_s = |ns: u64| ns.saturating_sub(t0) as f64 * 1e-9;
             frames.push(SensorFrame {
-                stamp_s: (f.stamp_ns.saturating_sub(t0)) as f64 * 1e-9,
+                stamp_s: loop_s(f.stamp_ns),
+                image_stamp_s: f.image.as_ref().map(|i| loop_s(i.stamp_ns)),
                 scans: f.scans.iter().map(|s| s.value.clone()).collect(),
                 velocities: f.velocities.iter().map(|v| v.value).collect(),
                 odom_from_robot: f.pose.map_or(Pose2::IDENTITY, |p| p.value),
@@ -95,6 +114,7 @@ impl ReplayRobot {
             linger_s: 0.0,
             pose: Pose2::IDENTITY,
             scan: None,
+            arrivals: Arrivals::default(),
             commands: Vec::new(),
         })
     }
@@ -109,7 +129,10 @@ impl ReplayRobot {
     /// The same recording with its camera images dropped: what the loop does when the camera
     /// is gone (it must not ask a VLM about lines on a grey frame).
     pub fn without_images(mut self) -> Self {
-        self.frames.iter_mut().for_each(|f| f.image = None);
+        self.frames.iter_mut().for_each(|f| {
+            f.image = None;
+            f.image_stamp_s = None;
+        });
         self
     }
 
@@ -140,6 +163,11 @@ impl Robot for ReplayRobot {
         if let Some(f) = &frame {
             self.pose = f.odom_from_robot;
             self.scan = f.scans.last().cloned();
+            // A recording's odometry, scan and fix arrive with its frames.
+            self.arrivals.odometry_s = Some(f.stamp_s);
+            self.arrivals.lidar_s = Some(f.stamp_s);
+            self.arrivals.gps_s = f.fix.map(|_| f.stamp_s).or(self.arrivals.gps_s);
+            self.arrivals.camera_s = f.image_stamp_s.or(self.arrivals.camera_s);
         }
         let last = self.frames.last().map_or(0.0, |f| f.stamp_s);
         Ok(Sensed {
@@ -147,6 +175,9 @@ impl Robot for ReplayRobot {
             scan: self.scan.clone(),
             frame,
             finished: self.next >= self.frames.len() && now_s >= last + self.linger_s,
+            arrivals: self.arrivals,
+            dropped: Vec::new(),
+            stop_requested: false,
         })
     }
 

@@ -15,6 +15,7 @@ use vltgs_sim::{ODOMETRY_HZ, SCANS_PER_FRAME, VELOCITY_HISTORY, World};
 use crate::HuskyError;
 use crate::perception::SensorFrame;
 use crate::robot::{Robot, Sensed};
+use crate::watchdog::Arrivals;
 
 /// Something that would need a person to step in, as in the paper's real-robot table.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -54,6 +55,7 @@ pub struct SimRobot {
     velocities: VecDeque<Twist2>,
     scans: VecDeque<Arc<PointCloud>>,
     next_sample_s: f64,
+    last_scan_s: Option<f64>,
     footprint: (f64, f64),
     goal_radius: f64,
     distance: f64,
@@ -80,6 +82,7 @@ impl SimRobot {
             velocities,
             scans: VecDeque::new(),
             next_sample_s: 0.0,
+            last_scan_s: None,
             footprint: (footprint[0], footprint[1]),
             goal_radius,
             distance: 0.0,
@@ -101,6 +104,11 @@ impl SimRobot {
     /// The pose now, world frame.
     pub fn pose(&self) -> Pose2 {
         self.pose
+    }
+
+    /// The command being followed.
+    pub fn command_now(&self) -> Twist2 {
+        self.command
     }
 
     /// Distance driven, metres.
@@ -177,6 +185,7 @@ impl Robot for SimRobot {
                 self.velocities.pop_front();
             }
             let scan = self.world.scan(&self.pose, &self.command, now_s);
+            self.last_scan_s = Some(now_s);
             self.scans.push_back(Arc::new(scan.cloud));
             while self.scans.len() > SCANS_PER_FRAME {
                 self.scans.pop_front();
@@ -190,6 +199,8 @@ impl Robot for SimRobot {
                     velocities: self.velocities.iter().copied().collect(),
                     odom_from_robot: self.pose,
                     image: None,
+                    // Rendered on demand, when a query is prepared for this frame.
+                    image_stamp_s: Some(now_s),
                     fix: Some(self.world.fix_of(&self.pose.translation())),
                 });
             }
@@ -199,6 +210,15 @@ impl Robot for SimRobot {
             scan: self.scans.back().cloned(),
             frame,
             finished: self.arrived_at.is_some(),
+            // Odometry and the camera are made on demand; scans and fixes at 10 Hz.
+            arrivals: Arrivals {
+                odometry_s: Some(now_s),
+                lidar_s: self.last_scan_s,
+                camera_s: Some(now_s),
+                gps_s: self.last_scan_s,
+            },
+            dropped: Vec::new(),
+            stop_requested: false,
         })
     }
 

@@ -6,8 +6,7 @@ use std::time::{Duration, Instant};
 
 use vltgs_husky::scene::Scene;
 use vltgs_husky::{
-    ChoiceSource, Controller, DecisionRecord, Goal, GoalResolver, HuskyError, LoopConfig, LoopSink, Outcome,
-    Perception, Profile, TickRecord, run_realtime,
+    ChoiceSource, Collect, Controller, Goal, GoalResolver, LoopConfig, Outcome, Perception, Profile, run_realtime,
 };
 use vltgs_vlm::{Selection, SelectionQuery, Selector, VlmError};
 
@@ -42,31 +41,11 @@ impl Selector for Fake {
     }
 }
 
-#[derive(Default)]
-struct Record {
-    ticks: Vec<TickRecord>,
-    decisions: Vec<DecisionRecord>,
-}
-
-impl LoopSink for Record {
-    fn decision(&mut self, r: &DecisionRecord) -> Result<(), HuskyError> {
-        self.decisions.push(r.clone());
-        Ok(())
-    }
-    fn tick(&mut self, r: &TickRecord) -> Result<(), HuskyError> {
-        self.ticks.push(*r);
-        Ok(())
-    }
-    fn perception_error(&mut self, stamp_s: f64, error: &HuskyError) {
-        panic!("perception failed at {stamp_s}: {error}");
-    }
-}
-
-fn run(selector: Fake, seconds: f64) -> (Record, vltgs_husky::LoopReport) {
+fn run(selector: Fake, seconds: f64) -> (Collect, vltgs_husky::LoopReport) {
     run_on(selector, seconds, false)
 }
 
-fn run_on(selector: Fake, seconds: f64, without_images: bool) -> (Record, vltgs_husky::LoopReport) {
+fn run_on(selector: Fake, seconds: f64, without_images: bool) -> (Collect, vltgs_husky::LoopReport) {
     let profile = Profile::husky();
     let scene = scene();
     let generator = Arc::new(vltgs_cvae::Generator::embedded().expect("embedded weights"));
@@ -75,7 +54,7 @@ fn run_on(selector: Fake, seconds: f64, without_images: bool) -> (Record, vltgs_
     let replay = if without_images { scene.replay.without_images() } else { scene.replay };
     let mut replay = replay.with_linger(seconds);
     let config = LoopConfig::from_profile(&profile, Duration::from_secs_f64(seconds + 5.0));
-    let mut sink = Record::default();
+    let mut sink = Collect::default();
     let report = run_realtime(
         &mut replay,
         perception,
@@ -86,6 +65,7 @@ fn run_on(selector: Fake, seconds: f64, without_images: bool) -> (Record, vltgs_
         &mut sink,
     )
     .unwrap();
+    assert!(sink.perception_errors.is_empty(), "perception failed: {:?}", sink.perception_errors);
     (sink, report)
 }
 

@@ -6,28 +6,11 @@ use std::time::Duration;
 use vltgs_core::Twist2;
 use vltgs_husky::sim::SimRobot;
 use vltgs_husky::{
-    Controller, DecisionRecord, Goal, GoalResolver, HuskyError, LoopConfig, LoopSink, Perception, Profile, Robot,
-    Sensed, TickRecord, run_realtime, run_simulated,
+    Collect, Controller, Goal, GoalResolver, HuskyError, LoopConfig, Perception, Profile, Robot, Sensed, run_realtime,
+    run_simulated,
 };
 use vltgs_sim::{ScenarioKind, WorldConfig};
 use vltgs_vlm::Heuristic;
-
-#[derive(Default)]
-struct Record {
-    ticks: Vec<TickRecord>,
-    decisions: Vec<DecisionRecord>,
-}
-
-impl LoopSink for Record {
-    fn decision(&mut self, r: &DecisionRecord) -> Result<(), HuskyError> {
-        self.decisions.push(r.clone());
-        Ok(())
-    }
-    fn tick(&mut self, r: &TickRecord) -> Result<(), HuskyError> {
-        self.ticks.push(*r);
-        Ok(())
-    }
-}
 
 #[test]
 fn the_simulated_robot_moves_under_the_loops_commands() {
@@ -44,7 +27,7 @@ fn the_simulated_robot_moves_under_the_loops_commands() {
         simulated_latency: Duration::from_millis(1500),
         ..LoopConfig::from_profile(&profile, Duration::from_secs(5))
     };
-    let mut rec = Record::default();
+    let mut rec = Collect::default();
     let report =
         run_simulated(&mut robot, &mut perception, &Heuristic, &mut goal, &mut controller, &config, &mut rec).unwrap();
     // 20 Hz on the simulated clock, 0..=5 s.
@@ -119,21 +102,28 @@ fn faulty(panic: bool, fail_at_s: f64) -> (Faulty, GoalResolver, Perception, Con
 
 #[test]
 fn every_exit_stops_the_robot() {
-    // A sensor error ends the simulated run, with a stop as the last command.
-    let (mut robot, mut goal, mut perception, mut controller, profile) = faulty(false, 3.0);
+    // A sensor that keeps failing is a fault: the robot brakes once its odometry is stale, and
+    // the run ends with a stop when the fault has lasted the profile's timeout (2 s here).
+    let (mut robot, mut goal, mut perception, mut controller, mut profile) = faulty(false, 3.0);
+    profile.watchdog.fault_timeout_s = 2.0;
     let config = LoopConfig {
         simulated_latency: Duration::from_millis(500),
         ..LoopConfig::from_profile(&profile, Duration::from_secs(10))
     };
-    let mut rec = Record::default();
+    let mut rec = Collect::default();
     let e = run_simulated(&mut robot, &mut perception, &Heuristic, &mut goal, &mut controller, &config, &mut rec)
         .unwrap_err();
-    assert!(e.to_string().contains("injected sensor fault"), "{e}");
+    assert!(e.to_string().contains("stopped the robot") && e.to_string().contains("odometry"), "{e}");
     assert!(robot.commands.iter().any(|(_, c)| c.v > 0.05), "it was driving");
     assert_eq!(robot.commands.last().map(|c| c.1), Some(Twist2::ZERO));
+    // Braking started once odometry was 0.15 s old; the run ended 2 s later, at rest.
+    let last_moving = robot.commands.iter().rev().find(|(_, c)| *c != Twist2::ZERO).map_or(0.0, |c| c.0);
+    assert!((3.0..3.8).contains(&last_moving), "last moving command at {last_moving:.2} s");
+    let end = robot.commands.last().unwrap().0;
+    assert!((5.1..5.4).contains(&end), "ended at {end:.2} s");
     // A panic in the driver: the stop is sent, then the panic goes on.
     let (mut robot, mut goal, mut perception, mut controller, _) = faulty(true, 3.0);
-    let mut rec = Record::default();
+    let mut rec = Collect::default();
     let panicked = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         run_simulated(&mut robot, &mut perception, &Heuristic, &mut goal, &mut controller, &config, &mut rec)
     }));
@@ -142,11 +132,12 @@ fn every_exit_stops_the_robot() {
     assert_eq!(robot.commands.last().map(|c| c.1), Some(Twist2::ZERO));
     // The real-time loop likewise, on a normal end too.
     for (fail_at_s, max_s) in [(0.6, 5.0), (f64::INFINITY, 0.6)] {
-        let (mut robot, goal, perception, mut controller, profile) = faulty(false, fail_at_s);
+        let (mut robot, goal, perception, mut controller, mut profile) = faulty(false, fail_at_s);
+        profile.watchdog.fault_timeout_s = 1.0;
         let config = LoopConfig::from_profile(&profile, Duration::from_secs_f64(max_s));
-        let mut rec = Record::default();
+        let mut rec = Collect::default();
         let result = run_realtime(&mut robot, perception, Heuristic, goal, &mut controller, &config, &mut rec);
-        assert_eq!(result.is_err(), fail_at_s.is_finite());
+        assert_eq!(result.is_err(), fail_at_s.is_finite(), "{result:?}");
         assert_eq!(robot.commands.last().map(|c| c.1), Some(Twist2::ZERO), "fail at {fail_at_s}");
     }
 }

@@ -36,6 +36,8 @@ pub struct Profile {
     pub selector: SelectorProfile,
     /// Pooling and de-duplication of candidates (Algorithm 1's t and d_t).
     pub candidates: CandidateProfile,
+    /// How old each input may be before the loop stops trusting it.
+    pub watchdog: WatchdogProfile,
 }
 
 /// Where the LiDAR sits on `base_link` (REP-103, metres, radians).
@@ -147,6 +149,42 @@ pub struct CandidateProfile {
     pub max_count: usize,
 }
 
+/// The loop's watchdogs: the age each input may reach before the robot brakes (odometry,
+/// LiDAR, GPS) or the selector is no longer asked (camera), and how long a fault may last
+/// before the run ends. Ages are measured from the arrival of the newest *valid* message.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct WatchdogProfile {
+    /// Odometry older than this brakes the robot, seconds (default: 3 control periods).
+    pub odometry_max_age_s: f64,
+    /// A LiDAR scan older than this brakes the robot (its obstacles are stale), seconds.
+    pub lidar_max_age_s: f64,
+    /// A camera image older than this is not shown to the selector; the shortest-to-goal
+    /// heuristic decides instead, seconds.
+    pub camera_max_age_s: f64,
+    /// With a GPS goal, a fix older than this brakes the robot (the goal's direction is
+    /// unknown), seconds.
+    pub gps_max_age_s: f64,
+    /// A braking fault that lasts this long ends the run (with a zero twist), seconds.
+    pub fault_timeout_s: f64,
+    /// How long the stop (zero twist) is repeated when the run ends, seconds (ROS 2 only:
+    /// a best-effort subscriber may miss one message).
+    pub stop_repeat_s: f64,
+}
+
+impl Default for WatchdogProfile {
+    fn default() -> Self {
+        WatchdogProfile {
+            odometry_max_age_s: 0.15,
+            lidar_max_age_s: 0.3,
+            camera_max_age_s: 1.0,
+            gps_max_age_s: 3.0,
+            fault_timeout_s: 10.0,
+            stop_repeat_s: 0.5,
+        }
+    }
+}
+
 impl Default for Profile {
     fn default() -> Self {
         Self::husky()
@@ -251,6 +289,7 @@ impl Profile {
             topics: TopicProfile::default(),
             selector: SelectorProfile::default(),
             candidates: CandidateProfile::default(),
+            watchdog: WatchdogProfile::default(),
         }
     }
 

@@ -68,6 +68,34 @@ impl Profile {
             "0..=20 m",
         )?;
         check("candidates.max_count", k.max_count as f64, k.max_count <= 99, "0..=99 (0: no cap)")?;
+        let w = &self.watchdog;
+        let period = 1.0 / d.rate_hz;
+        check(
+            "watchdog.odometry_max_age_s",
+            w.odometry_max_age_s,
+            w.odometry_max_age_s >= period && w.odometry_max_age_s <= 10.0,
+            "one control period ..= 10 s",
+        )?;
+        check(
+            "watchdog.lidar_max_age_s",
+            w.lidar_max_age_s,
+            (0.05..=10.0).contains(&w.lidar_max_age_s),
+            "0.05..=10 s",
+        )?;
+        check(
+            "watchdog.camera_max_age_s",
+            w.camera_max_age_s,
+            (0.05..=60.0).contains(&w.camera_max_age_s),
+            "0.05..=60 s",
+        )?;
+        check("watchdog.gps_max_age_s", w.gps_max_age_s, (0.1..=600.0).contains(&w.gps_max_age_s), "0.1..=600 s")?;
+        check(
+            "watchdog.fault_timeout_s",
+            w.fault_timeout_s,
+            (0.5..=3600.0).contains(&w.fault_timeout_s),
+            "0.5..=3600 s",
+        )?;
+        check("watchdog.stop_repeat_s", w.stop_repeat_s, (0.0..=10.0).contains(&w.stop_repeat_s), "0..=10 s")?;
         for (key, topic) in [
             ("topics.lidar", &self.topics.lidar),
             ("topics.camera", &self.topics.camera),

@@ -12,34 +12,42 @@
 //!   `/compressed` (the Husky default), as `sensor_msgs/Image` otherwise.
 //! - Odometry is decimated to 10 Hz for the generator's velocity history (the paper's 10
 //!   samples at 10 Hz); [`Sensed::odom_from_robot`] is always the newest pose.
-//! - Header stamps are on the robot's clock (wall or simulated). The loop's clock is tied to
-//!   it once, at the first message: `loop time = stamp - (first stamp - now_s at its arrival)`.
-//!   Messages with a zero stamp are stamped with their arrival time. `TwistStamped` commands
+//! - Clocks, arrival times and dropped messages are [`LiveInputs`]'s: a message that does not
+//!   decode (or a failed `take`) is dropped and counted, never fatal. `TwistStamped` commands
 //!   are stamped on the robot's clock (the system clock before the first message).
+//! - On every exit the loop calls [`Robot::stop`]: a zero twist is published every 50 ms for
+//!   the profile's `watchdog.stop_repeat_s`, since a best-effort subscriber may miss one.
+//!
+//! Networking: [`Ros2Robot::connect`] with `only_networks = None` joins DDS on every interface,
+//! as ROS 2 does. RustDDS's network filter (`Some(addresses)`) restricts discovery multicast
+//! and the locators the participant advertises, not which unicast sockets accept packets:
+//! on a shared network, use SROS2 or a firewall as well.
 
 use std::fmt;
 use std::net::IpAddr;
 use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
 
 use ros2_client::qos::{Durability, History, WhenFull};
 use ros2_client::{Context, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher, QosProfile, Subscription};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
-use vltgs_core::{PointCloud, Pose2, Twist2};
+use vltgs_core::{GeoFix, Twist2};
 use vltgs_io::msg::{CompressedImage, Header, Image, NavSatFix, Odometry, PointCloud2, Twist, TwistStamped};
-use vltgs_io::{CameraImage, Frame, OdomSample, RosMessage, SensorEvent, Stamped, SyncConfig, Synchroniser};
+use vltgs_io::{CameraImage, RosMessage};
 
-use crate::perception::SensorFrame;
+use crate::live::LiveInputs;
 use crate::profile::TopicProfile;
 use crate::robot::{Robot, Sensed};
 use crate::{HuskyError, Profile};
 
+mod peer;
+
+pub use peer::{PeerReport, SimPeer};
+
 /// The frame `cmd_vel` is expressed in (REP-105 body frame), for `TwistStamped`.
 pub const COMMAND_FRAME_ID: &str = "base_link";
-
-/// Odometry samples closer than this are not added to the velocity history (10 Hz, with slack
-/// for jitter).
-const ODOM_HISTORY_PERIOD_NS: u64 = 95_000_000;
 
 enum Camera {
     Compressed(Subscription<CompressedImage>),
@@ -54,24 +62,20 @@ enum Command {
 /// A ROS 2 robot as a [`Robot`]: see the module docs.
 pub struct Ros2Robot {
     // Entities live as long as the node and its context.
-    _node: Node,
+    node: Node,
     topics: TopicProfile,
     lidar: Subscription<PointCloud2>,
     odometry: Subscription<Odometry>,
     camera: Camera,
     gps: Subscription<NavSatFix>,
     command: Command,
-    sync: Synchroniser,
-    offset_ns: Option<i128>,
-    last_history_odom_ns: Option<u64>,
-    pose: Pose2,
-    scan: Option<Arc<PointCloud>>,
-    received: [usize; 4],
+    inputs: LiveInputs,
+    stop: Option<Arc<AtomicBool>>,
 }
 
 impl fmt::Debug for Ros2Robot {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.debug_struct("Ros2Robot").field("topics", &self.topics).field("received", &self.received).finish()
+        f.debug_struct("Ros2Robot").field("topics", &self.topics).field("received", &self.inputs.received()).finish()
     }
 }
 
@@ -122,114 +126,99 @@ impl Ros2Robot {
             Command::Plain(advertise(&mut node, &topics.command, command_qos)?)
         };
         Ok(Ros2Robot {
-            _node: node,
+            node,
+            inputs: LiveInputs::new(&topics),
             topics,
             lidar,
             odometry,
             camera,
             gps,
             command,
-            sync: Synchroniser::new(SyncConfig::default()),
-            offset_ns: None,
-            last_history_odom_ns: None,
-            pose: Pose2::IDENTITY,
-            scan: None,
-            received: [0; 4],
+            stop: None,
         })
     }
 
-    /// Messages received so far on the LiDAR, odometry, camera and GPS topics.
+    /// Reports [`Sensed::stop_requested`] once `flag` is set (a Ctrl-C handler, an e-stop).
+    pub fn with_stop_flag(mut self, flag: Arc<AtomicBool>) -> Self {
+        self.stop = Some(flag);
+        self
+    }
+
+    /// Waits up to `timeout` for a fix on `topic` (`sensor_msgs/NavSatFix`, as a goal
+    /// publisher sends it), reading the other topics meanwhile.
+    pub fn wait_for_goal(&mut self, topic: &str, timeout: Duration) -> Result<GeoFix, HuskyError> {
+        let qos = QosProfile::subscription_default()
+            .reliability_reliable(WhenFull::DEFAULT)
+            .durability(Durability::Volatile)
+            .history(History::KeepLast { depth: 1 });
+        let sub: Subscription<NavSatFix> = subscribe(&mut self.node, topic, qos)?;
+        let start = Instant::now();
+        while start.elapsed() < timeout {
+            match sub.take() {
+                Ok(Some((msg, _))) => match msg.to_geo_fix() {
+                    Ok(Some(fix)) => return Ok(fix),
+                    Ok(None) => {}
+                    Err(e) => self.inputs.drop_message(topic, e),
+                },
+                Ok(None) => std::thread::sleep(Duration::from_millis(20)),
+                Err(e) => self.inputs.drop_message(topic, format!("{e:?}")),
+            }
+            if self.stop.as_ref().is_some_and(|s| s.load(Ordering::SeqCst)) {
+                break;
+            }
+        }
+        Err(HuskyError::Goal(format!("no fix on {topic} within {:.0} s", timeout.as_secs_f64())))
+    }
+
+    /// Valid messages received so far on the LiDAR, odometry, camera and GPS topics.
     pub fn received(&self) -> [usize; 4] {
-        self.received
+        self.inputs.received()
     }
 
-    /// The robot-clock stamp of a message, and that of "now", in ns.
-    fn robot_ns(&mut self, stamp_ns: u64, now_s: f64) -> u64 {
-        let now_ns = (now_s.max(0.0) * 1e9) as i128;
-        let offset = *self.offset_ns.get_or_insert(if stamp_ns == 0 { 0 } else { stamp_ns as i128 - now_ns });
-        match stamp_ns {
-            0 => (now_ns + offset).max(0) as u64,
-            ns => ns,
+    /// Takes every message waiting on every subscription into the inputs.
+    fn drain(&mut self, now_s: f64) {
+        let inputs = &mut self.inputs;
+        drain_one(&self.lidar, &self.topics.lidar, inputs, |i, m| i.lidar(&m, now_s));
+        drain_one(&self.odometry, &self.topics.odometry, inputs, |i, m| i.odometry(&m, now_s));
+        match &self.camera {
+            Camera::Compressed(s) => drain_one(s, &self.topics.camera, inputs, |i, m| {
+                i.camera(m.header.stamp.as_nanos(), CameraImage::Compressed(m), now_s)
+            }),
+            Camera::Raw(s) => drain_one(s, &self.topics.camera, inputs, |i, m| {
+                i.camera(m.header.stamp.as_nanos(), CameraImage::Raw(m), now_s)
+            }),
         }
+        drain_one(&self.gps, &self.topics.gps, inputs, |i, m| i.gps(&m, now_s));
     }
+}
 
-    fn loop_s(&self, robot_ns: u64) -> f64 {
-        (robot_ns as i128 - self.offset_ns.unwrap_or(0)) as f64 * 1e-9
-    }
+/// At most this many messages are taken from one subscription per control cycle, so that a
+/// flood (or a take that keeps failing) cannot hold the control thread.
+const MAX_TAKES_PER_TICK: usize = 200;
 
-    /// Drains every subscription into the synchroniser; returns the frames completed.
-    fn drain(&mut self, now_s: f64) -> Result<Vec<Frame>, HuskyError> {
-        let mut events = Vec::new();
-        while let Some(msg) = take(&self.lidar, &self.topics.lidar)? {
-            let t = self.robot_ns(msg.header.stamp.as_nanos(), now_s);
-            let cloud = Arc::new(msg.to_cloud().map_err(|e| ros2_error(&self.topics.lidar, e))?);
-            self.scan = Some(cloud.clone());
-            self.received[0] += 1;
-            events.push(SensorEvent::Scan(Stamped::new(t, cloud)));
+/// Takes the messages waiting on `sub` into `inputs` with `take_into`; a message that does not
+/// deserialise is dropped and counted on `topic`.
+fn drain_one<M: DeserializeOwned + 'static>(
+    sub: &Subscription<M>,
+    topic: &str,
+    inputs: &mut LiveInputs,
+    mut take_into: impl FnMut(&mut LiveInputs, M),
+) {
+    for _ in 0..MAX_TAKES_PER_TICK {
+        match sub.take() {
+            Ok(Some((msg, _info))) => take_into(inputs, msg),
+            Ok(None) => break,
+            Err(e) => inputs.drop_message(topic, format!("{e:?}")),
         }
-        while let Some(msg) = take(&self.odometry, &self.topics.odometry)? {
-            let t = self.robot_ns(msg.header.stamp.as_nanos(), now_s);
-            let sample = OdomSample {
-                pose: msg.pose2().map_err(|e| ros2_error(&self.topics.odometry, e))?,
-                twist: msg.twist2().map_err(|e| ros2_error(&self.topics.odometry, e))?,
-            };
-            self.pose = sample.pose;
-            self.received[1] += 1;
-            if self.last_history_odom_ns.is_none_or(|last| t >= last + ODOM_HISTORY_PERIOD_NS) {
-                self.last_history_odom_ns = Some(t);
-                events.push(SensorEvent::Odometry(Stamped::new(t, sample)));
-            }
-        }
-        loop {
-            let image = match &self.camera {
-                Camera::Compressed(s) => {
-                    take(s, &self.topics.camera)?.map(|m| (m.header.stamp.as_nanos(), CameraImage::Compressed(m)))
-                }
-                Camera::Raw(s) => {
-                    take(s, &self.topics.camera)?.map(|m| (m.header.stamp.as_nanos(), CameraImage::Raw(m)))
-                }
-            };
-            let Some((stamp, image)) = image else { break };
-            let t = self.robot_ns(stamp, now_s);
-            self.received[2] += 1;
-            events.push(SensorEvent::Image(Stamped::new(t, Arc::new(image))));
-        }
-        while let Some(msg) = take(&self.gps, &self.topics.gps)? {
-            let t = self.robot_ns(msg.header.stamp.as_nanos(), now_s);
-            self.received[3] += 1;
-            if let Some(fix) = msg.to_geo_fix().map_err(|e| ros2_error(&self.topics.gps, e))? {
-                events.push(SensorEvent::Fix(Stamped::new(t, fix)));
-            }
-        }
-        // The synchroniser wants arrival order by time; topics were drained one after another.
-        events.sort_by_key(event_stamp);
-        Ok(events.into_iter().flat_map(|e| self.sync.push(e)).collect())
-    }
-
-    fn sensor_frame(&self, f: Frame) -> Result<SensorFrame, HuskyError> {
-        let image = match &f.image {
-            Some(img) => Some(Arc::new(img.value.to_rgb().map_err(|e| ros2_error(&self.topics.camera, e))?)),
-            None => None,
-        };
-        Ok(SensorFrame {
-            stamp_s: self.loop_s(f.stamp_ns),
-            scans: f.scans.iter().map(|s| s.value.clone()).collect(),
-            velocities: f.velocities.iter().map(|v| v.value).collect(),
-            odom_from_robot: f.pose.map_or(self.pose, |p| p.value),
-            image,
-            fix: f.fix.map(|x| x.value),
-        })
     }
 }
 
 impl Robot for Ros2Robot {
     fn sense(&mut self, now_s: f64) -> Result<Sensed, HuskyError> {
-        // A loop that falls behind gets the newest frame only; images are decoded for it alone.
-        let frame = match self.drain(now_s)?.pop() {
-            Some(f) => Some(self.sensor_frame(f)?),
-            None => None,
-        };
-        Ok(Sensed { odom_from_robot: self.pose, scan: self.scan.clone(), frame, finished: false })
+        self.drain(now_s);
+        let mut sensed = self.inputs.sensed();
+        sensed.stop_requested = self.stop.as_ref().is_some_and(|s| s.load(Ordering::SeqCst));
+        Ok(sensed)
     }
 
     fn command(&mut self, now_s: f64, command: Twist2) -> Result<(), HuskyError> {
@@ -238,26 +227,27 @@ impl Robot for Ros2Robot {
             Command::Plain(p) => p.publish(Twist::from_twist2(&command)).map_err(|e| failed(format!("{e:?}"))),
             Command::Stamped(p) => {
                 // On the robot's clock once it is known, the system clock before.
-                let stamp = match self.offset_ns {
-                    Some(offset) => (now_s.max(0.0) * 1e9) as i128 + offset,
-                    None => std::time::SystemTime::now()
+                let stamp = self.inputs.robot_now_ns(now_s).unwrap_or_else(|| {
+                    std::time::SystemTime::now()
                         .duration_since(std::time::UNIX_EPOCH)
-                        .map_or(0, |d| d.as_nanos() as i128),
-                };
+                        .map_or(0, |d| d.as_nanos() as i128)
+                });
                 let header = Header::new(stamp.max(0) as u64, COMMAND_FRAME_ID);
                 p.publish(TwistStamped::from_twist2(&command, header)).map_err(|e| failed(format!("{e:?}")))
             }
         }
     }
-}
 
-fn event_stamp(e: &SensorEvent) -> u64 {
-    match e {
-        SensorEvent::Scan(s) => s.stamp_ns,
-        SensorEvent::Image(s) => s.stamp_ns,
-        SensorEvent::Odometry(s) => s.stamp_ns,
-        SensorEvent::Fix(s) => s.stamp_ns,
-        SensorEvent::Command(s) => s.stamp_ns,
+    fn stop(&mut self, now_s: f64, repeat_s: f64) -> Result<(), HuskyError> {
+        // Best-effort subscribers may miss one message: repeat the stop every 50 ms.
+        let first = self.command(now_s, Twist2::ZERO);
+        let start = std::time::Instant::now();
+        let repeat = std::time::Duration::from_secs_f64(repeat_s.clamp(0.0, 10.0));
+        while start.elapsed() < repeat {
+            std::thread::sleep(std::time::Duration::from_millis(50));
+            let _ = self.command(now_s + start.elapsed().as_secs_f64(), Twist2::ZERO);
+        }
+        first
     }
 }
 
@@ -288,10 +278,6 @@ fn advertise<M: RosMessage + Serialize>(
 ) -> Result<Publisher<M>, HuskyError> {
     let t = topic_of::<M>(node, topic, &qos)?;
     node.create_publisher(&t, Some(qos)).map_err(|e| ros2_error(topic, e))
-}
-
-fn take<M: DeserializeOwned + 'static>(sub: &Subscription<M>, topic: &str) -> Result<Option<M>, HuskyError> {
-    sub.take().map(|m| m.map(|(msg, _info)| msg)).map_err(|e| ros2_error(topic, e))
 }
 
 fn ros2_error(topic: &str, e: impl fmt::Debug) -> HuskyError {

@@ -1,0 +1,106 @@
+//! The simulated-time schedule: one thread, a virtual clock advanced by one control period per
+//! tick.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use vltgs_vlm::{Selection, Selector, VlmError};
+
+use super::{Guard, LoopConfig, LoopReport, LoopSink, TickRecord, control_tick, decide, stop_after};
+use crate::HuskyError;
+use crate::control::Controller;
+use crate::perception::{GoalResolver, Perception, Prepared};
+use crate::robot::Robot;
+
+/// Runs the loop on a simulated clock: `config.period` per tick, as fast as the machine goes.
+/// Each answer is applied `config.simulated_latency` after its frame (simulated time), or after
+/// the selector's measured latency when that is longer. The watchdogs work as in
+/// [`super::run_realtime`], on the simulated clock. However it ends, the robot is then stopped.
+pub fn run_simulated(
+    robot: &mut dyn Robot,
+    perception: &mut Perception,
+    selector: &dyn Selector,
+    goal: &mut GoalResolver,
+    controller: &mut Controller,
+    config: &LoopConfig,
+    sink: &mut dyn LoopSink,
+) -> Result<LoopReport, HuskyError> {
+    let mut guard = Guard::new(config, goal);
+    stop_after(robot, config.watchdog.stop_repeat_s, |robot, clock| {
+        let mut report = LoopReport::default();
+        let mut pending: Option<(Arc<Prepared>, Result<Selection, VlmError>, f64)> = None;
+        let period = config.period.as_secs_f64();
+        let mut k: u64 = 0;
+        let result = loop {
+            let now_s = k as f64 * period;
+            clock.set(now_s);
+            let tick = match guard.sense(robot, now_s, config, sink, &mut report) {
+                Ok(Some(t)) => t,
+                Ok(None) => break Ok(()),
+                Err(e) => break Err(e),
+            };
+            if let Some(mut frame) = tick.frame.clone() {
+                // A generation enters the pool only when a selection cycle starts (Algorithm 1).
+                let result = goal.in_robot_frame(&frame).and_then(|g| {
+                    if pending.is_some() {
+                        return Ok(None);
+                    }
+                    perception.push(&frame)?;
+                    if frame.image.is_none() {
+                        frame.image = robot.camera_image()?;
+                        frame.image_stamp_s = frame.image.as_ref().map(|_| frame.stamp_s);
+                    }
+                    perception.prepare(&frame, g).map(Some)
+                });
+                match result {
+                    Ok(Some(p)) => {
+                        let (answer, apply_at) = match p.unaskable() {
+                            // No (current) camera image: no question, decided at once.
+                            Some(why) => (Err(why), now_s),
+                            None => {
+                                let answer = selector.select_within(&p.query, config.selector_budget);
+                                let measured = answer.as_ref().map_or(config.selector_budget, |s| s.latency);
+                                (answer, now_s + config.simulated_latency.max(measured).as_secs_f64())
+                            }
+                        };
+                        pending = Some((Arc::new(p), answer, apply_at));
+                    }
+                    Ok(None) => {}
+                    Err(e) => sink.perception_error(frame.stamp_s, &e),
+                }
+            }
+            if pending.as_ref().is_some_and(|(_, _, at)| now_s + 1e-9 >= *at) {
+                let Some((p, result, _)) = pending.take() else { unreachable!("checked just above") };
+                if let Err(e) = decide(p, result, now_s, config, controller, &mut report, sink) {
+                    break Err(e);
+                }
+            }
+            let work = Instant::now();
+            let (command, status) = match control_tick(robot, controller, now_s, &tick) {
+                Ok(x) => x,
+                Err(e) => break Err(e),
+            };
+            report.ticks += 1;
+            report.max_tick_gap_s = period;
+            if let Err(e) = sink.tick(&TickRecord {
+                now_s,
+                command,
+                status,
+                tracking: controller.current().map(|c| c.id),
+                work: work.elapsed(),
+            }) {
+                break Err(e);
+            }
+            report.duration_s = now_s;
+            if guard.at_goal(command, &mut report) {
+                break Ok(());
+            }
+            if tick.finished || now_s >= config.max_duration.as_secs_f64() {
+                break Ok(());
+            }
+            k += 1;
+        };
+        guard.totals(&mut report);
+        result.map(|()| report)
+    })
+}
