@@ -32,7 +32,7 @@ fn benches(c: &mut Criterion) {
     let mut g = c.benchmark_group("cycle");
     g.sample_size(20);
     g.bench_function("whole_cycle", |b| {
-        let mut perception = Perception::new(Arc::clone(&generator), &profile, Default::default()).unwrap();
+        let mut perception = Perception::new(generator.clone(), &profile, Default::default()).unwrap();
         b.iter(|| {
             perception.reset();
             perception.push(black_box(&frame)).unwrap();
