@@ -77,7 +77,7 @@ pub fn run(args: &PlanArgs) -> Result<()> {
     let span = replay.frames().last().map_or(0.0, |f| f.stamp_s);
     std::fs::create_dir_all(&args.out).with_context(|| format!("cannot create {}", args.out.display()))?;
     let log_path = args.out.join("decisions.mcap");
-    let mut log = DecisionLog::create(&log_path, replay.start_ns(), &topics.command, profile.topics.command_stamped)?;
+    let log = DecisionLog::create(&log_path, replay.start_ns(), &topics.command, profile.topics.command_stamped)?;
     let selector = build_selector(&profile.selector)?;
     let generator = Arc::new(Generator::embedded().context("cannot load the embedded trajectory generator")?);
     let perception = Perception::new(generator, &profile, PromptTemplate::default())?;

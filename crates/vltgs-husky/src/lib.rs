@@ -55,8 +55,18 @@
 //! - [`Robot`]: the source/sink trait; [`ReplayRobot`] (MCAP recordings), [`sim::SimRobot`]
 //!   (closed loop in vltgs-sim, with failure detection), and, with the cargo feature `ros2`,
 //!   `ros2::Ros2Robot` (a live robot over pure-Rust DDS: the profile's topics in, `cmd_vel` out).
+//! - [`watchdog`]: every input's age against the profile's `[watchdog]` limits; stale odometry,
+//!   LiDAR or GPS brakes the robot ([`vltgs_dwa::PathTracker::halt`]) until fresh data arrive,
+//!   a lasting fault ends the run; undecodable messages are dropped and counted. Every exit
+//!   calls [`Robot::stop`]. [`live::LiveInputs`]: a live robot's ROS messages → what the loop
+//!   senses (used by `ros2::Ros2Robot` and by the fault-injection tests).
+//! - [`ThreadedSink`]: any [`LoopSink`] on its own thread behind a bounded queue, so that log
+//!   writes never run on the control thread; [`Collect`] keeps every record in memory.
+//! - [`TrajectoryGenerator`]: what proposes the K paths ([`vltgs_cvae::Generator`], or a
+//!   stand-in such as a constant fan).
 //! - [`log::DecisionLog`]: the decision log as MCAP; [`scene`]: the fixture scenes;
-//!   [`demo`] and [`drive`]: what `vltgs demo` and `vltgs drive` run.
+//!   [`demo`] and [`drive`]: what `vltgs demo` and `vltgs drive` run. With feature `ros2`,
+//!   `ros2::SimPeer` is a simulated Husky on ROS 2 (`vltgs sim-robot`) for `vltgs run`.
 
 mod control;
 pub mod demo;

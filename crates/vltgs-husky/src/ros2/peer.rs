@@ -2,9 +2,9 @@
 //! under the `cmd_vel` it hears and publishes what a Husky would, on the profile's topics, so
 //! that `vltgs run` can be tried (and tested) without a robot.
 //!
-//! Published: odometry every 50 ms (the true pose: a perfect odometry), PointCloud2 scans and
-//! NavSatFix fixes at the LiDAR's 10 Hz, camera images at 5 Hz (JPEG when the camera topic ends
-//! in `/compressed`), and the goal as a NavSatFix on [`vltgs_io::sim::GOAL_FIX_TOPIC`] once a
+//! Published: odometry at 50 Hz (the true pose: a perfect odometry; a Husky's EKF publishes at
+//! 50 Hz), PointCloud2 scans and NavSatFix fixes at the LiDAR's 10 Hz, camera images at 5 Hz
+//! between the scans (JPEG when the camera topic ends in `/compressed`), and the goal as a NavSatFix on [`vltgs_io::sim::GOAL_FIX_TOPIC`] once a
 //! second. Stamps are the peer's own clock (time since the epoch).
 
 use std::net::IpAddr;
@@ -162,13 +162,14 @@ impl SimPeer {
     /// Runs in real time for at most `max_time`, or until the robot has stood still (zero
     /// commands) within `goal_radius_m` of the goal for a second after being driven.
     pub fn run(&mut self, max_time: Duration, goal_radius_m: f64) -> Result<PeerReport, HuskyError> {
-        let period = Duration::from_millis(50);
+        let period = Duration::from_millis(20);
         let start = Instant::now();
         let epoch = SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_nanos() as u64);
         let stamp = |t: Duration| Header::new(epoch + t.as_nanos() as u64, "");
         let (mut commands, mut first_command, mut still_since) = (0, None::<Instant>, None::<Instant>);
         let mut last_scan = None;
-        let (mut next_camera, mut next_goal) = (Duration::ZERO, Duration::ZERO);
+        // Images between scans: rendering both in one cycle would delay the odometry.
+        let (mut next_camera, mut next_goal) = (Duration::from_millis(50), Duration::ZERO);
         let mut k: u32 = 0;
         let arrived = loop {
             let deadline = start + period * k;
