@@ -2,7 +2,7 @@
 //! by the same [`Synchroniser`] as in replay, every input's arrival time for the watchdogs, and
 //! messages that do not decode dropped and counted instead of ending the run.
 //!
-//! Transport-free, so that the ROS 2 robot ([`crate::ros2`], feature `ros2`) and the tests that
+//! Transport-free, so that the ROS 2 robot (`ros2::Ros2Robot`, feature `ros2`) and the tests that
 //! inject faults into it run exactly this code.
 //!
 //! Clocks: header stamps are on the robot's clock (wall or simulated). The loop's clock is tied

@@ -2,7 +2,7 @@
 //! profile's LiDAR, odometry, camera and GPS topics in, `cmd_vel` out.
 //!
 //! Messages are vltgs-io's CDR structs, so what arrives live decodes exactly as a recording
-//! does, and frames are made by the same [`Synchroniser`] as in replay.
+//! does, and frames are made by the same [`vltgs_io::Synchroniser`] as in replay.
 //!
 //! Choices where ROS leaves room:
 //! - Sensor topics are read best effort (as ROS's sensor-data QoS; a best-effort reader also
