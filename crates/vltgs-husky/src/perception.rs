@@ -194,6 +194,8 @@ pub struct Perception {
     max_width: u32,
     last_generated: Vec<Path2>,
     last_generate_time: Duration,
+    pool_period_s: f64,
+    last_push_s: Option<f64>,
 }
 
 impl Perception {
@@ -216,6 +218,8 @@ impl Perception {
             max_width: profile.camera.overlay_max_width,
             last_generated: Vec::new(),
             last_generate_time: Duration::ZERO,
+            pool_period_s: profile.candidates.pool_period_s,
+            last_push_s: None,
         })
     }
 
@@ -227,6 +231,14 @@ impl Perception {
     /// Forgets pooled candidates (after a jump in odometry, or between unrelated recordings).
     pub fn reset(&mut self) {
         self.buffer.clear();
+        self.last_push_s = None;
+    }
+
+    /// Whether a frame stamped `stamp_s` should be generated on and pooled although no
+    /// selection cycle starts: the profile's `candidates.pool_period_s` has passed since the
+    /// last generation (never with the default `0`, Algorithm 1's once per cycle).
+    pub fn pool_due(&self, stamp_s: f64) -> bool {
+        self.pool_period_s > 0.0 && self.last_push_s.is_some_and(|t| stamp_s - t >= self.pool_period_s - 1e-9)
     }
 
     /// Runs the generator on the frame and pools its paths; gives the K paths (robot frame).
@@ -251,6 +263,7 @@ impl Perception {
         let paths = self.generator.generate(&scans, velocities)?;
         self.last_generate_time = start.elapsed();
         self.buffer.push(frame.stamp_s, frame.odom_from_robot, paths.clone())?;
+        self.last_push_s = Some(frame.stamp_s);
         self.last_generated = paths;
         Ok(&self.last_generated)
     }

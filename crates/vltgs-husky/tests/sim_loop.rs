@@ -61,6 +61,33 @@ fn the_simulated_robot_moves_under_the_loops_commands() {
     assert!((robot.pose().translation() - start).norm() > 0.5);
 }
 
+#[test]
+fn a_pool_period_adds_generations_between_cycles() {
+    // A 3 s selector and `candidates.pool_period_s = 0.5`: the pool gets a generation every
+    // 0.5 s and one when the cycle starts, so the two pooled ones are at most 0.5 s apart, not
+    // one cycle (3 s).
+    let world = vltgs_sim::generate(ScenarioKind::Curb, 1, &WorldConfig::default()).unwrap();
+    let mut goal = GoalResolver::new(Goal::Gps(world.goal_fix()));
+    let profile = Profile::from_toml_str("[candidates]\npool_period_s = 0.5\n").unwrap();
+    let mut robot = SimRobot::new(world, profile.dwa.footprint, 1.0);
+    let mut perception =
+        Perception::new(Arc::new(vltgs_cvae::Generator::embedded().unwrap()), &profile, Default::default()).unwrap();
+    let mut controller = Controller::new(&profile).unwrap();
+    let config = LoopConfig {
+        simulated_latency: Duration::from_secs(3),
+        ..LoopConfig::from_profile(&profile, Duration::from_secs(7))
+    };
+    let mut rec = Collect::default();
+    run_simulated(&mut robot, &mut perception, &Heuristic, &mut goal, &mut controller, &config, &mut rec).unwrap();
+    assert!(rec.decisions.len() >= 2, "{} decisions", rec.decisions.len());
+    for d in &rec.decisions[1..] {
+        let s = &d.prepared.pooled_stamps;
+        assert_eq!(s.len(), 2, "{s:?}");
+        assert_eq!(s[0], d.prepared.stamp_s, "the newest is the cycle's own");
+        assert!((0.05..=0.5 + 1e-9).contains(&(s[0] - s[1])), "pooled generations {:.2} s apart", s[0] - s[1]);
+    }
+}
+
 /// A simulated robot whose sensors fail (an error, or a panic in the driver) from `fail_at_s`.
 struct Faulty {
     inner: SimRobot,

@@ -147,6 +147,10 @@ pub struct CandidateProfile {
     pub dedup_threshold_m: f64,
     /// At most this many numbered candidates are drawn (0: no cap).
     pub max_count: usize,
+    /// A generation enters the pool when a selection cycle starts (Algorithm 1: `0`), and also
+    /// whenever this long has passed since the last one, seconds (for a slow selector whose
+    /// cycles are far apart).
+    pub pool_period_s: f64,
 }
 
 /// The loop's watchdogs: the age each input may reach before the robot brakes (odometry,
@@ -272,6 +276,7 @@ impl Default for CandidateProfile {
             max_age_s: b.max_age_s,
             dedup_threshold_m: vltgs_candidates::DEFAULT_DEDUP_THRESHOLD_M,
             max_count: ShortlistConfig::default().max_count.unwrap_or(0),
+            pool_period_s: 0.0,
         }
     }
 }
@@ -444,6 +449,7 @@ mod tests {
             ("candidates", "max_age_s", "1e20"),
             ("candidates", "dedup_threshold_m", "1e20"),
             ("candidates", "max_count", "100000"),
+            ("candidates", "pool_period_s", "1e20"),
             ("camera", "overlay_max_width", "100000"),
         ] {
             let e = Profile::from_toml_str(&format!("[{section}]\n{key} = {value}\n")).unwrap_err().to_string();

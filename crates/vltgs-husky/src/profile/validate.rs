@@ -68,6 +68,12 @@ impl Profile {
             "0..=20 m",
         )?;
         check("candidates.max_count", k.max_count as f64, k.max_count <= 99, "0..=99 (0: no cap)")?;
+        check(
+            "candidates.pool_period_s",
+            k.pool_period_s,
+            (0.0..=60.0).contains(&k.pool_period_s),
+            "0..=60 s (0: once per selection cycle)",
+        )?;
         let w = &self.watchdog;
         let period = 1.0 / d.rate_hz;
         check(

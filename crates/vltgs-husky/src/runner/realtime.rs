@@ -22,7 +22,10 @@ const ABANDON_GRACE: Duration = Duration::from_secs(1);
 
 enum FromPerception {
     Prepared(Box<Prepared>),
+    /// Preparing a query failed.
     Failed(f64, HuskyError),
+    /// Pooling a frame between cycles failed (no query was waiting on it).
+    PoolFailed(f64, HuskyError),
 }
 
 /// Runs the loop in real time until the robot finishes (and no selection is in flight) or
@@ -136,6 +139,7 @@ pub fn run_realtime(
                         asked = false;
                         sink.perception_error(stamp, &e);
                     }
+                    FromPerception::PoolFailed(stamp, e) => sink.perception_error(stamp, &e),
                 }
             }
             if let Some(result) = worker.poll() {
@@ -233,6 +237,13 @@ fn spawn_perception(
                 // enters the candidate buffer only when a cycle starts (a query is wanted), so
                 // the t pooled generations are one selector answer apart, not one LiDAR frame.
                 if !want_query {
+                    // A profile may pool more often than once per cycle (`candidates.pool_period_s`).
+                    if perception.pool_due(frame.stamp_s)
+                        && let Err(e) = perception.push(&frame)
+                        && prep_tx.send(FromPerception::PoolFailed(frame.stamp_s, e)).is_err()
+                    {
+                        break;
+                    }
                     continue;
                 }
                 let result = goal.in_robot_frame(&frame).and_then(|g| {

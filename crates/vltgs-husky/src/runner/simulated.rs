@@ -43,6 +43,10 @@ pub fn run_simulated(
                 // A generation enters the pool only when a selection cycle starts (Algorithm 1).
                 let result = goal.in_robot_frame(&frame).and_then(|g| {
                     if pending.is_some() {
+                        // A profile may pool more often than once per cycle.
+                        if perception.pool_due(frame.stamp_s) {
+                            perception.push(&frame)?;
+                        }
                         return Ok(None);
                     }
                     perception.push(&frame)?;
