@@ -23,6 +23,31 @@ pub enum IoError {
         /// What was wrong.
         reason: String,
     },
+    /// A rosbag2 SQLite (`.db3`) file could not be read.
+    #[error("{path}: SQLite: {source}")]
+    Sqlite {
+        /// The file.
+        path: String,
+        /// What SQLite said.
+        #[source]
+        source: rusqlite::Error,
+    },
+    /// A file or directory is not a recording this crate reads, or a bag is inconsistent.
+    #[error("{path}: {reason}")]
+    Recording {
+        /// The file or bag directory.
+        path: String,
+        /// What was wrong.
+        reason: String,
+    },
+    /// A packet capture could not be read.
+    #[error("{path}: {reason}")]
+    Pcap {
+        /// The capture file.
+        path: String,
+        /// What was wrong.
+        reason: String,
+    },
     /// The MCAP container itself was malformed or could not be written.
     #[error("MCAP: {0}")]
     Mcap(#[from] mcap::McapError),

@@ -4,7 +4,7 @@ use std::collections::VecDeque;
 use std::sync::Arc;
 
 use crate::Result;
-use crate::msg::{CompressedImage, Image, NavSatFix, Odometry, PointCloud2, Time, Twist, TwistStamped};
+use crate::msg::{CompressedImage, Image, NavSatFix, Odometry, PointCloud2, Time, Twist, TwistStamped, VelodyneScan};
 use crate::recording::{RawMessage, Recording};
 use crate::sync::{CameraImage, Frame, OdomSample, SensorEvent, Stamped, SyncConfig, Synchroniser};
 use crate::topics::{ResolvedTopics, TopicMap};
@@ -22,6 +22,15 @@ fn stamp(t: &Time, m: &RawMessage<'_>) -> u64 {
 pub fn event_of(m: &RawMessage<'_>, topics: &ResolvedTopics) -> Result<Option<SensorEvent>> {
     let topic = m.topic();
     if topic == topics.lidar {
+        // raw Velodyne packets are decoded here, into the same scans a driver would publish
+        if m.is::<VelodyneScan>() {
+            let msg: VelodyneScan = m.decode()?;
+            let t = match msg.header.stamp.as_nanos() {
+                0 => msg.packets.first().map_or(m.log_time_ns(), |p| p.stamp.as_nanos()),
+                ns => ns,
+            };
+            return Ok(Some(SensorEvent::Scan(Stamped::new(t, Arc::new(msg.to_cloud()?)))));
+        }
         let msg: PointCloud2 = m.decode()?;
         let t = stamp(&msg.header.stamp, m);
         return Ok(Some(SensorEvent::Scan(Stamped::new(t, Arc::new(msg.to_cloud()?)))));
@@ -116,7 +125,7 @@ impl Recording {
     pub fn frames(&self, map: &TopicMap, config: SyncConfig) -> Result<Frames<'_>> {
         let topics = map.resolve(&self.channels()?)?;
         Ok(Frames {
-            messages: Box::new(self.messages()?),
+            messages: self.messages()?,
             topics,
             sync: Synchroniser::new(config),
             ready: VecDeque::new(),

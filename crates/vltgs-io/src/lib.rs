@@ -1,6 +1,7 @@
-//! Files and ROS 2 formats for vltgs: read a robot's `ros2 bag` recordings (MCAP + CDR) into
-//! frames, write our own results as recordings that Foxglove, RViz and `ros2 bag play` open,
-//! and read PCD and KITTI point clouds.
+//! Files and ROS 2 formats for vltgs: read a robot's `ros2 bag` recordings (MCAP, or rosbag2's
+//! SQLite `.db3`; CDR payloads) into frames, decode raw Velodyne packets (from recordings or
+//! pcap captures), write our own results as recordings that Foxglove, RViz and `ros2 bag play`
+//! open, and read PCD and KITTI point clouds.
 //!
 //! ```
 //! use std::io::Cursor;
@@ -36,7 +37,16 @@
 //!   by [`cdr::encode`] / [`cdr::decode`] (little-endian CDR with the 4-byte encapsulation
 //!   header), with conversions to and from vltgs-core types as inherent methods
 //!   (`PointCloud2::to_cloud`, `Odometry::pose2`, `NavSatFix::to_geo_fix`, ...).
-//! - [`Recording`] / [`RecordingWriter`]: MCAP files with `ros2msg` schemas ([`schema`]).
+//! - [`Recording`]: reads an MCAP file, a rosbag2 `.db3` file (SQLite, through rusqlite's
+//!   bundled SQLite, read-only, messages streamed in timestamp order), or a rosbag2 bag
+//!   directory whose `metadata.yaml` names `sqlite3` or `mcap` storage and its (split) files;
+//!   the same messages, channels and frames whatever the storage. [`RecordingWriter`] writes
+//!   MCAP files with `ros2msg` schemas ([`schema`]).
+//! - [`velodyne`]: VLP-16 and VLP-32C data packets (strongest, last or dual return) into
+//!   clouds with ring and per-point time, with the manuals' laser tables and firing timing;
+//!   from `velodyne_msgs/msg/VelodyneScan` messages ([`msg::VelodyneScan::to_cloud`]; a
+//!   recording whose LiDAR topic carries them gives frames like a PointCloud2 one) and from
+//!   libpcap/pcapng captures ([`velodyne::read_pcap`], [`velodyne::split_revolutions`]).
 //! - [`TopicMap`] and [`Synchroniser`] (sans-io) / [`Recording::frames`]: recordings as
 //!   [`Frame`]s of 3 scans, the nearest image, the last 10 velocities and the latest fix.
 //! - [`pcd`] and [`kitti`]: point-cloud files.
@@ -44,8 +54,10 @@
 //!
 //! Frames are REP-103; stamps are nanoseconds since the epoch; distances metres.
 
+mod bag;
 pub mod cdr;
 mod convert;
+mod db3;
 mod error;
 mod frames;
 pub mod kitti;
@@ -55,14 +67,17 @@ mod recording;
 pub mod schema;
 #[cfg(feature = "sim")]
 pub mod sim;
+mod still;
 mod stream;
 mod sync;
 mod topics;
+pub mod velodyne;
 
 pub use cdr::{RosMessage, decode, encode};
 pub use convert::Compression;
 pub use error::{IoError, Result};
 pub use frames::{Frames, event_of};
 pub use recording::{ChannelInfo, RawMessage, Recording, RecordingWriter};
+pub use still::STILL_ODOMETRY_TOPIC;
 pub use sync::{CameraImage, Frame, OdomSample, SensorEvent, Stamped, SyncConfig, Synchroniser};
 pub use topics::{ResolvedTopics, TopicMap};

@@ -1,11 +1,15 @@
-//! MCAP recordings of ROS 2 messages: reading (any `ros2 bag` MCAP) and writing (files that
-//! `ros2 bag play`, Foxglove and the mcap CLI read, with `ros2msg` schemas and CDR payloads).
+//! Recordings of ROS 2 messages: reading any `ros2 bag` recording (MCAP files, rosbag2 SQLite
+//! `.db3` files, bag directories of either) and writing MCAP (files that `ros2 bag play`,
+//! Foxglove and the mcap CLI read, with `ros2msg` schemas and CDR payloads).
 
 use std::collections::BTreeMap;
 use std::fs::File;
-use std::io::{BufWriter, Seek, Write};
+use std::io::{BufWriter, Read, Seek, Write};
 use std::path::Path;
+use std::sync::Arc;
 
+use crate::bag::Storage;
+use crate::db3::{Db3, SQLITE_MAGIC};
 use crate::schema::{MESSAGE_ENCODING, SCHEMA_ENCODING, schema_text};
 use crate::{IoError, Result, RosMessage, cdr};
 
@@ -22,10 +26,24 @@ pub struct ChannelInfo {
     pub message_count: u64,
 }
 
+/// A topic of a rosbag2 SQLite file (MCAP channels keep mcap's own type).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(crate) struct Topic {
+    pub(crate) topic: String,
+    pub(crate) schema_name: String,
+    pub(crate) message_encoding: String,
+}
+
+#[derive(Debug, Clone)]
+enum Channel {
+    Mcap(Arc<mcap::Channel<'static>>),
+    Topic(Arc<Topic>),
+}
+
 /// One message of a recording, not yet decoded.
 #[derive(Debug, Clone)]
 pub struct RawMessage<'a> {
-    channel: std::sync::Arc<mcap::Channel<'static>>,
+    channel: Channel,
     log_time: u64,
     publish_time: u64,
     data: Vec<u8>,
@@ -35,12 +53,26 @@ pub struct RawMessage<'a> {
 impl RawMessage<'_> {
     /// The topic.
     pub fn topic(&self) -> &str {
-        &self.channel.topic
+        match &self.channel {
+            Channel::Mcap(c) => &c.topic,
+            Channel::Topic(t) => &t.topic,
+        }
     }
 
     /// The schema (ROS type) name, empty when the channel has none.
     pub fn schema_name(&self) -> &str {
-        self.channel.schema.as_ref().map_or("", |s| s.name.as_str())
+        match &self.channel {
+            Channel::Mcap(c) => c.schema.as_ref().map_or("", |s| s.name.as_str()),
+            Channel::Topic(t) => &t.schema_name,
+        }
+    }
+
+    /// The message encoding (`cdr` for ROS 2).
+    pub fn message_encoding(&self) -> &str {
+        match &self.channel {
+            Channel::Mcap(c) => &c.message_encoding,
+            Channel::Topic(t) => &t.message_encoding,
+        }
     }
 
     /// When the recorder received the message, nanoseconds since the epoch.
@@ -48,7 +80,8 @@ impl RawMessage<'_> {
         self.log_time
     }
 
-    /// When the message was published, nanoseconds since the epoch.
+    /// When the message was published, nanoseconds since the epoch (rosbag2's SQLite storage
+    /// keeps only the receive time: the same as [`Self::log_time_ns`] there).
     pub fn publish_time_ns(&self) -> u64 {
         self.publish_time
     }
@@ -65,17 +98,16 @@ impl RawMessage<'_> {
 
     /// Decodes the payload as `M`, checking the channel's encoding and schema name first.
     pub fn decode<M: RosMessage>(&self) -> Result<M> {
-        let ch = &self.channel;
-        if ch.message_encoding != MESSAGE_ENCODING {
+        if self.message_encoding() != MESSAGE_ENCODING {
             return Err(IoError::WrongType {
-                topic: ch.topic.clone(),
+                topic: self.topic().into(),
                 expected: format!("message encoding {MESSAGE_ENCODING}"),
-                found: ch.message_encoding.clone(),
+                found: self.message_encoding().into(),
             });
         }
         if !self.schema_name().is_empty() && !self.is::<M>() {
             return Err(IoError::WrongType {
-                topic: ch.topic.clone(),
+                topic: self.topic().into(),
                 expected: M::TYPE_NAME.into(),
                 found: self.schema_name().into(),
             });
@@ -90,69 +122,151 @@ pub(crate) fn same_type(a: &str, b: &str) -> bool {
     norm(a) == norm(b)
 }
 
-/// A recording loaded in memory.
-#[derive(Debug, Clone)]
+/// A recording: an MCAP file (held in memory), or a rosbag2 bag of `.db3` (SQLite, read from
+/// disk as its messages are asked for) or `.mcap` files.
+#[derive(Debug)]
 pub struct Recording {
-    bytes: Vec<u8>,
+    pub(crate) source: Source,
+}
+
+#[derive(Debug)]
+pub(crate) enum Source {
+    /// One or more MCAP files (a split bag), in recording order.
+    Mcap(Vec<Vec<u8>>),
+    /// One or more rosbag2 SQLite files, in recording order.
+    Sqlite(Vec<Db3>),
+    /// A recording with messages of one more topic merged in by time (see
+    /// [`Recording::with_still_odometry`]).
+    Overlay { base: Box<Recording>, topic: Arc<Topic>, messages: Vec<(u64, Vec<u8>)> },
 }
 
 impl Recording {
-    /// Reads an MCAP file.
+    /// Opens a recording: an MCAP file, a rosbag2 `.db3` file, or a rosbag2 bag directory (or
+    /// its `metadata.yaml`) of `.db3` or `.mcap` files. The format is told by the file's
+    /// first bytes, not its name.
     pub fn open(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
-        let bytes = std::fs::read(path).map_err(|e| IoError::file(path, e))?;
-        Self::from_bytes(bytes)
+        if path.is_dir() {
+            return Self::open_bag(path);
+        }
+        if path.file_name().is_some_and(|n| n == "metadata.yaml") {
+            return Self::open_bag(path.parent().unwrap_or(Path::new(".")));
+        }
+        let mut head = [0u8; 16];
+        let n = File::open(path).and_then(|mut f| read_up_to(&mut f, &mut head)).map_err(|e| IoError::file(path, e))?;
+        if head[..n].starts_with(mcap::MAGIC) {
+            let bytes = std::fs::read(path).map_err(|e| IoError::file(path, e))?;
+            return Self::from_bytes(bytes);
+        }
+        if &head[..n] == SQLITE_MAGIC {
+            return Ok(Self { source: Source::Sqlite(vec![Db3::open(path)?]) });
+        }
+        Err(IoError::Recording {
+            path: path.display().to_string(),
+            reason: "neither an MCAP file, a rosbag2 SQLite (.db3) file nor a rosbag2 bag directory".into(),
+        })
+    }
+
+    fn open_bag(dir: &Path) -> Result<Self> {
+        let (storage, files) = crate::bag::files_of(dir)?;
+        let source = match storage {
+            Storage::Sqlite => Source::Sqlite(files.iter().map(|f| Db3::open(f)).collect::<Result<_>>()?),
+            Storage::Mcap => Source::Mcap(
+                files
+                    .iter()
+                    .map(|f| {
+                        let bytes = std::fs::read(f).map_err(|e| IoError::file(f, e))?;
+                        check_mcap(&bytes)?;
+                        Ok(bytes)
+                    })
+                    .collect::<Result<_>>()?,
+            ),
+        };
+        Ok(Self { source })
     }
 
     /// A recording from the bytes of an MCAP file (checks the magic).
     pub fn from_bytes(bytes: Vec<u8>) -> Result<Self> {
-        if !bytes.starts_with(mcap::MAGIC) {
-            return Err(IoError::Mcap(mcap::McapError::BadMagic));
+        check_mcap(&bytes)?;
+        Ok(Self { source: Source::Mcap(vec![bytes]) })
+    }
+
+    /// The storage format: `mcap` or `sqlite3` (rosbag2's names).
+    pub fn storage(&self) -> &'static str {
+        match &self.source {
+            Source::Mcap(_) => "mcap",
+            Source::Sqlite(_) => "sqlite3",
+            Source::Overlay { base, .. } => base.storage(),
         }
-        check_chunk_sizes(&bytes)?;
-        Ok(Self { bytes })
     }
 
     /// The channels, from the summary section when the file has one, else by scanning the
     /// messages (a recording cut short by a crash has no summary: its channels are those seen
-    /// before the cut).
+    /// before the cut). The channels of a split bag are merged by topic and type.
     pub fn channels(&self) -> Result<Vec<ChannelInfo>> {
-        let mut out: BTreeMap<u16, ChannelInfo> = BTreeMap::new();
-        let info = |c: &mcap::Channel<'_>| ChannelInfo {
-            topic: c.topic.clone(),
-            schema_name: c.schema.as_ref().map_or(String::new(), |s| s.name.clone()),
-            message_encoding: c.message_encoding.clone(),
-            message_count: 0,
+        let per_file: Vec<Vec<ChannelInfo>> = match &self.source {
+            Source::Mcap(files) => files.iter().map(|b| Ok(mcap_channels(b))).collect::<Result<_>>()?,
+            Source::Sqlite(files) => files.iter().map(Db3::channels).collect::<Result<_>>()?,
+            Source::Overlay { base, topic, messages } => vec![
+                base.channels()?,
+                vec![ChannelInfo {
+                    topic: topic.topic.clone(),
+                    schema_name: topic.schema_name.clone(),
+                    message_encoding: topic.message_encoding.clone(),
+                    message_count: messages.len() as u64,
+                }],
+            ],
         };
-        if let Ok(Some(s)) = mcap::Summary::read(&self.bytes)
-            && let Some(stats) = &s.stats
-        {
-            for (id, c) in &s.channels {
-                let mut i = info(c);
-                i.message_count = stats.channel_message_counts.get(id).copied().unwrap_or(0);
-                out.insert(*id, i);
+        let mut out: Vec<ChannelInfo> = Vec::new();
+        for c in per_file.into_iter().flatten() {
+            match out.iter_mut().find(|o| o.topic == c.topic && o.schema_name == c.schema_name) {
+                Some(o) => o.message_count += c.message_count,
+                None => out.push(c),
             }
-            return Ok(out.into_values().collect());
         }
-        for m in crate::stream::BoundedMessageStream::new(&self.bytes) {
-            let Ok(m) = m else { break };
-            out.entry(m.channel.id).or_insert_with(|| info(&m.channel)).message_count += 1;
-        }
-        Ok(out.into_values().collect())
+        Ok(out)
     }
 
-    /// Every message in file order (chunk order, which `ros2 bag` writes by log time).
-    pub fn messages(&self) -> Result<impl Iterator<Item = Result<RawMessage<'_>>> + '_> {
-        Ok(crate::stream::BoundedMessageStream::new(&self.bytes).map(|m| {
-            let m = m?;
-            Ok(RawMessage {
-                channel: m.channel,
-                log_time: m.log_time,
-                publish_time: m.publish_time,
-                data: m.data,
-                _recording: std::marker::PhantomData,
-            })
-        }))
+    /// Every message in recording order: MCAP chunk order (which `ros2 bag` writes by log
+    /// time), rosbag2 SQLite timestamp order; the files of a split bag one after the other.
+    pub fn messages(&self) -> Result<Box<dyn Iterator<Item = Result<RawMessage<'_>>> + '_>> {
+        Ok(match &self.source {
+            Source::Mcap(files) => Box::new(files.iter().flat_map(|bytes| {
+                crate::stream::BoundedMessageStream::new(bytes).map(|m| {
+                    let m = m?;
+                    Ok(RawMessage {
+                        channel: Channel::Mcap(m.channel),
+                        log_time: m.log_time,
+                        publish_time: m.publish_time,
+                        data: m.data,
+                        _recording: std::marker::PhantomData,
+                    })
+                })
+            })),
+            Source::Sqlite(files) => {
+                let streams = files.iter().map(Db3::messages).collect::<Result<Vec<_>>>()?;
+                Box::new(streams.into_iter().flatten().map(|m| {
+                    let (topic, time, data) = m?;
+                    Ok(RawMessage {
+                        channel: Channel::Topic(topic),
+                        log_time: time,
+                        publish_time: time,
+                        data,
+                        _recording: std::marker::PhantomData,
+                    })
+                }))
+            }
+            Source::Overlay { base, topic, messages } => {
+                let extra = messages.iter().map(|(t, data)| RawMessage {
+                    channel: Channel::Topic(topic.clone()),
+                    log_time: *t,
+                    publish_time: *t,
+                    data: data.clone(),
+                    _recording: std::marker::PhantomData,
+                });
+                Box::new(crate::still::merge_by_time(base.messages()?, extra))
+            }
+        })
     }
 
     /// Every message of one topic, decoded as `M`, with its log time (ns).
@@ -166,6 +280,50 @@ impl Recording {
         }
         Ok(out)
     }
+}
+
+/// Reads as many bytes as fit in `buf` (fewer at the end of the file).
+fn read_up_to(f: &mut File, buf: &mut [u8]) -> std::io::Result<usize> {
+    let mut n = 0;
+    while n < buf.len() {
+        match f.read(&mut buf[n..])? {
+            0 => break,
+            k => n += k,
+        }
+    }
+    Ok(n)
+}
+
+fn check_mcap(bytes: &[u8]) -> Result<()> {
+    if !bytes.starts_with(mcap::MAGIC) {
+        return Err(IoError::Mcap(mcap::McapError::BadMagic));
+    }
+    check_chunk_sizes(bytes)
+}
+
+fn mcap_channels(bytes: &[u8]) -> Vec<ChannelInfo> {
+    let mut out: BTreeMap<u16, ChannelInfo> = BTreeMap::new();
+    let info = |c: &mcap::Channel<'_>| ChannelInfo {
+        topic: c.topic.clone(),
+        schema_name: c.schema.as_ref().map_or(String::new(), |s| s.name.clone()),
+        message_encoding: c.message_encoding.clone(),
+        message_count: 0,
+    };
+    if let Ok(Some(s)) = mcap::Summary::read(bytes)
+        && let Some(stats) = &s.stats
+    {
+        for (id, c) in &s.channels {
+            let mut i = info(c);
+            i.message_count = stats.channel_message_counts.get(id).copied().unwrap_or(0);
+            out.insert(*id, i);
+        }
+        return out.into_values().collect();
+    }
+    for m in crate::stream::BoundedMessageStream::new(bytes) {
+        let Ok(m) = m else { break };
+        out.entry(m.channel.id).or_insert_with(|| info(&m.channel)).message_count += 1;
+    }
+    out.into_values().collect()
 }
 
 /// The largest uncompressed chunk accepted whatever its compressed size, bytes.

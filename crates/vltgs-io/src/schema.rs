@@ -56,6 +56,8 @@ pub fn definition_of(type_name: &str) -> Option<&'static str> {
         MeshFile,
         Marker,
         MarkerArray,
+        VelodynePacket,
+        VelodyneScan,
     );
     None
 }

@@ -1,13 +1,14 @@
 //! Which topic carries which sensor, with the Husky defaults and a fallback by message type.
 
-use crate::msg::{CompressedImage, Image, NavSatFix, Odometry, PointCloud2, Twist, TwistStamped};
+use crate::msg::{CompressedImage, Image, NavSatFix, Odometry, PointCloud2, Twist, TwistStamped, VelodyneScan};
 use crate::recording::{ChannelInfo, same_type};
 use crate::{IoError, Result, RosMessage};
 
 /// Topic names of the sensors vltgs reads and the command it writes.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct TopicMap {
-    /// `sensor_msgs/PointCloud2` of the 3-D LiDAR.
+    /// `sensor_msgs/PointCloud2` of the 3-D LiDAR, or its raw `velodyne_msgs/VelodyneScan`
+    /// packets (decoded by [`crate::velodyne`]).
     pub lidar: String,
     /// `sensor_msgs/CompressedImage` or `sensor_msgs/Image` of the front camera.
     pub camera: String,
@@ -69,13 +70,20 @@ impl TopicMap {
 
     /// Finds each role's channel in a recording: the exact topic, else a topic ending with it
     /// (a namespaced recording), else the only channel of the role's message type. The LiDAR
-    /// is required; the other roles are `None` when nothing matches.
+    /// is required: a PointCloud2 channel, else a VelodyneScan one (a recording of raw packets,
+    /// e.g. `/velodyne_packets`); the other roles are `None` when nothing matches.
     pub fn resolve(&self, channels: &[ChannelInfo]) -> Result<ResolvedTopics> {
-        let lidar = pick(channels, &self.lidar, &[PointCloud2::TYPE_NAME]).ok_or_else(|| IoError::WrongType {
-            topic: self.lidar.clone(),
-            expected: "a sensor_msgs/msg/PointCloud2 channel".into(),
-            found: channels.iter().map(|c| format!("{} ({})", c.topic, c.schema_name)).collect::<Vec<_>>().join(", "),
-        })?;
+        let lidar = pick(channels, &self.lidar, &[PointCloud2::TYPE_NAME])
+            .or_else(|| pick(channels, &self.lidar, &[VelodyneScan::TYPE_NAME]))
+            .ok_or_else(|| IoError::WrongType {
+                topic: self.lidar.clone(),
+                expected: "a sensor_msgs/msg/PointCloud2 or velodyne_msgs/msg/VelodyneScan channel".into(),
+                found: channels
+                    .iter()
+                    .map(|c| format!("{} ({})", c.topic, c.schema_name))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            })?;
         Ok(ResolvedTopics {
             lidar,
             camera: pick(channels, &self.camera, &[CompressedImage::TYPE_NAME, Image::TYPE_NAME]),
@@ -143,6 +151,11 @@ mod tests {
         // a topic of the wrong type is not taken
         let wrong = vec![ch("/velodyne_points", "sensor_msgs/msg/LaserScan")];
         assert!(TopicMap::husky().resolve(&wrong).is_err());
+        // raw packets serve when there is no cloud, and a cloud wins over them
+        let packets = vec![ch("/sensing/lidar/front/velodyne_packets", "velodyne_msgs/msg/VelodyneScan")];
+        assert_eq!(TopicMap::husky().resolve(&packets).unwrap().lidar, "/sensing/lidar/front/velodyne_packets");
+        let both = [packets, vec![ch("/points_raw", "sensor_msgs/msg/PointCloud2")]].concat();
+        assert_eq!(TopicMap::husky().resolve(&both).unwrap().lidar, "/points_raw");
     }
 
     #[test]

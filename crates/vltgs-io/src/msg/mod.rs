@@ -7,6 +7,7 @@
 mod geometry;
 mod nav;
 mod sensor;
+mod velodyne;
 mod viz;
 
 pub use geometry::{
@@ -17,6 +18,7 @@ pub use nav::{Odometry, Path};
 pub use sensor::{
     CameraInfo, CompressedImage, Image, NavSatFix, NavSatStatus, PointCloud2, PointField, RegionOfInterest,
 };
+pub use velodyne::{VelodynePacket, VelodyneScan};
 pub use viz::{ColorRGBA, Marker, MarkerArray, MeshFile, UVCoordinate};
 
 use serde::{Deserialize, Serialize};
