@@ -72,3 +72,35 @@ fn drive_reports_failures_distance_and_time() {
     let o = vltgs(&["drive", "--scenario", "moon"]);
     assert!(!o.status.success());
 }
+
+/// A rosbag2 SQLite bag of raw VLP-16 packets (TIER IV nebula's test bag in
+/// `../shared/realdata/`, skipped when absent): it has no odometry, which `plan` names, and runs
+/// with `--assume-still`; a VLP-32C bag's 32 rings do not fit the 16-row range image, which
+/// `plan` says before the loop.
+#[test]
+fn plan_reads_rosbag2_sqlite_packet_bags() {
+    let data = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/realdata/tier4_nebula");
+    if !data.exists() {
+        println!("skipping: {} not found (real data is optional)", data.display());
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    let vlp16 = data.join("vlp16/1673400471837873222");
+    let vlp16 = vlp16.to_str().unwrap();
+    let o = vltgs(&["plan", "--bag", vlp16, "--goal", "10,0", "--out", out]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && stderr.contains("no odometry channel") && stderr.contains("--assume-still"),
+        "{stderr}"
+    );
+    let o = vltgs(&["plan", "--bag", vlp16, "--assume-still", "--goal", "10,0", "--out", out]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&o.stderr));
+    assert!(stdout.contains("(sqlite3): LiDAR /velodyne_packets") && stdout.contains("2 frames"), "{stdout}");
+    assert!(stdout.contains("1 decisions"), "{stdout}");
+    let vlp32 = data.join("vlp32/1713492677464078412");
+    let o = vltgs(&["plan", "--bag", vlp32.to_str().unwrap(), "--assume-still", "--goal", "10,0", "--out", out]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && stderr.contains("ring") && stderr.contains("16 rows"), "{stderr}");
+}

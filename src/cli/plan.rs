@@ -6,11 +6,11 @@ use std::time::Duration;
 
 use anyhow::{Context, Result, bail};
 use vltgs_core::{GeoFix, Point2};
-use vltgs_cvae::Generator;
+use vltgs_cvae::{Generator, RangeImage};
 use vltgs_husky::log::DecisionLog;
 use vltgs_husky::{Controller, Goal, GoalResolver, LoopConfig, Perception, ReplayRobot, build_selector, run_realtime};
-use vltgs_io::Recording;
 use vltgs_io::msg::NavSatFix;
+use vltgs_io::{Recording, STILL_ODOMETRY_TOPIC};
 use vltgs_vlm::PromptTemplate;
 
 use super::demo::{VlmArgs, load_profile};
@@ -22,9 +22,10 @@ every LiDAR frame and the selector re-prompts as soon as it answers. Without --g
 the goal is the recording's /goal/fix (the fixtures and `vltgs sim` write one). A metric goal is\n\
 in the recording's odometry frame. The decision log (<out>/decisions.mcap) opens in Foxglove.")]
 pub struct PlanArgs {
-    /// The input recording (MCAP).
-    #[arg(long)]
-    mcap: PathBuf,
+    /// The input recording: an MCAP file, a rosbag2 bag directory (of .db3 or .mcap files) or
+    /// a .db3 file. The LiDAR topic may carry PointCloud2 or raw VelodyneScan packets.
+    #[arg(long = "bag", visible_alias = "mcap")]
+    bag: PathBuf,
     /// Goal in the odometry frame, metres, as X,Y.
     #[arg(long, value_parser = parse_pair, allow_hyphen_values = true, conflicts_with = "goal_gps")]
     goal: Option<(f64, f64)>,
@@ -34,11 +35,20 @@ pub struct PlanArgs {
     /// Output directory.
     #[arg(long)]
     out: PathBuf,
+    /// For a recording without odometry (e.g. a LiDAR-only bag): take the robot as standing
+    /// still at the origin (zero velocity history), on a synthetic 50 Hz odometry topic.
+    #[arg(long)]
+    assume_still: bool,
     /// A robot profile TOML (default: the Husky).
     #[arg(long)]
     profile: Option<PathBuf>,
     #[command(flatten)]
     vlm: VlmArgs,
+}
+
+fn channel_list(rec: &Recording) -> Result<String> {
+    let list: Vec<String> = rec.channels()?.iter().map(|c| format!("{} ({})", c.topic, c.schema_name)).collect();
+    Ok(if list.is_empty() { "no channel".into() } else { list.join(", ") })
 }
 
 fn parse_pair(s: &str) -> Result<(f64, f64), String> {
@@ -56,7 +66,37 @@ fn parse_pair(s: &str) -> Result<(f64, f64), String> {
 pub fn run(args: &PlanArgs) -> Result<()> {
     let mut profile = load_profile(args.profile.as_ref())?;
     args.vlm.apply(&mut profile)?;
-    let rec = Recording::open(&args.mcap).with_context(|| format!("cannot open {}", args.mcap.display()))?;
+    let mut rec = Recording::open(&args.bag).with_context(|| format!("cannot open {}", args.bag.display()))?;
+    let mut topics = profile.topic_map();
+    let mut resolved = topics.resolve(&rec.channels()?).with_context(|| format!("{}: no LiDAR", args.bag.display()))?;
+    if args.assume_still {
+        if let Some(odometry) = &resolved.odometry {
+            bail!("--assume-still: the recording has odometry ({odometry}); leave the option out");
+        }
+        rec = rec.with_still_odometry(50.0)?;
+        topics.odometry = STILL_ODOMETRY_TOPIC.into();
+        resolved = topics.resolve(&rec.channels()?)?;
+    }
+    // the generator needs each frame's last 10 body velocities: say so before the loop fails on
+    // the first frame
+    let Some(odometry) = &resolved.odometry else {
+        bail!(
+            "{}: no odometry channel (nav_msgs/msg/Odometry, the profile names {}): the trajectory generator \
+             needs the last 10 body velocities of each LiDAR frame; the recording has {}. \
+             --assume-still takes the robot as standing still",
+            args.bag.display(),
+            topics.odometry,
+            channel_list(&rec)?
+        );
+    };
+    println!(
+        "{} ({}): LiDAR {}, odometry {odometry}, camera {}, GPS {}",
+        args.bag.display(),
+        rec.storage(),
+        resolved.lidar,
+        resolved.camera.as_deref().unwrap_or("none (frames are decided without the selector)"),
+        resolved.gps.as_deref().unwrap_or("none"),
+    );
     let goal = match (args.goal, args.goal_gps) {
         (Some((x, y)), _) => Goal::Odom(Point2::new(x, y)),
         (None, Some((lat, lon))) => Goal::Gps(GeoFix::new(lat, lon, 0.0).context("--goal-gps")?),
@@ -68,20 +108,31 @@ pub fn run(args: &PlanArgs) -> Result<()> {
             }
         }
     };
-    let topics = profile.topic_map();
-    let replay = ReplayRobot::from_recording(&rec, &topics, &args.mcap.display().to_string())?.with_linger(0.5);
+    let replay = ReplayRobot::from_recording(&rec, &topics, &args.bag.display().to_string())?.with_linger(0.5);
     let frames = replay.frames().len();
+    let generator = Arc::new(Generator::embedded().context("cannot load the embedded trajectory generator")?);
+    // the loop logs a frame it cannot use and goes on: a LiDAR the network's range image cannot
+    // take (e.g. 32 rings for its 16 rows) would end in no decision at all, so check one first
+    if let Some(first) = replay.frames().first() {
+        let scans: Vec<_> = first.scans.iter().map(|s| s.as_ref().clone()).collect();
+        RangeImage::from_scans(&scans, generator.range_image_config()).with_context(|| {
+            format!(
+                "{}: the LiDAR frame at {:.3} s does not fit the generator's range image",
+                args.bag.display(),
+                first.stamp_s
+            )
+        })?;
+    }
     let span = replay.frames().last().map_or(0.0, |f| f.stamp_s);
     std::fs::create_dir_all(&args.out).with_context(|| format!("cannot create {}", args.out.display()))?;
     let log_path = args.out.join("decisions.mcap");
     let mut log = DecisionLog::create(&log_path, replay.start_ns(), &topics.command, profile.topics.command_stamped)?;
     let selector = build_selector(&profile.selector)?;
-    let generator = Arc::new(Generator::embedded().context("cannot load the embedded trajectory generator")?);
     let perception = Perception::new(generator, &profile, PromptTemplate::default())?;
     let mut controller = Controller::new(&profile)?;
     let config =
         LoopConfig::from_profile(&profile, Duration::from_secs_f64(span + 2.0 * profile.selector.deadline_s + 5.0));
-    println!("{}: {frames} frames over {span:.1} s, selector {}", args.mcap.display(), selector.name());
+    println!("{}: {frames} frames over {span:.1} s, selector {}", args.bag.display(), selector.name());
     let mut replay = replay;
     let report =
         run_realtime(&mut replay, perception, selector, GoalResolver::new(goal), &mut controller, &config, &mut log)?;

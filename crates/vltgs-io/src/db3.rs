@@ -128,3 +128,74 @@ impl Db3 {
         }))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::msg::{Header, Odometry};
+    use crate::{Recording, RosMessage, cdr};
+    use vltgs_core::{Pose2, Twist2};
+
+    /// A rosbag2-shaped SQLite file (the schema `ros2 bag record` writes on Humble) with
+    /// messages inserted out of time order.
+    fn bag(path: &Path, rows: &[(i64, i64)]) {
+        let c = Connection::open(path).unwrap();
+        c.execute_batch(
+            "CREATE TABLE schema(schema_version INTEGER PRIMARY KEY, ros_distro TEXT NOT NULL);
+             CREATE TABLE topics(id INTEGER PRIMARY KEY, name TEXT NOT NULL, type TEXT NOT NULL,
+                 serialization_format TEXT NOT NULL, offered_qos_profiles TEXT NOT NULL);
+             CREATE TABLE messages(id INTEGER PRIMARY KEY, topic_id INTEGER NOT NULL,
+                 timestamp INTEGER NOT NULL, data BLOB NOT NULL);
+             INSERT INTO topics VALUES (1, '/odom', 'nav_msgs/msg/Odometry', 'cdr', '');",
+        )
+        .unwrap();
+        for &(topic, t) in rows {
+            let odom = Odometry::from_planar(
+                Header::new(t as u64, "odom"),
+                "base_link",
+                &Pose2::new(t as f64, 0.0, 0.0),
+                &Twist2::ZERO,
+            );
+            c.execute(
+                "INSERT INTO messages (topic_id, timestamp, data) VALUES (?1, ?2, ?3)",
+                rusqlite::params![topic, t, cdr::encode(&odom).unwrap()],
+            )
+            .unwrap();
+        }
+    }
+
+    #[test]
+    fn messages_stream_in_timestamp_order_with_counts() {
+        let dir = tempfile::tempdir().unwrap();
+        bag(&dir.path().join("b_0.db3"), &[(1, 30), (1, 10), (1, 20)]);
+        // a directory without metadata.yaml: its .db3 files
+        let rec = Recording::open(dir.path()).unwrap();
+        let ch = rec.channels().unwrap();
+        assert_eq!(
+            (ch[0].topic.as_str(), ch[0].schema_name.as_str(), ch[0].message_count),
+            ("/odom", Odometry::TYPE_NAME, 3)
+        );
+        let odoms = rec.read_topic::<Odometry>("/odom").unwrap();
+        assert_eq!(
+            odoms.iter().map(|(t, o)| (*t, o.pose.pose.position.x)).collect::<Vec<_>>(),
+            [(10, 10.0), (20, 20.0), (30, 30.0)]
+        );
+        assert_eq!(rec.time_span().unwrap(), Some((10, 30)));
+    }
+
+    #[test]
+    fn broken_and_foreign_files_are_named_errors() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("bad.db3");
+        bag(&path, &[(1, 1), (7, 2)]);
+        let rec = Recording::open(&path).unwrap();
+        let err = rec.messages().unwrap().find_map(Result::err).unwrap().to_string();
+        assert!(err.contains("bad.db3") && err.contains("topic id 7"), "{err}");
+        let other = dir.path().join("other.sqlite");
+        Connection::open(&other).unwrap().execute_batch("CREATE TABLE t(x INTEGER);").unwrap();
+        let err = Recording::open(&other).unwrap_err().to_string();
+        assert!(err.contains("other.sqlite") && err.contains("`messages`"), "{err}");
+        std::fs::write(dir.path().join("junk.db3"), b"hello").unwrap();
+        assert!(Recording::open(dir.path().join("junk.db3")).unwrap_err().to_string().contains("neither"));
+    }
+}
