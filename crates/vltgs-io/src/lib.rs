@@ -47,6 +47,9 @@
 //!   from `velodyne_msgs/msg/VelodyneScan` messages ([`msg::VelodyneScan::to_cloud`]; a
 //!   recording whose LiDAR topic carries them gives frames like a PointCloud2 one) and from
 //!   libpcap/pcapng captures ([`velodyne::read_pcap`], [`velodyne::split_revolutions`]).
+//! - [`Recording::with_still_odometry`]: for a recording without odometry (a LiDAR-only bag),
+//!   an explicit "standing still" odometry on its own topic ([`STILL_ODOMETRY_TOPIC`]), so the
+//!   generator's velocity history is an assumption that shows, not an invention.
 //! - [`TopicMap`] and [`Synchroniser`] (sans-io) / [`Recording::frames`]: recordings as
 //!   [`Frame`]s of 3 scans, the nearest image, the last 10 velocities and the latest fix.
 //! - [`pcd`] and [`kitti`]: point-cloud files.

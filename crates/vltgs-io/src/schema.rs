@@ -166,6 +166,7 @@ mod tests {
             (NavSatFix::TYPE_NAME, schema_text::<NavSatFix>()),
             (Path::TYPE_NAME, schema_text::<Path>()),
             (TwistStamped::TYPE_NAME, schema_text::<TwistStamped>()),
+            (VelodyneScan::TYPE_NAME, schema_text::<VelodyneScan>()),
         ] {
             let mut sections = vec![(short_name(name), String::new())];
             for line in s.lines() {
