@@ -217,14 +217,18 @@ fn the_set_regenerates_and_matches_the_shipped_fixture() {
     for (x, y) in fa.iter().zip(&fb) {
         assert_eq!(std::fs::read(x).unwrap(), std::fs::read(y).unwrap(), "{} differs between two runs", x.display());
     }
-    // The shipped fixture is this set (floats to 1e-6: another CPU may round the network differently).
+    // The shipped fixture is this set. The network computes in f32, and another CPU (other SIMD
+    // widths in the matrix kernels) rounds it differently: a waypoint 10 m out moves by an f32
+    // ulp or two (~1e-6 m; 1.3e-6 m in Fréchet measured between an Intel and an AMD host), so
+    // distances compare to 1e-4 m. Traversability, the selector's best answers and the candidate
+    // counts must match exactly.
     let (fresh, shipped) = (read_frames(a.path()), read_frames(&fixture_set()));
     assert_eq!(fresh.len(), shipped.len());
     for (x, y) in fresh.iter().zip(&shipped) {
         assert_eq!((&x.id, &x.best, x.matters, x.candidates.len()), (&y.id, &y.best, y.matters, y.candidates.len()));
         for (p, q) in x.candidates.iter().zip(&y.candidates) {
             assert!(
-                (p.traversability - q.traversability).abs() < 1e-6 && (p.frechet_m - q.frechet_m).abs() < 1e-6,
+                (p.traversability - q.traversability).abs() < 1e-9 && (p.frechet_m - q.frechet_m).abs() < 1e-4,
                 "{}",
                 x.id
             );
