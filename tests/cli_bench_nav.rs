@@ -10,7 +10,7 @@ fn vltgs() -> Command {
 fn bench_nav_writes_results_table_and_figures() {
     let dir = tempfile::tempdir().unwrap();
     let out = vltgs()
-        .args(["bench-nav", "--frames", "1", "--reps", "1", "--first-seed", "7", "--quiet", "--out"])
+        .args(["bench-nav", "--frames", "1", "--scenes", "1", "--first-seed", "7", "--quiet", "--out"])
         .arg(dir.path())
         .output()
         .unwrap();
@@ -18,15 +18,18 @@ fn bench_nav_writes_results_table_and_figures() {
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("results.json")).unwrap()).unwrap();
     assert_eq!(json["seeds"], serde_json::json!([7]));
-    assert_eq!(json["selector"], "oracle");
+    // the default selector is the heuristic; the oracle is only a labelled ceiling row
+    assert_eq!(json["selector"], "heuristic");
+    assert_eq!(json["reps"], 1);
     let cells = json["cells"].as_array().unwrap();
-    // MTG, PIVOT, CoNVOI, VL-TGS and the heuristic selector-ablation row, on four scenarios
-    assert_eq!(cells.len(), 5 * 4);
+    // MTG, PIVOT, CoNVOI, VL-TGS, the constant fan and the oracle selector-ablation row, on four scenarios
+    assert_eq!(cells.len(), 6 * 4);
     for c in cells {
-        assert_eq!(c["n"].as_u64().unwrap() + c["failures"].as_u64().unwrap(), 1);
+        assert_eq!(c["answered"].as_u64().unwrap() + c["failures"].as_u64().unwrap(), 1);
     }
     let table = std::fs::read_to_string(dir.path().join("table.md")).unwrap();
-    assert!(table.contains("| Fréchet distance (m) ↓ | VL-TGS | I+L |"), "{table}");
+    assert!(table.contains("| Fréchet distance (m) ↓ | VL-TGS (heuristic) | I+L |"), "{table}");
+    assert!(table.contains("| Traversability (%) ↑ | VL-TGS (oracle) | I+L |"), "{table}");
     for s in ["flower_bed", "curb", "crosswalk", "corner"] {
         let img = image::open(dir.path().join(format!("figure_{s}.png"))).unwrap();
         assert!(img.width() > 1000);

@@ -7,20 +7,21 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use vltgs_eval::{
-    BenchConfig, Protocol, SelectorKind, VlmSetup, markdown_table, paper_methods, render_figure, run_benchmark,
+    BenchConfig, OdometryModel, Protocol, SelectorKind, VlmSetup, markdown_table, paper_methods, render_figure,
+    run_benchmark,
 };
 use vltgs_sim::{ScenarioKind, WorldConfig};
 use vltgs_vlm::{HttpOptions, HttpSelector, ParseMode, PromptTemplate, ProviderConfig, ProviderKind, RetryPolicy};
 
 /// Arguments of `vltgs bench-nav`.
 #[derive(Debug, clap::Args)]
-#[command(
-    after_help = "Writes DIR/results.json (per method and scenario: n, mean and std of both metrics, and every\n\
-per-frame record), DIR/table.md (laid out like the paper's Table I, with improvements and both\n\
-ablations) and DIR/figure_<scenario>.png (every method's path on the top-down map and the camera\n\
-image, and the VL-TGS overlay). A repetition is a scene seed (seeds must stay below 1,000,000, the\n\
-training split); a frame is a pose along the scene's reference path. docs/BENCHMARK.md explains."
-)]
+#[command(after_help = "Writes DIR/results.json (per method and scenario: frames, failures by cause, fallbacks, the\n\
+means over all frames (a failure counted as stopping) and over the answered ones, and every\n\
+per-frame record), DIR/table.md (laid out like the paper's Table I, then failures, candidates in\n\
+view, candidate ceilings, improvements between rows with the same selector, and both ablations)\n\
+and DIR/figure_<scenario>.png. Every row names its selector; oracle rows read the ground truth and\n\
+are ceilings. A scene is a seed (below 1,000,000, the training split); a frame is a pose along the\n\
+scene's reference path; a repetition asks every method again. docs/BENCHMARK.md explains.")]
 pub struct BenchNavArgs {
     /// Output directory (created).
     #[arg(long)]
@@ -30,13 +31,21 @@ pub struct BenchNavArgs {
     frames: usize,
     /// Scenes (seeds) per scenario.
     #[arg(long, default_value_t = 5)]
+    scenes: usize,
+    /// Repetitions: how often every method is asked on each frame (a VLM at temperature > 0
+    /// answers differently; random generators draw anew).
+    #[arg(long, default_value_t = 1)]
     reps: usize,
-    /// Seed of the first repetition (repetition r uses first-seed + r).
+    /// Seed of the first scene (scene r uses first-seed + r).
     #[arg(long, default_value_t = 1)]
     first_seed: u64,
-    /// Selector of the PIVOT, CoNVOI and VL-TGS rows: oracle, heuristic or vlm (vlm needs --vlm-base-url).
-    #[arg(long, default_value = "oracle")]
+    /// Selector of the PIVOT, CoNVOI, VL-TGS and ablation rows: heuristic, oracle (the
+    /// ground-truth ceiling) or vlm (needs --vlm-base-url).
+    #[arg(long, default_value = "heuristic")]
     selector: SelectorKind,
+    /// Pool with the simulator's exact poses instead of the default noisy wheel/IMU odometry.
+    #[arg(long)]
+    exact_odometry: bool,
     /// PIVOT's selection rounds (1: the paper's ablation without iterative refit; 3: PIVOT's refit).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=10))]
     pivot_rounds: u32,
@@ -49,7 +58,7 @@ pub struct BenchNavArgs {
     /// A CVAE weight file (default: the embedded weights, `Generator::embedded()`).
     #[arg(long)]
     weights: Option<PathBuf>,
-    /// A VLM's base URL (e.g. http://localhost:8000/v1): adds a `VL-TGS / vlm` row, and lets --selector vlm run.
+    /// A VLM's base URL (e.g. http://localhost:8000/v1): adds a `VL-TGS (vlm: MODEL)` row, and lets --selector vlm run.
     #[arg(long)]
     vlm_base_url: Option<String>,
     /// The VLM's API protocol.
@@ -118,8 +127,10 @@ pub fn run(args: &BenchNavArgs) -> Result<()> {
     let protocol = Protocol {
         scenarios: scenarios(&args.scenarios)?,
         frames: args.frames,
-        repetitions: args.reps,
+        scenes: args.scenes,
+        reps: args.reps,
         first_seed: args.first_seed,
+        odometry: if args.exact_odometry { OdometryModel::Exact } else { OdometryModel::default() },
         ..Protocol::default()
     };
     protocol.validate()?;
@@ -130,15 +141,17 @@ pub fn run(args: &BenchNavArgs) -> Result<()> {
         ),
         None => (vltgs_cvae::Generator::embedded().context("the embedded CVAE weights")?, "embedded".to_string()),
     };
+    let vlm_model = vlm.as_ref().map(|_| args.vlm_model.clone());
     let config = BenchConfig {
-        methods: paper_methods(args.selector, args.pivot_rounds as usize, vlm.is_some()),
+        methods: paper_methods(args.selector, args.pivot_rounds as usize, vlm_model.as_deref()),
         protocol,
         selector: args.selector,
+        vlm_model,
         figure_frame: args.figure_frame,
         world: WorldConfig::default(),
     };
     std::fs::create_dir_all(&args.out).with_context(|| format!("cannot create {}", args.out.display()))?;
-    let total = config.protocol.scenarios.len() * config.protocol.repetitions * config.protocol.frames;
+    let total = config.protocol.scenarios.len() * config.protocol.scenes * config.protocol.frames;
     let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new(total as u64) };
     bar.set_style(
         ProgressStyle::with_template("{bar:30} {pos}/{len} frames  {elapsed_precise} ETA {eta_precise}")

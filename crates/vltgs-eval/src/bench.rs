@@ -1,4 +1,4 @@
-//! The harness: every method on every frame of every scene, in parallel, and the summaries.
+//! The harness: every method on every frame of every scene, in parallel.
 
 use std::collections::hash_map::DefaultHasher;
 use std::hash::{Hash, Hasher};
@@ -7,27 +7,34 @@ use std::sync::Arc;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
-use serde::Serialize;
 use vltgs_core::Path2;
 use vltgs_cvae::Generator;
+use vltgs_metrics::{Score, score_path, stopped_score};
 use vltgs_sim::{ScenarioKind, WorldConfig, generate};
 
 use crate::methods::{
-    CandidateGenerator, CandidateSet, ConvoiCells, CvaeOutputs, CvaePooled, CvaeSingle, RandomStraight,
+    CandidateGenerator, CandidateSet, ConstantFan, CvaeOutputs, CvaePooled, CvaeSingle, RandomStraight,
 };
-use crate::score::{Better, Score, Summary, improvement_percent, score_path};
-use crate::select::{Chosen, SelectorKind, VlmSetup, choose};
-use crate::{EvalError, EvalFrame, Protocol, scene_frames};
+use crate::select::{Chosen, GroundTruth, SelectorKind, VlmSetup, choose, offered};
+use crate::summary::{BenchReport, Failure, FrameRecord, summarise};
+use crate::{ConvoiCells, EvalError, EvalFrame, Protocol, scene_frames};
+
+/// How far along the reference a robot that stops is compared, metres ([`stopped_score`]):
+/// about the reach of the candidates (the CVAE's 8 m, PIVOT's 5-15 m).
+pub const STOP_HORIZON_M: f64 = 10.0;
 
 /// One method: a generator and a selector under a name.
 #[derive(Clone)]
 pub struct MethodSpec {
-    /// The row name (`MTG`, `VL-TGS`, ...).
+    /// The row name, naming its selector (`MTG (heuristic)`, `VL-TGS (oracle)`, ...).
     pub name: String,
     /// The candidate generator.
     pub generator: Arc<dyn CandidateGenerator>,
     /// The selector.
     pub selector: SelectorKind,
+    /// Offer the selector only the candidates in the camera's view, as the live loop does
+    /// ([`crate::offered`]); set for every generator whose Input has an image.
+    pub in_view: bool,
 }
 
 impl std::fmt::Debug for MethodSpec {
@@ -37,199 +44,88 @@ impl std::fmt::Debug for MethodSpec {
 }
 
 impl MethodSpec {
-    /// A method.
+    /// A method; candidates are offered in view when the generator's Input has an image.
     pub fn new(name: impl Into<String>, generator: impl CandidateGenerator + 'static, selector: SelectorKind) -> Self {
-        MethodSpec { name: name.into(), generator: Arc::new(generator), selector }
+        let in_view = generator.input().contains('I');
+        MethodSpec { name: name.into(), generator: Arc::new(generator), selector, in_view }
     }
 }
 
-/// Table I's rows (MTG, PIVOT, CoNVOI, VL-TGS, the last three with `selector`), then the
-/// ablation rows that are not among them: the generator ablation's one-round random generator
-/// with `selector` (when `pivot_rounds` > 1), and the selector ablation's VL-TGS generator with
-/// each of heuristic, oracle and (when `with_vlm`) the VLM.
-pub fn paper_methods(selector: SelectorKind, pivot_rounds: usize, with_vlm: bool) -> Vec<MethodSpec> {
+/// A row's name: the method and who chose, `"VL-TGS (oracle)"`.
+pub fn row_name(method: &str, selector_label: &str) -> String {
+    format!("{method} ({selector_label})")
+}
+
+/// Table I's rows — `MTG (heuristic)` and PIVOT, CoNVOI, VL-TGS with `selector` — then the
+/// generator ablation's rows with `selector` (the constant fan, and random lines when
+/// `pivot_rounds` > 1, else the PIVOT row is them), then the selector ablation's VL-TGS rows
+/// with each other selector (heuristic, oracle, and the VLM when `vlm_model` names one).
+pub fn paper_methods(selector: SelectorKind, pivot_rounds: usize, vlm_model: Option<&str>) -> Vec<MethodSpec> {
+    let s = selector.label(vlm_model);
     let mut m = vec![
-        MethodSpec::new("MTG", CvaeSingle, SelectorKind::Heuristic),
-        MethodSpec::new("PIVOT", RandomStraight { rounds: pivot_rounds.max(1), ..RandomStraight::default() }, selector),
-        MethodSpec::new("CoNVOI", ConvoiCells::default(), selector),
-        MethodSpec::new("VL-TGS", CvaePooled::default(), selector),
+        MethodSpec::new(row_name("MTG", "heuristic"), CvaeSingle, SelectorKind::Heuristic),
+        MethodSpec::new(
+            row_name("PIVOT", &s),
+            RandomStraight { rounds: pivot_rounds.max(1), ..RandomStraight::default() },
+            selector,
+        ),
+        MethodSpec::new(row_name("CoNVOI", &s), ConvoiCells::default(), selector),
+        MethodSpec::new(row_name("VL-TGS", &s), CvaePooled::default(), selector),
+        MethodSpec::new(row_name("constant fan", &s), ConstantFan::default(), selector),
     ];
     if pivot_rounds > 1 {
-        m.push(MethodSpec::new(ablation_random_name(selector), RandomStraight::default(), selector));
+        m.push(MethodSpec::new(row_name("random lines", &s), RandomStraight::default(), selector));
     }
-    let mut selectors = vec![SelectorKind::Heuristic, SelectorKind::Oracle];
-    if with_vlm {
-        selectors.push(SelectorKind::Vlm);
+    let mut others = vec![SelectorKind::Heuristic, SelectorKind::Oracle];
+    if vlm_model.is_some() {
+        others.push(SelectorKind::Vlm);
     }
-    for s in selectors.into_iter().filter(|&s| s != selector) {
-        m.push(MethodSpec::new(format!("VL-TGS / {}", s.as_str()), CvaePooled::default(), s));
+    for o in others.into_iter().filter(|&o| o != selector) {
+        m.push(MethodSpec::new(row_name("VL-TGS", &o.label(vlm_model)), CvaePooled::default(), o));
     }
     m
-}
-
-fn ablation_random_name(selector: SelectorKind) -> String {
-    format!("random / {}", selector.as_str())
-}
-
-/// The outcome of one method on one frame.
-#[derive(Debug, Clone, Serialize)]
-pub struct FrameRecord {
-    /// The method's name.
-    pub method: String,
-    /// The scenario.
-    pub scenario: &'static str,
-    /// The scene seed.
-    pub seed: u64,
-    /// The frame index.
-    pub frame: usize,
-    /// Candidates in the final round.
-    pub candidates: usize,
-    /// Its score, or `None` when the method failed on this frame.
-    pub score: Option<Score>,
-    /// The best semantic traversability among the final round's candidates (each scored as the
-    /// chosen path is), or `None` when the method failed: what a perfect selector could reach.
-    pub best_candidate_traversability: Option<f64>,
-    /// Why it failed.
-    pub error: Option<String>,
 }
 
 /// What a figure needs of one frame.
 #[derive(Debug, Clone)]
 pub struct FigureData {
-    /// The frame (rep 0, frame [`BenchConfig::figure_frame`]).
+    /// The frame (scene 0, repetition 0, frame [`BenchConfig::figure_frame`]).
     pub frame: EvalFrame,
     /// Each method's chosen path, in method order (`None` when it failed).
     pub chosen: Vec<(String, Option<Path2>)>,
-    /// The VL-TGS row's candidates and choice (the paper's bottom row), when present.
-    pub vltgs: Option<(CandidateSet, Option<usize>)>,
-}
-
-/// One table cell: a method on a scenario.
-#[derive(Debug, Clone, Serialize)]
-pub struct Cell {
-    /// The method.
-    pub method: String,
-    /// The scenario.
-    pub scenario: &'static str,
-    /// Frames scored.
-    pub n: usize,
-    /// Frames on which the method failed (not in the statistics).
-    pub failures: usize,
-    /// Traversability, percent.
-    pub traversability_pct: Summary,
-    /// Fréchet distance to the reference, metres.
-    pub frechet_m: Summary,
-    /// The arc length both paths were compared over, metres ([`crate::score_path`]).
-    pub compared_length_m: Summary,
-    /// Mean number of candidates offered to the selector.
-    pub candidates_mean: f64,
-    /// Share of the frames (failed ones count as misses) whose candidate set holds a path of at
-    /// least [`CANDIDATE_CEILING_TRAVERSABILITY`] semantic traversability.
-    pub good_candidate_share: f64,
-}
-
-/// The traversability a candidate must reach for [`Cell::good_candidate_share`] (0.95).
-pub const CANDIDATE_CEILING_TRAVERSABILITY: f64 = 0.95;
-
-/// The paper's improvement of one method over another (see [`improvement_percent`]).
-#[derive(Debug, Clone, Serialize)]
-pub struct Improvement {
-    /// The improved method.
-    pub ours: String,
-    /// The method compared against.
-    pub baseline: String,
-    /// Traversability improvement, percent.
-    pub traversability_pct: f64,
-    /// Fréchet-distance improvement, percent.
-    pub frechet_pct: f64,
-}
-
-/// A method as run.
-#[derive(Debug, Clone, Serialize)]
-pub struct MethodInfo {
-    /// Row name.
-    pub name: String,
-    /// Generator name.
-    pub generator: String,
-    /// Selector.
-    pub selector: SelectorKind,
-    /// Table I's Input column.
-    pub input: &'static str,
-}
-
-/// Everything a run measured.
-#[derive(Debug, Clone, Serialize)]
-pub struct BenchReport {
-    /// Scenario names, in order.
-    pub scenarios: Vec<&'static str>,
-    /// Frames per scene.
-    pub frames: usize,
-    /// Scenes per scenario and their seeds.
-    pub seeds: Vec<u64>,
-    /// The selector of the main rows.
-    pub selector: SelectorKind,
-    /// The methods, in row order.
-    pub methods: Vec<MethodInfo>,
-    /// One per method and scenario, method-major.
-    pub cells: Vec<Cell>,
-    /// VL-TGS over each other main row (the paper's comparison).
-    pub improvements: Vec<Improvement>,
-    /// Generator ablation: (random, CVAE) rows with the same selector.
-    pub generator_ablation: Vec<String>,
-    /// Selector ablation: the VL-TGS generator with each selector.
-    pub selector_ablation: Vec<String>,
-    /// Every method's outcome on every frame.
-    pub records: Vec<FrameRecord>,
-    /// One figure frame per scenario (not serialised).
-    #[serde(skip)]
-    pub figures: Vec<FigureData>,
-}
-
-impl BenchReport {
-    /// The cell of `method` on `scenario`.
-    pub fn cell(&self, method: &str, scenario: &str) -> Option<&Cell> {
-        self.cells.iter().find(|c| c.method == method && c.scenario == scenario)
-    }
-
-    /// Per-scenario means of a method, in scenario order; `None` if any is missing.
-    pub fn means(&self, method: &str, frechet: bool) -> Option<Vec<f64>> {
-        self.scenarios
-            .iter()
-            .map(|s| {
-                let c = self.cell(method, s)?;
-                let m = if frechet { c.frechet_m.mean } else { c.traversability_pct.mean };
-                m.is_finite().then_some(m)
-            })
-            .collect()
-    }
-
-    /// The improvement of `ours` over `baseline`, when both have every scenario.
-    pub fn improvement(&self, ours: &str, baseline: &str) -> Option<Improvement> {
-        let t = improvement_percent(&self.means(ours, false)?, &self.means(baseline, false)?, Better::Higher).ok()?;
-        let f = improvement_percent(&self.means(ours, true)?, &self.means(baseline, true)?, Better::Lower).ok()?;
-        Some(Improvement { ours: ours.into(), baseline: baseline.into(), traversability_pct: t, frechet_pct: f })
-    }
+    /// The main VL-TGS row's candidates, those offered, and its choice (the paper's bottom
+    /// row), when present.
+    pub vltgs: Option<(CandidateSet, Vec<usize>, Option<usize>)>,
 }
 
 /// A benchmark run's settings.
 #[derive(Debug, Clone)]
 pub struct BenchConfig {
-    /// Scenes and frames.
+    /// Scenes, frames and repetitions.
     pub protocol: Protocol,
     /// The methods (e.g. [`paper_methods`]).
     pub methods: Vec<MethodSpec>,
-    /// The selector of the main rows (for the report and the ablations).
+    /// The selector of the main image rows (for the report's tables and comparisons).
     pub selector: SelectorKind,
-    /// The frame of repetition 0 drawn in each scenario's figure.
+    /// The VLM's model name, for row labels (`vlm: MODEL`).
+    pub vlm_model: Option<String>,
+    /// The frame of scene 0 drawn in each scenario's figure.
     pub figure_frame: usize,
     /// The simulator's settings.
     pub world: WorldConfig,
 }
 
-fn rng_for(kind: ScenarioKind, seed: u64, frame: usize, generator: &str) -> ChaCha8Rng {
+fn rng_for(kind: ScenarioKind, seed: u64, frame: usize, rep: usize, generator: &str) -> ChaCha8Rng {
     let mut h = DefaultHasher::new();
-    (kind.name(), seed, frame, generator).hash(&mut h);
+    (kind.name(), seed, frame, rep, generator).hash(&mut h);
     ChaCha8Rng::seed_from_u64(h.finish())
+}
+
+/// One method on one frame: the final round's candidates, those offered, and the choice.
+struct MethodRun {
+    set: CandidateSet,
+    offered: Vec<usize>,
+    chosen: Result<Chosen, EvalError>,
 }
 
 fn run_method(
@@ -237,27 +133,97 @@ fn run_method(
     frame: &EvalFrame,
     cvae: &CvaeOutputs,
     vlm: Option<&VlmSetup>,
-) -> Result<(CandidateSet, Chosen), EvalError> {
+    rep: usize,
+) -> Result<MethodRun, EvalError> {
     let f = &frame.frame;
-    let mut rng = rng_for(f.scenario, f.seed, frame.index, &method.generator.name());
-    let mut set = method.generator.propose(frame, cvae, &mut rng)?;
+    let obs = frame.observation();
+    let truth = GroundTruth { semantic_map: &f.semantic_map, reference_path: &f.reference_path };
+    let mut rng = rng_for(f.scenario, f.seed, frame.index, rep, &method.generator.name());
+    let mut set = method.generator.propose(&obs, cvae, &mut rng)?;
     let mut round = 0;
     loop {
         if set.is_empty() {
-            return Err(EvalError::NoCandidates {
+            let chosen = Err(EvalError::NoCandidates {
                 method: method.name.clone(),
                 scenario: f.scenario,
                 seed: f.seed,
                 frame: frame.index,
             });
+            return Ok(MethodRun { set, offered: Vec::new(), chosen });
         }
-        let chosen = choose(method.selector, frame, &set, vlm)?;
-        match method.generator.refine(frame, &chosen.path, round, &mut rng) {
-            None => return Ok((set, chosen)),
+        let offered = offered(&obs, &set, method.in_view)?;
+        let chosen = match choose(method.selector, &obs, &set, &offered, &truth, vlm) {
+            Ok(c) => c,
+            Err(e) => return Ok(MethodRun { set, offered, chosen: Err(e) }),
+        };
+        match method.generator.refine(&obs, &chosen.path, round, &mut rng) {
+            None => return Ok(MethodRun { set, offered, chosen: Ok(chosen) }),
             Some(next) => set = next?,
         }
         round += 1;
     }
+}
+
+/// The record of one run, scored against the frame's ground truth; the chosen path for the
+/// figure.
+fn record(
+    method: &MethodSpec,
+    frame: &EvalFrame,
+    rep: usize,
+    run: Result<MethodRun, EvalError>,
+) -> Result<(FrameRecord, Option<MethodRun>), EvalError> {
+    let f = &frame.frame;
+    let mut rec = FrameRecord {
+        method: method.name.clone(),
+        scenario: f.scenario.name(),
+        seed: f.seed,
+        frame: frame.index,
+        rep,
+        candidates: 0,
+        offered: 0,
+        score: None,
+        best_candidate_traversability: None,
+        failure: None,
+        fallback: false,
+        stop_score: None,
+        error: None,
+    };
+    let mut kept = None;
+    let outcome: Result<Score, (Failure, String, bool)> = match run {
+        Err(e) => Err((Failure::of(&e), e.to_string(), false)),
+        Ok(run) => {
+            rec.candidates = run.set.len();
+            rec.offered = run.offered.len();
+            rec.best_candidate_traversability = run
+                .offered
+                .iter()
+                .filter_map(|&k| score_path(&run.set.paths[k], &f.reference_path, &f.semantic_map).ok())
+                .map(|s| s.traversability)
+                .reduce(f64::max);
+            let result = match &run.chosen {
+                Ok(c) => score_path(&c.path, &f.reference_path, &f.semantic_map).map_err(|e| {
+                    let e = EvalError::from(e);
+                    (Failure::of(&e), e.to_string())
+                }),
+                Err(e) => Err((Failure::of(e), e.to_string())),
+            };
+            let can_fall_back = !run.offered.is_empty();
+            kept = Some(run);
+            result.map_err(|(cause, message)| (cause, message, can_fall_back))
+        }
+    };
+    match outcome {
+        Ok(s) => rec.score = Some(s),
+        Err((cause, message, can_fall_back)) => {
+            // the live loop falls back to the shortest-to-goal candidate when the selector
+            // fails and there are candidates; the means count the frame as a stop
+            rec.fallback = can_fall_back && cause != Failure::NoCandidates;
+            rec.failure = Some(cause);
+            rec.error = Some(message);
+            rec.stop_score = Some(stopped_score(&f.reference_path, STOP_HORIZON_M)?);
+        }
+    }
+    Ok((rec, kept))
 }
 
 /// Runs `config` with the CVAE `cvae` (and a VLM when any method selects with one).
@@ -276,8 +242,10 @@ pub fn run_benchmark(
     let scenes: Vec<(ScenarioKind, u64)> =
         protocol.scenarios.iter().flat_map(|&k| protocol.seeds().map(move |s| (k, s))).collect();
     let needs_cvae = config.methods.iter().any(|m| m.generator.needs_cvae());
-    let total = scenes.len() * protocol.frames;
+    let per_scene_frames = (0..protocol.frames).filter(|&i| protocol.runs_frame(i)).count();
+    let total = scenes.len() * per_scene_frames;
     let done = std::sync::atomic::AtomicUsize::new(0);
+    let main_vltgs = row_name("VL-TGS", &config.selector.label(config.vlm_model.as_deref()));
     type SceneOut = (Vec<FrameRecord>, Option<FigureData>);
     let per_scene: Vec<Result<SceneOut, EvalError>> = scenes
         .par_iter()
@@ -287,55 +255,36 @@ pub fn run_benchmark(
             let mut records = Vec::new();
             let mut figure = None;
             for frame in &frames {
-                let outputs = if needs_cvae { CvaeOutputs::of(frame, cvae)? } else { CvaeOutputs::default() };
-                let outcomes: Vec<Result<(CandidateSet, Chosen), EvalError>> =
-                    config.methods.par_iter().map(|m| run_method(m, frame, &outputs, vlm)).collect();
-                let want_figure =
-                    seed == protocol.first_seed && frame.index == config.figure_frame.min(frames.len() - 1);
-                let mut chosen = Vec::new();
-                let mut vltgs = None;
-                for (m, outcome) in config.methods.iter().zip(outcomes) {
-                    let f = &frame.frame;
-                    let mut rec = FrameRecord {
-                        method: m.name.clone(),
-                        scenario: kind.name(),
-                        seed,
-                        frame: frame.index,
-                        candidates: 0,
-                        score: None,
-                        best_candidate_traversability: None,
-                        error: None,
-                    };
-                    match outcome.and_then(|(set, c)| {
-                        let s = score_path(&c.path, &f.reference_path, &f.semantic_map)?;
-                        let mut best = 0.0f64;
-                        for p in &set.paths {
-                            best = best.max(score_path(p, &f.reference_path, &f.semantic_map)?.traversability);
-                        }
-                        Ok((set, c, s, best))
-                    }) {
-                        Ok((set, c, s, best)) => {
-                            rec.candidates = set.len();
-                            rec.score = Some(s);
-                            rec.best_candidate_traversability = Some(best);
-                            if want_figure {
-                                if m.name == "VL-TGS" {
-                                    vltgs = Some((set, c.index));
-                                }
-                                chosen.push((m.name.clone(), Some(c.path)));
+                let outputs =
+                    if needs_cvae { CvaeOutputs::of(&frame.observation(), cvae)? } else { CvaeOutputs::default() };
+                for rep in 0..protocol.reps {
+                    let runs: Vec<Result<(FrameRecord, Option<MethodRun>), EvalError>> = config
+                        .methods
+                        .par_iter()
+                        .map(|m| record(m, frame, rep, run_method(m, frame, &outputs, vlm, rep)))
+                        .collect();
+                    let want_figure = rep == 0
+                        && seed == protocol.first_seed
+                        && frame.index == config.figure_frame.min(protocol.frames - 1);
+                    let mut chosen = Vec::new();
+                    let mut vltgs = None;
+                    for (m, r) in config.methods.iter().zip(runs) {
+                        let (rec, run) = r?;
+                        if want_figure {
+                            let path = run.as_ref().and_then(|r| r.chosen.as_ref().ok()).map(|c| c.path.clone());
+                            if m.name == main_vltgs
+                                && let Some(r) = run
+                            {
+                                let index = r.chosen.as_ref().ok().and_then(|c| c.index);
+                                vltgs = Some((r.set, r.offered, index));
                             }
+                            chosen.push((m.name.clone(), path));
                         }
-                        Err(e) => {
-                            rec.error = Some(e.to_string());
-                            if want_figure {
-                                chosen.push((m.name.clone(), None));
-                            }
-                        }
+                        records.push(rec);
                     }
-                    records.push(rec);
-                }
-                if want_figure {
-                    figure = Some(FigureData { frame: frame.clone(), chosen, vltgs });
+                    if want_figure {
+                        figure = Some(FigureData { frame: frame.clone(), chosen, vltgs });
+                    }
                 }
                 let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
                 progress(d, total);
@@ -353,73 +302,52 @@ pub fn run_benchmark(
     Ok(summarise(config, records, figures))
 }
 
-fn summarise(config: &BenchConfig, records: Vec<FrameRecord>, figures: Vec<FigureData>) -> BenchReport {
-    let scenarios: Vec<&'static str> = config.protocol.scenarios.iter().map(|k| k.name()).collect();
-    let mut cells = Vec::new();
-    for m in &config.methods {
-        for &s in &scenarios {
-            let mine: Vec<&FrameRecord> = records.iter().filter(|r| r.method == m.name && r.scenario == s).collect();
-            let scored: Vec<&Score> = mine.iter().filter_map(|r| r.score.as_ref()).collect();
-            let t: Vec<f64> = scored.iter().map(|s| s.traversability * 100.0).collect();
-            let f: Vec<f64> = scored.iter().map(|s| s.frechet_m).collect();
-            let c: Vec<f64> = mine.iter().filter(|r| r.score.is_some()).map(|r| r.candidates as f64).collect();
-            cells.push(Cell {
-                method: m.name.clone(),
-                scenario: s,
-                n: scored.len(),
-                failures: mine.len() - scored.len(),
-                traversability_pct: Summary::of(&t),
-                frechet_m: Summary::of(&f),
-                compared_length_m: Summary::of(&scored.iter().map(|s| s.compared_length_m).collect::<Vec<_>>()),
-                candidates_mean: Summary::of(&c).mean,
-                good_candidate_share: if mine.is_empty() {
-                    0.0
-                } else {
-                    mine.iter()
-                        .filter(|r| {
-                            r.best_candidate_traversability.is_some_and(|b| b >= CANDIDATE_CEILING_TRAVERSABILITY)
-                        })
-                        .count() as f64
-                        / mine.len() as f64
-                },
-            });
-        }
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use vltgs_core::{ClassTable, GridMap, SemanticClass};
+
+    /// The frame with its ground truth replaced: all-obstacle maps, a reference path elsewhere.
+    fn without_truth(frame: &EvalFrame) -> EvalFrame {
+        let mut f = frame.clone();
+        let blank = |m: &GridMap, class: SemanticClass, classes: ClassTable| {
+            GridMap::filled(m.resolution(), m.frame_from_grid(), m.width(), m.height(), class.id(), classes).unwrap()
+        };
+        f.frame.semantic_map = blank(&frame.frame.semantic_map, SemanticClass::Building, ClassTable::semantic());
+        f.frame.geometric_map = blank(&frame.frame.geometric_map, SemanticClass::Building, ClassTable::semantic());
+        f.frame.reference_path = Path2::from_xy(&[(-3.0, 7.0), (-6.0, 9.0)]).unwrap();
+        f
     }
-    let methods = config
-        .methods
-        .iter()
-        .map(|m| MethodInfo {
-            name: m.name.clone(),
-            generator: m.generator.name(),
-            selector: m.selector,
-            input: m.generator.input(),
-        })
-        .collect::<Vec<_>>();
-    let has = |n: &str| methods.iter().any(|m| m.name == n);
-    let random = if has(&ablation_random_name(config.selector)) {
-        ablation_random_name(config.selector)
-    } else {
-        "PIVOT".into()
-    };
-    let generator_ablation = [random, "VL-TGS".to_string()].into_iter().filter(|n| has(n)).collect();
-    let selector_ablation = methods
-        .iter()
-        .filter(|m| m.name == "VL-TGS" || m.name.starts_with("VL-TGS / "))
-        .map(|m| m.name.clone())
-        .collect();
-    let mut report = BenchReport {
-        scenarios,
-        frames: config.protocol.frames,
-        seeds: config.protocol.seeds().collect(),
-        selector: config.selector,
-        methods,
-        cells,
-        improvements: Vec::new(),
-        generator_ablation,
-        selector_ablation,
-        records,
-        figures,
-    };
-    report.improvements = ["MTG", "PIVOT", "CoNVOI"].iter().filter_map(|b| report.improvement("VL-TGS", b)).collect();
-    report
+
+    #[test]
+    fn no_method_reads_the_ground_truth_and_only_the_oracle_rows_say_so() {
+        let world = generate(ScenarioKind::Curb, 4, &WorldConfig::default()).unwrap();
+        let protocol = Protocol { frames: 20, only_frames: Some(vec![3]), ..Protocol::default() };
+        let frame = scene_frames(&world, &protocol).unwrap().remove(0);
+        let blind = without_truth(&frame);
+        let cvae = Generator::embedded().unwrap();
+        let outputs = CvaeOutputs::of(&frame.observation(), &cvae).unwrap();
+        let methods = paper_methods(SelectorKind::Heuristic, 3, None);
+        let mut compared = 0;
+        for m in &methods {
+            let a = run_method(m, &frame, &outputs, None, 0).unwrap();
+            let b = run_method(m, &blind, &outputs, None, 0).unwrap();
+            if m.selector.uses_ground_truth() {
+                assert!(m.name.contains("oracle"), "{}", m.name);
+                continue;
+            }
+            assert!(!m.name.contains("oracle"), "{}", m.name);
+            // with the maps and the reference replaced, every other method does the same
+            assert_eq!(a.set, b.set, "{}", m.name);
+            assert_eq!(a.offered, b.offered, "{}", m.name);
+            assert_eq!(a.chosen.unwrap(), b.chosen.unwrap(), "{}", m.name);
+            compared += 1;
+        }
+        assert_eq!(compared, methods.len() - 1);
+        // the oracle does read it: on the blind frame every candidate scores 0 and it takes the
+        // one closest to the made-up reference
+        let oracle = methods.iter().find(|m| m.selector == SelectorKind::Oracle).unwrap();
+        let r = record(oracle, &blind, 0, run_method(oracle, &blind, &outputs, None, 0)).unwrap().0;
+        assert_eq!(r.best_candidate_traversability, Some(0.0));
+    }
 }

@@ -72,6 +72,9 @@ pub enum EvalError {
     /// A metric failed.
     #[error("metrics: {0}")]
     Metrics(#[from] vltgs_metrics::MetricsError),
+    /// The obstacle field refused its settings.
+    #[error("obstacles: {0}")]
+    Dwa(#[from] vltgs_dwa::DwaError),
     /// A core type refused its input.
     #[error("core: {0}")]
     Core(#[from] vltgs_core::CoreError),

@@ -12,8 +12,10 @@ use crate::select::{annotated_image, camera_model};
 
 /// The colour of a method in figures (the paper's: MTG green, PIVOT cyan, CoNVOI purple, VL-TGS
 /// red; the human path yellow).
+///
+/// A row's colour goes by its method, whatever its selector (`VL-TGS (oracle)` is red too).
 pub fn method_colour(name: &str, index: usize) -> [u8; 3] {
-    match name {
+    match name.split(" (").next().unwrap_or(name) {
         "MTG" => [40, 200, 60],
         "PIVOT" => [0, 200, 230],
         "CoNVOI" => [160, 60, 210],
@@ -112,8 +114,8 @@ pub fn render_figure(data: &FigureData) -> Result<RgbImage, EvalError> {
         }
     }
     let mut panels = vec![top, cam];
-    if let Some((set, selected)) = &data.vltgs {
-        panels.push(annotated_image(&data.frame, set, *selected)?);
+    if let Some((set, offered, selected)) = &data.vltgs {
+        panels.push(annotated_image(&data.frame.observation(), set, offered, *selected)?);
     }
     let width = panels.iter().map(|p| p.width() + 8).sum::<u32>();
     let height = panels.iter().map(|p| p.height()).max().unwrap_or(1);

@@ -5,7 +5,11 @@
 //! | [`CvaeSingle`] | MTG | the CVAE's K = 5 paths of the current frame, in goal order |
 //! | [`CvaePooled`] | VL-TGS | Algorithm 1: the CVAE paths of the last t = 2 generations moved into the current frame by odometry, de-duplicated (Hausdorff > d_t), ordered by end-to-goal distance, numbered 0..n |
 //! | [`RandomStraight`] | PIVOT-style | 10 endpoints drawn uniformly 5-15 m ahead within the camera's field of view, joined to the robot by straight lines; optionally PIVOT's iterative refit |
-//! | [`ConvoiCells`] | CoNVOI-style | numbered obstacle-free cells of the geometric map ahead; a candidate is one or two of them joined by straight lines in order of distance |
+//! | [`crate::ConvoiCells`] | CoNVOI-style | numbered cells ahead that the frame's LiDAR scans show free of obstacles ([`crate::lidar_obstacles`]); a candidate is one or two of them joined by straight lines in order of distance |
+//! | [`ConstantFan`] | constant fan (generator ablation) | five straight lines over ±40°, the same on every frame |
+//!
+//! Every generator sees only the frame's [`Observation`] (sensors, odometry, goal), never the
+//! simulator's ground truth.
 
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -13,7 +17,7 @@ use rand_distr::{Distribution, Normal};
 use vltgs_candidates::{BufferConfig, CandidateBuffer, ShortlistConfig, order_by_goal};
 use vltgs_core::{Path2, Point2};
 
-use crate::{EvalError, EvalFrame};
+use crate::{EvalError, Observation};
 
 /// The CVAE's paths for a frame, computed once and shared by every CVAE-based method.
 #[derive(Debug, Clone, Default)]
@@ -26,10 +30,10 @@ pub struct CvaeOutputs {
 
 impl CvaeOutputs {
     /// Runs `cvae` on the frame's current and previous generation.
-    pub fn of(frame: &EvalFrame, cvae: &vltgs_cvae::Generator) -> Result<Self, EvalError> {
+    pub fn of(obs: &Observation<'_>, cvae: &vltgs_cvae::Generator) -> Result<Self, EvalError> {
         Ok(CvaeOutputs {
-            now: cvae.generate(&frame.scans()[..], &frame.frame.odometry.velocities)?,
-            previous: cvae.generate(&frame.previous.scans[..], &frame.previous.velocities)?,
+            now: cvae.generate(&obs.clouds()[..], obs.velocities)?,
+            previous: cvae.generate(&obs.previous.scans[..], &obs.previous.velocities)?,
         })
     }
 }
@@ -95,10 +99,15 @@ pub trait CandidateGenerator: Send + Sync {
     /// The sensors it uses, as Table I's Input column: `L` (LiDAR), `I` (image), `I+L`.
     fn input(&self) -> &'static str;
 
-    /// The candidates for `frame`. `cvae` holds the CVAE's paths when the harness ran it;
+    /// The candidates for the frame seen as `obs`. `cvae` holds the CVAE's paths when the harness ran it;
     /// `rng` is seeded from the frame and the generator's name, so two methods sharing a
     /// generator see the same candidates.
-    fn propose(&self, frame: &EvalFrame, cvae: &CvaeOutputs, rng: &mut ChaCha8Rng) -> Result<CandidateSet, EvalError>;
+    fn propose(
+        &self,
+        obs: &Observation<'_>,
+        cvae: &CvaeOutputs,
+        rng: &mut ChaCha8Rng,
+    ) -> Result<CandidateSet, EvalError>;
 
     /// Whether the harness must run the CVAE for this generator.
     fn needs_cvae(&self) -> bool {
@@ -109,7 +118,7 @@ pub trait CandidateGenerator: Send + Sync {
     /// the first proposal), new candidates, or `None` when done (the default: one round).
     fn refine(
         &self,
-        _frame: &EvalFrame,
+        _obs: &Observation<'_>,
         _chosen: &Path2,
         _round: usize,
         _rng: &mut ChaCha8Rng,
@@ -133,8 +142,13 @@ impl CandidateGenerator for CvaeSingle {
     fn needs_cvae(&self) -> bool {
         true
     }
-    fn propose(&self, frame: &EvalFrame, cvae: &CvaeOutputs, _: &mut ChaCha8Rng) -> Result<CandidateSet, EvalError> {
-        let ordered = order_by_goal(cvae.now.clone(), frame.frame.goal, None)?;
+    fn propose(
+        &self,
+        obs: &Observation<'_>,
+        cvae: &CvaeOutputs,
+        _: &mut ChaCha8Rng,
+    ) -> Result<CandidateSet, EvalError> {
+        let ordered = order_by_goal(cvae.now.clone(), obs.goal, None)?;
         Ok(CandidateSet { paths: ordered.into_iter().map(|c| c.path).collect(), ..CandidateSet::default() })
     }
 }
@@ -159,15 +173,19 @@ impl CandidateGenerator for CvaePooled {
     fn needs_cvae(&self) -> bool {
         true
     }
-    fn propose(&self, frame: &EvalFrame, cvae: &CvaeOutputs, _: &mut ChaCha8Rng) -> Result<CandidateSet, EvalError> {
+    fn propose(
+        &self,
+        obs: &Observation<'_>,
+        cvae: &CvaeOutputs,
+        _: &mut ChaCha8Rng,
+    ) -> Result<CandidateSet, EvalError> {
         let mut buffer = CandidateBuffer::new(self.buffer)?;
         if self.buffer.generations > 1 {
-            buffer.push(frame.previous.stamp, frame.previous.world_from_base, cvae.previous.clone())?;
+            buffer.push(obs.previous.stamp, obs.previous.odom_from_base, cvae.previous.clone())?;
         }
-        let now = &frame.frame;
-        buffer.push(now.stamp, now.world_from_base, cvae.now.clone())?;
-        let pool = buffer.candidates(now.stamp, &now.world_from_base)?;
-        let list = pool.shortlist(now.goal, &self.shortlist)?;
+        buffer.push(obs.stamp, obs.odom_from_base, cvae.now.clone())?;
+        let pool = buffer.candidates(obs.stamp, &obs.odom_from_base)?;
+        let list = pool.shortlist(obs.goal, &self.shortlist)?;
         Ok(CandidateSet { paths: list.into_iter().map(|c| c.path).collect(), ..CandidateSet::default() })
     }
 }
@@ -199,9 +217,9 @@ impl Default for RandomStraight {
 }
 
 impl RandomStraight {
-    fn half_fov(frame: &EvalFrame) -> f64 {
+    fn half_fov(obs: &Observation<'_>) -> f64 {
         // a little inside the image edge, so that every line is visible to a VLM
-        0.5 * frame.frame.camera.intrinsics.hfov() * 0.9
+        0.5 * obs.camera.intrinsics.hfov() * 0.9
     }
 
     fn line(&self, range: f64, bearing: f64) -> Result<Path2, EvalError> {
@@ -229,17 +247,17 @@ impl CandidateGenerator for RandomStraight {
     fn input(&self) -> &'static str {
         "I"
     }
-    fn propose(&self, frame: &EvalFrame, _: &CvaeOutputs, rng: &mut ChaCha8Rng) -> Result<CandidateSet, EvalError> {
+    fn propose(&self, obs: &Observation<'_>, _: &CvaeOutputs, rng: &mut ChaCha8Rng) -> Result<CandidateSet, EvalError> {
         self.check()?;
-        let half = Self::half_fov(frame);
+        let half = Self::half_fov(obs);
         let paths = (0..self.count)
             .map(|_| self.line(rng.random_range(self.min_m..=self.max_m), rng.random_range(-half..=half)))
             .collect::<Result<_, _>>()?;
-        Ok(CandidateSet { paths, ..CandidateSet::default() }.order_by_goal(&frame.frame.goal))
+        Ok(CandidateSet { paths, ..CandidateSet::default() }.order_by_goal(&obs.goal))
     }
     fn refine(
         &self,
-        frame: &EvalFrame,
+        obs: &Observation<'_>,
         chosen: &Path2,
         round: usize,
         rng: &mut ChaCha8Rng,
@@ -248,7 +266,7 @@ impl CandidateGenerator for RandomStraight {
             return None;
         }
         let end = chosen.last()?;
-        let half = Self::half_fov(frame);
+        let half = Self::half_fov(obs);
         let shrink = 0.5f64.powi(round as i32 + 1);
         // standard deviations of the uniform draw, halved each round
         let sd_range = (self.max_m - self.min_m) / 12f64.sqrt() * shrink;
@@ -265,87 +283,7 @@ impl CandidateGenerator for RandomStraight {
                 self.line(r, b)
             })
             .collect();
-        Some(paths.map(|paths| CandidateSet { paths, ..CandidateSet::default() }.order_by_goal(&frame.frame.goal)))
-    }
-}
-
-/// CoNVOI-style candidates: points on rings `ring_m` ahead of the robot, `per_ring` bearings
-/// spread over the camera's field of view (each jittered by up to a quarter of the spacing),
-/// kept where the geometric ground-truth map is obstacle-free within `clearance_m`. These are the
-/// numbered marks; a candidate is one mark, or two marks at least 1 m apart in range, joined to
-/// the robot by straight lines nearest first. Candidates and marks are numbered in goal order
-/// ([`CandidateSet::order_by_goal`]). Nothing checks the ground between marks: that is
-/// the weakness the paper points out.
-#[derive(Debug, Clone)]
-pub struct ConvoiCells {
-    /// Ring distances, metres.
-    pub ring_m: Vec<f64>,
-    /// Bearings per ring.
-    pub per_ring: usize,
-    /// Free radius a mark needs, metres.
-    pub clearance_m: f64,
-}
-
-impl Default for ConvoiCells {
-    fn default() -> Self {
-        ConvoiCells { ring_m: vec![4.0, 7.0, 10.0, 13.0], per_ring: 5, clearance_m: 0.3 }
-    }
-}
-
-impl ConvoiCells {
-    fn free(&self, map: &vltgs_core::GridMap, p: &Point2) -> bool {
-        let r = self.clearance_m;
-        let steps = (r / map.resolution()).ceil().max(1.0) as i32;
-        (-steps..=steps).all(|i| {
-            (-steps..=steps).all(|j| {
-                let d = vltgs_core::Vector2::new(i as f64, j as f64) * (r / steps as f64);
-                d.norm() > r + 1e-9 || map.is_traversable(&(p + d))
-            })
-        })
-    }
-
-    /// The obstacle-free marks for a frame, nearest ring first.
-    pub fn marks(&self, frame: &EvalFrame, rng: &mut ChaCha8Rng) -> Vec<Point2> {
-        let half = 0.5 * frame.frame.camera.intrinsics.hfov() * 0.85;
-        let n = self.per_ring.max(1);
-        let spacing = if n > 1 { 2.0 * half / (n - 1) as f64 } else { 0.0 };
-        let mut marks = Vec::new();
-        for &ring in &self.ring_m {
-            for k in 0..n {
-                let base = if n > 1 { -half + spacing * k as f64 } else { 0.0 };
-                let jitter = if spacing > 0.0 { rng.random_range(-0.25..=0.25) * spacing } else { 0.0 };
-                let b = (base + jitter).clamp(-half, half);
-                let range = ring + rng.random_range(-0.5..=0.5);
-                let p = Point2::new(range * b.cos(), range * b.sin());
-                if self.free(&frame.frame.geometric_map, &p) {
-                    marks.push(p);
-                }
-            }
-        }
-        marks
-    }
-}
-
-impl CandidateGenerator for ConvoiCells {
-    fn name(&self) -> String {
-        "convoi-cells".into()
-    }
-    fn input(&self) -> &'static str {
-        "I+L"
-    }
-    fn propose(&self, frame: &EvalFrame, _: &CvaeOutputs, rng: &mut ChaCha8Rng) -> Result<CandidateSet, EvalError> {
-        let marks = self.marks(frame, rng);
-        let mut sequences: Vec<Vec<usize>> = (0..marks.len()).map(|a| vec![a]).collect();
-        for a in 0..marks.len() {
-            for b in 0..marks.len() {
-                if marks[b].coords.norm() >= marks[a].coords.norm() + 1.0 {
-                    sequences.push(vec![a, b]);
-                }
-            }
-        }
-        let paths =
-            sequences.iter().map(|s| Path2::new(s.iter().map(|&i| marks[i]).collect())).collect::<Result<_, _>>()?;
-        Ok(CandidateSet { paths, marks, sequences }.order_by_goal(&frame.frame.goal))
+        Some(paths.map(|paths| CandidateSet { paths, ..CandidateSet::default() }.order_by_goal(&obs.goal)))
     }
 }
 
@@ -354,4 +292,52 @@ pub fn join_marks(marks: &[Point2]) -> Result<Path2, EvalError> {
     let mut m = marks.to_vec();
     m.sort_by(|a, b| a.coords.norm().total_cmp(&b.coords.norm()));
     Ok(Path2::new(m)?)
+}
+
+/// The generator ablation's constant fan: `bearings_deg.len()` straight lines of `length_m` from
+/// the robot, the same on every frame, in goal order. What the CVAE adds over it is the
+/// ablation's answer. Default: five lines over ±40° (on the default camera the outer two are out of view, so image rows are offered three), 8 m long
+/// (about the CVAE paths' own length), 16 waypoints each (as the CVAE's).
+#[derive(Debug, Clone)]
+pub struct ConstantFan {
+    /// Bearings of the lines, degrees (positive: left).
+    pub bearings_deg: Vec<f64>,
+    /// Line length, metres.
+    pub length_m: f64,
+    /// Waypoints per line (origin excluded).
+    pub waypoints: usize,
+}
+
+impl Default for ConstantFan {
+    fn default() -> Self {
+        ConstantFan { bearings_deg: vec![-40.0, -20.0, 0.0, 20.0, 40.0], length_m: 8.0, waypoints: 16 }
+    }
+}
+
+impl CandidateGenerator for ConstantFan {
+    fn name(&self) -> String {
+        "constant-fan".into()
+    }
+    fn input(&self) -> &'static str {
+        "I"
+    }
+    fn propose(&self, obs: &Observation<'_>, _: &CvaeOutputs, _: &mut ChaCha8Rng) -> Result<CandidateSet, EvalError> {
+        if !(self.length_m > 0.0 && self.length_m.is_finite()) || self.waypoints == 0 {
+            return Err(EvalError::InvalidParameter {
+                what: "constant fan",
+                expected: "length_m > 0 and waypoints >= 1",
+                value: self.length_m,
+            });
+        }
+        let n = self.waypoints;
+        let paths = self
+            .bearings_deg
+            .iter()
+            .map(|b| {
+                let end = Point2::new(self.length_m * b.to_radians().cos(), self.length_m * b.to_radians().sin());
+                Path2::new((1..=n).map(|i| Point2::from(end.coords * (i as f64 / n as f64))).collect())
+            })
+            .collect::<Result<_, _>>()?;
+        Ok(CandidateSet { paths, ..CandidateSet::default() }.order_by_goal(&obs.goal))
+    }
 }

@@ -1,90 +1,9 @@
-//! How one chosen path is scored, how scores are summarised, and the paper's improvement rates.
-//!
-//! # Same arc length for both metrics
-//! A candidate (about 10 m) and the reference path (to the goal, 15-30 m) differ in length, and
-//! the baselines' paths differ from each other (CoNVOI's two segments, PIVOT's 5-15 m lines).
-//! Both paths get the robot's origin prepended (paths here exclude it, and the first segment is
-//! part of what the robot drives), then both are cut to the shorter of the two arc lengths with
-//! [`vltgs_metrics::truncate`]. On those two equal-length prefixes:
-//! - **traversability** is the paper's waypoint fraction, on [`SCORE_SAMPLES`] waypoints spaced
-//!   evenly by arc length along the candidate's prefix (origin excluded), looked up in the
-//!   semantic ground-truth map (outside the map counts as not traversable). Even spacing makes
-//!   the number comparable between methods whose own waypoint counts differ (2 for CoNVOI, 16
-//!   for MTG);
-//! - **Fréchet distance** is the continuous (Alt & Godau) distance between the two prefixes.
+//! How scores are summarised, and the paper's improvement rates. A chosen path is scored by
+//! [`vltgs_metrics::score_path`] (re-exported here), the one scoring of the workspace.
 
 use serde::{Deserialize, Serialize};
-use vltgs_core::{GridMap, Path2, Point2};
-use vltgs_metrics::{frechet, path::truncate, resample};
 
 use crate::EvalError;
-
-/// Waypoints per scored path (evenly spaced by arc length, robot origin excluded).
-pub const SCORE_SAMPLES: usize = 32;
-
-/// The two metrics of one chosen path.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Score {
-    /// Fraction 0..1 of the sampled waypoints on semantically traversable ground.
-    pub traversability: f64,
-    /// Continuous Fréchet distance to the reference prefix, metres.
-    pub frechet_m: f64,
-    /// The common arc length both were cut to, metres.
-    pub compared_length_m: f64,
-}
-
-fn with_origin(path: &Path2, what: &'static str) -> Result<Path2, EvalError> {
-    if path.is_empty() {
-        return Err(EvalError::Unscorable { what, reason: "no waypoints".into() });
-    }
-    Ok(path.with_start(Point2::origin()))
-}
-
-/// The semantic traversability of `path` (robot frame, origin excluded) over its first
-/// `length_m` metres from the robot: the traversability half of [`score_path`], and the
-/// oracle's ground truth.
-pub fn traversability_over(path: &Path2, length_m: f64, map: &GridMap) -> Result<f64, EvalError> {
-    let a = with_origin(path, "candidate path")?;
-    let cut = truncate(&a, length_m.min(a.length()))?;
-    if cut.length() <= 1e-9 {
-        return Err(EvalError::Unscorable { what: "candidate path", reason: "zero length from the robot".into() });
-    }
-    let samples = resample(&cut, SCORE_SAMPLES + 1)?;
-    let ok = samples.points()[1..].iter().filter(|p| map.is_traversable(p)).count();
-    Ok(ok as f64 / SCORE_SAMPLES as f64)
-}
-
-/// Scores a chosen `path` against the `reference` path on the semantic `map` (all in the robot
-/// frame, paths without the robot's origin), over the same arc length (see the module docs).
-///
-/// ```
-/// use vltgs_core::{ClassTable, GridMap, Path2, Pose2, SemanticClass};
-/// // 20 m of sidewalk ahead, 1 m either side of the x axis; grass elsewhere.
-/// let mut map = GridMap::filled(0.1, Pose2::new(0.0, -5.0, 0.0), 200, 100, SemanticClass::Grass.id(), ClassTable::semantic())?;
-/// for ix in 0..200 { for iy in 40..60 { map.set(ix, iy, SemanticClass::Sidewalk.id()); } }
-/// let reference = Path2::from_xy(&[(10.0, 0.0), (20.0, 0.0)])?;
-/// let straight = Path2::from_xy(&[(5.0, 0.0), (10.0, 0.0)])?;
-/// let s = vltgs_eval::score_path(&straight, &reference, &map)?;
-/// assert_eq!((s.traversability, s.frechet_m, s.compared_length_m), (1.0, 0.0, 10.0));
-/// let veer = Path2::from_xy(&[(8.0, 6.0)])?; // 10 m long, mostly on grass
-/// let v = vltgs_eval::score_path(&veer, &reference, &map)?;
-/// assert!(v.traversability < 0.3 && v.frechet_m > 3.0);
-/// # Ok::<(), Box<dyn std::error::Error>>(())
-/// ```
-pub fn score_path(path: &Path2, reference: &Path2, map: &GridMap) -> Result<Score, EvalError> {
-    let a = with_origin(path, "candidate path")?;
-    let r = with_origin(reference, "reference path")?;
-    let length = a.length().min(r.length());
-    if length.is_nan() || length <= 1e-9 {
-        return Err(EvalError::Unscorable {
-            what: if a.length() <= 1e-9 { "candidate path" } else { "reference path" },
-            reason: "zero length from the robot".into(),
-        });
-    }
-    let traversability = traversability_over(path, length, map)?;
-    let frechet_m = frechet(&truncate(&a, length)?, &truncate(&r, length)?)?;
-    Ok(Score { traversability, frechet_m, compared_length_m: length })
-}
 
 /// Mean and sample standard deviation of a set of numbers.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -199,27 +118,5 @@ mod tests {
         assert!((s.std - (32.0f64 / 7.0).sqrt()).abs() < 1e-12);
         assert_eq!(Summary::of(&[3.0]).std, 0.0);
         assert!(Summary::of(&[]).mean.is_nan());
-    }
-
-    #[test]
-    fn scoring_refuses_empty_and_zero_length_paths() {
-        use vltgs_core::{ClassTable, Pose2, SemanticClass};
-        let map = GridMap::filled(
-            0.1,
-            Pose2::new(0.0, -5.0, 0.0),
-            100,
-            100,
-            SemanticClass::Sidewalk.id(),
-            ClassTable::semantic(),
-        )
-        .unwrap();
-        let r = Path2::from_xy(&[(5.0, 0.0)]).unwrap();
-        assert!(score_path(&Path2::empty(), &r, &map).is_err());
-        assert!(score_path(&Path2::from_xy(&[(0.0, 0.0)]).unwrap(), &r, &map).is_err());
-        // a longer candidate is cut to the reference's 5 m; beyond the map does not count
-        let long = Path2::from_xy(&[(20.0, 0.0)]).unwrap();
-        let s = score_path(&long, &r, &map).unwrap();
-        assert_eq!((s.traversability, s.compared_length_m), (1.0, 5.0));
-        assert!(traversability_over(&long, 20.0, &map).unwrap() < 0.6);
     }
 }

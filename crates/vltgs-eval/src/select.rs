@@ -5,15 +5,14 @@ use std::time::Duration;
 
 use image::RgbImage;
 use serde::{Deserialize, Serialize};
-use vltgs_core::{Path2, Point2};
+use vltgs_core::{GridMap, Path2, Point2};
 use vltgs_overlay::{
     CameraModel, GroundProjection, Intrinsics, OverlayRenderer, PlumbBob, camera_from_mount, encode_jpeg,
 };
-use vltgs_vlm::{Candidate, Heuristic, ImageData, Oracle, PromptTemplate, SelectionQuery, Selector};
+use vltgs_vlm::{Candidate, Heuristic, ImageData, PromptTemplate, SelectionQuery, Selector};
 
 use crate::methods::{CandidateSet, goal_distance, join_marks};
-use crate::score::traversability_over;
-use crate::{EvalError, EvalFrame};
+use crate::{EvalError, Observation};
 
 /// How a method picks one candidate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -21,9 +20,9 @@ use crate::{EvalError, EvalFrame};
 pub enum SelectorKind {
     /// The candidate ending closest to the goal (MTG's rule), ties to the lower id.
     Heuristic,
-    /// The candidate with the highest semantic ground-truth traversability (the same number the
-    /// benchmark scores it by), ties to the lower id, i.e. the one closer to the goal for
-    /// goal-ordered candidates: the ceiling of what selection can do with these candidates.
+    /// The ground-truth oracle ([`vltgs_metrics::oracle_pick`]: the highest semantic
+    /// traversability as the benchmark scores it, then the lowest Fréchet distance, then the
+    /// lower id): the ceiling of what selection can do with these candidates, not a method.
     Oracle,
     /// A vision-language model over HTTP, shown the annotated camera image.
     Vlm,
@@ -38,6 +37,29 @@ impl SelectorKind {
             SelectorKind::Vlm => "vlm",
         }
     }
+
+    /// How a row names its selector: `heuristic`, `oracle`, or `vlm: MODEL` (`vlm` when the
+    /// model is not known).
+    pub fn label(self, vlm_model: Option<&str>) -> String {
+        match (self, vlm_model) {
+            (SelectorKind::Vlm, Some(m)) => format!("vlm: {m}"),
+            _ => self.as_str().to_string(),
+        }
+    }
+
+    /// Whether it reads the ground truth (only the oracle).
+    pub fn uses_ground_truth(self) -> bool {
+        self == SelectorKind::Oracle
+    }
+}
+
+/// The ground truth of a frame, which only the oracle reads (and the harness, to score).
+#[derive(Debug, Clone, Copy)]
+pub struct GroundTruth<'a> {
+    /// The semantic traversability map, robot frame.
+    pub semantic_map: &'a GridMap,
+    /// The human-like reference path, robot frame, origin excluded.
+    pub reference_path: &'a Path2,
 }
 
 impl std::str::FromStr for SelectorKind {
@@ -80,28 +102,39 @@ pub fn camera_model(camera: &vltgs_sim::Camera) -> Result<CameraModel, EvalError
     Ok(CameraModel::new(intrinsics, PlumbBob::NONE, camera_from_mount(x, y, z, 0.0, camera.pitch_down, camera.yaw))?)
 }
 
-/// What the VLM would be shown for `set` on `frame`: the numbered lines (the paper's overlay:
-/// only the lines in view, numbered from 0 without gaps) or, for CoNVOI-style sets, the
-/// numbered marks. `selected` (an index into the set) is drawn green.
-pub fn annotated_image(frame: &EvalFrame, set: &CandidateSet, selected: Option<usize>) -> Result<RgbImage, EvalError> {
-    Ok(annotated(frame, set, selected)?.0)
+/// The candidates of `set` that the selector is offered, as indices into the set, in the order
+/// they are numbered for it: with `in_view`, the live loop's rule (only line candidates with a
+/// part in the camera's view, numbered `0..m` without gaps, as
+/// [`OverlayRenderer::render_in_view`] draws them; all of them when none is in view); without,
+/// all. CoNVOI-style sets offer every sequence (their marks are drawn, not the lines).
+pub fn offered(obs: &Observation<'_>, set: &CandidateSet, in_view: bool) -> Result<Vec<usize>, EvalError> {
+    if !in_view || !set.marks.is_empty() || set.is_empty() {
+        return Ok((0..set.len()).collect());
+    }
+    let drawn = OverlayRenderer::new(camera_model(obs.camera)?).render(obs.image, &set.paths, None)?;
+    let shown: Vec<usize> = drawn.labels.iter().filter(|l| l.center.is_some()).map(|l| l.candidate).collect();
+    Ok(if shown.is_empty() { (0..set.len()).collect() } else { shown })
 }
 
-/// [`annotated_image`] and, for line sets, the set index behind each number drawn.
-fn annotated(
-    frame: &EvalFrame,
+/// What the VLM would be shown for `set` on the frame seen as `obs`: the `offered` lines (the
+/// paper's overlay, numbered from 0 in the order given) or, for CoNVOI-style sets, the numbered
+/// marks. `selected` (an index into the set) is drawn green.
+pub fn annotated_image(
+    obs: &Observation<'_>,
     set: &CandidateSet,
+    offered: &[usize],
     selected: Option<usize>,
-) -> Result<(RgbImage, Vec<usize>), EvalError> {
-    let renderer = OverlayRenderer::new(camera_model(&frame.frame.camera)?);
+) -> Result<RgbImage, EvalError> {
+    let renderer = OverlayRenderer::new(camera_model(obs.camera)?);
     if set.marks.is_empty() {
-        let drawn = renderer.render_in_view(&frame.frame.image, &set.paths, selected)?;
-        return Ok((drawn.overlay.image, drawn.shown));
+        let subset: Vec<Path2> = offered.iter().map(|&k| set.paths[k].clone()).collect();
+        let selected = selected.and_then(|s| offered.iter().position(|&k| k == s));
+        return Ok(renderer.render(obs.image, &subset, selected)?.image);
     }
     let dots: Vec<Path2> = set.marks.iter().map(|m| Path2::new(vec![*m])).collect::<Result<_, _>>()?;
     let renderer =
         renderer.with_projection(GroundProjection { include_origin: false, ..GroundProjection::default() })?;
-    Ok((renderer.render(&frame.frame.image, &dots, None)?.image, (0..set.marks.len()).collect()))
+    Ok(renderer.render(obs.image, &dots, None)?.image)
 }
 
 /// The chosen candidate.
@@ -113,68 +146,64 @@ pub struct Chosen {
     pub index: Option<usize>,
 }
 
-/// Picks one candidate of `set` on `frame` with `kind`.
+/// Picks one of the `offered` candidates of `set` (indices into it, numbered 0.. for the
+/// selector in that order, [`offered`]) with `kind`. Only the oracle reads `truth`.
 pub fn choose(
     kind: SelectorKind,
-    frame: &EvalFrame,
+    obs: &Observation<'_>,
     set: &CandidateSet,
+    offered: &[usize],
+    truth: &GroundTruth<'_>,
     vlm: Option<&VlmSetup>,
 ) -> Result<Chosen, EvalError> {
-    let goal = frame.frame.goal;
-    let candidates: Vec<Candidate> = set
-        .paths
+    if offered.is_empty() || offered.iter().any(|&k| k >= set.len()) {
+        return Err(EvalError::InvalidParameter {
+            what: "offered candidates",
+            expected: "at least one index into the set",
+            value: offered.len() as f64,
+        });
+    }
+    let goal = obs.goal;
+    let candidates: Vec<Candidate> = offered
         .iter()
         .enumerate()
-        .map(|(k, p)| Candidate { id: k as u32, goal_distance_m: goal_distance(p, &goal) })
+        .map(|(j, &k)| Candidate { id: j as u32, goal_distance_m: goal_distance(&set.paths[k], &goal) })
         .collect();
-    let pick = |selector: &dyn Selector, candidates: Vec<Candidate>| -> Result<u32, EvalError> {
-        // offline selectors never look at the image
-        let image = ImageData::new(vec![0u8; 1], "image/png")?;
-        let query = SelectionQuery::new(image, candidates, "offline selection")?;
-        Ok(selector.select_within(&query, Duration::from_secs(1))?.id)
-    };
-    let index = match kind {
-        SelectorKind::Heuristic => pick(&Heuristic, candidates)? as usize,
-        SelectorKind::Oracle => {
-            let reference = frame.frame.reference_path.with_start(Point2::origin()).length();
-            let scores = set
-                .paths
-                .iter()
-                .enumerate()
-                .map(|(k, p)| {
-                    let own = p.with_start(Point2::origin()).length();
-                    Ok((k as u32, traversability_over(p, own.min(reference), &frame.frame.semantic_map)?))
-                })
-                .collect::<Result<Vec<_>, EvalError>>()?;
-            pick(&Oracle::new(scores), candidates)? as usize
+    let number = match kind {
+        SelectorKind::Heuristic => {
+            // offline: the heuristic never looks at the image
+            let image = ImageData::new(vec![0u8; 1], "image/png")?;
+            let query = SelectionQuery::new(image, candidates, "offline selection")?;
+            Heuristic.select_within(&query, Duration::from_secs(1))?.id as usize
         }
-        SelectorKind::Vlm => return ask_vlm(vlm.ok_or(EvalError::NoVlm)?, frame, set, candidates),
+        SelectorKind::Oracle => {
+            let paths: Vec<Path2> = offered.iter().map(|&k| set.paths[k].clone()).collect();
+            vltgs_metrics::oracle_pick(&paths, truth.reference_path, truth.semantic_map)?.unwrap_or(0)
+        }
+        SelectorKind::Vlm => return ask_vlm(vlm.ok_or(EvalError::NoVlm)?, obs, set, offered, candidates),
     };
+    let index = offered[number];
     Ok(Chosen { path: set.paths[index].clone(), index: Some(index) })
 }
 
 fn ask_vlm(
     vlm: &VlmSetup,
-    frame: &EvalFrame,
+    obs: &Observation<'_>,
     set: &CandidateSet,
+    offered: &[usize],
     candidates: Vec<Candidate>,
 ) -> Result<Chosen, EvalError> {
-    let (annotated, shown) = annotated(frame, set, None)?;
+    let annotated = annotated_image(obs, set, offered, None)?;
     let jpeg = encode_jpeg(&annotated, 85)?;
     let image = ImageData::new(jpeg.bytes, jpeg.mime)?;
     if set.marks.is_empty() {
-        // The model sees the lines in view as 0..m; its answer maps back through `shown`.
-        let offered: Vec<Candidate> = shown
-            .iter()
-            .enumerate()
-            .map(|(j, &k)| Candidate { id: j as u32, goal_distance_m: candidates[k].goal_distance_m })
-            .collect();
-        let prompt = vlm.prompt.render(&offered);
-        let query = SelectionQuery::new(image, offered, prompt)?;
-        let index = shown[vlm.selector.select_within(&query, vlm.deadline)?.id as usize];
+        // The model sees the offered lines as 0..m; its answer maps back through `offered`.
+        let prompt = vlm.prompt.render(&candidates);
+        let query = SelectionQuery::new(image, candidates, prompt)?;
+        let index = offered[vlm.selector.select_within(&query, vlm.deadline)?.id as usize];
         return Ok(Chosen { path: set.paths[index].clone(), index: Some(index) });
     }
-    let goal = frame.frame.goal;
+    let goal = obs.goal;
     let marks: Vec<Candidate> = set
         .marks
         .iter()

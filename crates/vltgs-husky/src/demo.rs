@@ -5,45 +5,15 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use vltgs_core::{Path2, Point2};
+use vltgs_metrics::{Score, oracle_pick, score_path};
 use vltgs_sim::{MapLayer, render_map_layers};
-use vltgs_vlm::{Oracle, Selection, Selector};
+use vltgs_vlm::{Selection, Selector};
 
 use crate::HuskyError;
 use crate::control::{Outcome, resolve};
 use crate::perception::{Goal, GoalResolver, Perception, Prepared};
 use crate::robot::Robot;
 use crate::scene::Scene;
-
-/// How a candidate scores against the scene's ground truth.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CandidateScore {
-    /// The pooled candidate's id (its index in [`Prepared::candidates`]).
-    pub id: u32,
-    /// Fraction of its waypoints on semantically traversable cells (the paper's metric), 0..1.
-    pub traversability: f64,
-    /// Continuous Fréchet distance to the reference path cut to the candidate's arc length
-    /// (both from the robot's origin), metres.
-    pub frechet_m: f64,
-}
-
-impl CandidateScore {
-    /// The oracle's ranking: traversability first (1 % of it outweighs 1 m of Fréchet distance),
-    /// then closeness to the human-like reference.
-    pub fn oracle_score(&self) -> f64 {
-        100.0 * self.traversability - self.frechet_m
-    }
-}
-
-/// Scores `path` (robot frame, origin excluded) against the ground truth.
-pub fn score_path(id: u32, path: &Path2, scene: &Scene) -> Result<CandidateScore, HuskyError> {
-    let traversability = vltgs_metrics::traversability(path, &scene.semantic_map)?;
-    let origin = Point2::origin();
-    let own = path.with_start(origin);
-    let reference = scene.reference_path.with_start(origin);
-    let cut = vltgs_metrics::path::truncate(&reference, own.length())?;
-    let frechet_m = vltgs_metrics::frechet(&own, &cut)?;
-    Ok(CandidateScore { id, traversability, frechet_m })
-}
 
 /// One scenario of the demo.
 #[derive(Debug, Clone)]
@@ -63,8 +33,9 @@ pub struct DemoScenario {
     pub fallback: bool,
     /// The ground-truth oracle's pick among the numbers drawn (never shown to the selector).
     pub oracle: Option<u32>,
-    /// Every pooled candidate's score, in pool order (drawn or not).
-    pub scores: Vec<CandidateScore>,
+    /// Every pooled candidate's score ([`vltgs_metrics::score_path`], the benchmark's), in
+    /// pool order (drawn or not).
+    pub scores: Vec<Score>,
     /// The reference path's own traversability (1 unless the map and path disagree).
     pub reference_traversability: f64,
     /// Files written.
@@ -73,9 +44,8 @@ pub struct DemoScenario {
 
 impl DemoScenario {
     /// The score of the candidate drawn as number `number`.
-    pub fn score(&self, number: Option<u32>) -> Option<&CandidateScore> {
-        let pool_id = self.prepared.candidate(number?)?.id as u32;
-        self.scores.iter().find(|s| s.id == pool_id)
+    pub fn score(&self, number: Option<u32>) -> Option<&Score> {
+        self.scores.get(self.prepared.candidate(number?)?.id)
     }
 }
 
@@ -125,11 +95,15 @@ pub fn run_scene(
         Outcome::Fallback { choice, .. } => (Some(choice.id), true),
         Outcome::Kept { .. } => (None, false),
     };
-    let scores =
-        prepared.candidates.iter().map(|c| score_path(c.id as u32, &c.path, scene)).collect::<Result<Vec<_>, _>>()?;
-    // The oracle ranks what the selector was offered, under the numbers it was offered as.
-    let oracle = Oracle::new(prepared.shown.iter().enumerate().map(|(j, &k)| (j as u32, scores[k].oracle_score())));
-    let oracle_id = oracle.select_within(&prepared.query, budget).ok().map(|s| s.id);
+    let scores = prepared
+        .candidates
+        .iter()
+        .map(|c| score_path(&c.path, &scene.reference_path, &scene.semantic_map))
+        .collect::<Result<Vec<_>, _>>()?;
+    // The benchmark's oracle, over what the selector was offered, under the numbers it was
+    // offered as.
+    let offered: Vec<Path2> = prepared.shown.iter().map(|&k| prepared.candidates[k].path.clone()).collect();
+    let oracle_id = oracle_pick(&offered, &scene.reference_path, &scene.semantic_map)?.map(|j| j as u32);
     let reference_traversability = vltgs_metrics::traversability(&scene.reference_path, &scene.semantic_map)?;
 
     let mut files = Vec::new();
@@ -190,7 +164,7 @@ pub fn summary_table(results: &[DemoScenario]) -> String {
     let selector = results.first().map_or("-", |r| r.selector.as_str());
     let _ = writeln!(
         t,
-        "Selector: {selector}. Oracle: ground truth (traversability, then Fréchet), never shown to the selector."
+        "Selector: {selector}. Oracle: ground truth (traversability, then Fréchet; vltgs_metrics::oracle_pick, as in bench-nav), never shown to the selector."
     );
     let _ = writeln!(
         t,

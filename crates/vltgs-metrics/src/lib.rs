@@ -24,6 +24,7 @@
 //! | [`hausdorff_segment`], [`directed_hausdorff_segment`] | vertex-to-segment (shapely/GEOS) | O(nm) |
 //! | [`traversability`] | fraction of waypoints on traversable cells (the paper's metric) | O(n) |
 //! | [`traversability_length`] | fraction of the length on traversable cells | O(length / resolution) |
+//! | [`score_path`], [`oracle_pick`], [`stopped_score`] | a chosen path against the ground truth over the same arc length; the ground-truth oracle (what demo and benchmark score and rank by) | O(nm) per path |
 //!
 //! For any two paths: discrete Fréchet ≥ continuous Fréchet ≥ vertex-to-segment Hausdorff.
 
@@ -32,6 +33,7 @@ mod frechet;
 mod geometry;
 mod hausdorff;
 pub mod path;
+mod score;
 mod traversability;
 
 pub use error::MetricsError;
@@ -41,4 +43,5 @@ pub use hausdorff::{
     hausdorff_segment, hausdorff_vertex,
 };
 pub use path::{arc_length, resample, truncate};
+pub use score::{SCORE_SAMPLES, Score, oracle_pick, score_path, stopped_score, traversability_over};
 pub use traversability::{traversability, traversability_length};

@@ -50,9 +50,9 @@ use vltgs_sim::{ScenarioKind, WorldConfig, generate};
 
 use crate::methods::{CandidateGenerator, CvaeOutputs, CvaePooled, goal_distance};
 use crate::protocol::{Protocol, TRAINING_SEED_START, scene_frames};
-use crate::score::score_path;
 use crate::select::camera_model;
-use crate::{CANDIDATE_CEILING_TRAVERSABILITY, EvalError};
+use crate::{CANDIDATE_CEILING_TRAVERSABILITY, EvalError, OdometryModel};
+use vltgs_metrics::score_path;
 
 /// The first scene seed of the set: below the training split, far from the benchmark's seeds.
 pub const SET_FIRST_SEED: u64 = 500_000;
@@ -263,10 +263,11 @@ fn frame_record(
     cvae: &vltgs_cvae::Generator,
     spec: &SetSpec,
 ) -> Result<Option<MadeFrame>, EvalError> {
-    let outputs = CvaeOutputs::of(frame, cvae)?;
+    let obs = frame.observation();
+    let outputs = CvaeOutputs::of(&obs, cvae)?;
     // VL-TGS's pooling uses no randomness; the rng only satisfies the trait.
     let mut rng = <ChaCha8Rng as rand::SeedableRng>::seed_from_u64(seed);
-    let set = CvaePooled::default().propose(frame, &outputs, &mut rng)?;
+    let set = CvaePooled::default().propose(&obs, &outputs, &mut rng)?;
     let renderer = OverlayRenderer::new(camera_model(&frame.frame.camera)?)
         .with_max_width(spec.max_width)?
         .with_projection(GroundProjection { label_at: spec.labels, ..GroundProjection::default() })?;
@@ -324,7 +325,9 @@ pub fn make_set(spec: &SetSpec, cvae: &vltgs_cvae::Generator) -> Result<Vec<Made
     spec.validate()?;
     let scenes: Vec<(ScenarioKind, u64)> =
         spec.scenarios.iter().flat_map(|&k| (0..spec.scenes as u64).map(move |r| (k, spec.first_seed + r))).collect();
-    let protocol = Protocol { frames: spec.frames_per_scene, ..Protocol::default() };
+    // exact odometry: the set's images and answers stay what they were before the benchmark's
+    // odometry got noisy
+    let protocol = Protocol { frames: spec.frames_per_scene, odometry: OdometryModel::Exact, ..Protocol::default() };
     let per_scene: Vec<Result<Vec<MadeFrame>, EvalError>> = scenes
         .par_iter()
         .map(|&(kind, seed)| {

@@ -1,0 +1,83 @@
+//! The published tables (docs/results/bench-nav-*/results.json, shown in docs/BENCHMARK.md) are
+//! what the code measures: two frames of the first scene are rerun with the same settings and
+//! must give the same records.
+
+use serde_json::Value;
+use vltgs_cvae::Generator;
+use vltgs_eval::{BenchConfig, FrameRecord, Protocol, SelectorKind, paper_methods, run_benchmark};
+use vltgs_sim::{ScenarioKind, WorldConfig};
+
+fn published(run: &str) -> Value {
+    let path = format!("{}/../../docs/results/{run}/results.json", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    serde_json::from_str(&text).unwrap()
+}
+
+fn close(a: f64, b: &Value) -> bool {
+    b.as_f64().is_some_and(|b| (a - b).abs() <= 1e-9 * (1.0 + b.abs()))
+}
+
+fn check(run: &str, selector: SelectorKind) {
+    let json = published(run);
+    assert_eq!(json["selector"], selector.as_str());
+    assert_eq!(json["weights"], "embedded", "the published run uses the shipped weights");
+    assert!(json["odometry"].as_str().unwrap().starts_with("noisy"), "published with the default odometry");
+    let scenario: ScenarioKind = json["scenarios"][0].as_str().unwrap().parse().unwrap();
+    let seed = json["seeds"][0].as_u64().unwrap();
+    let frames = json["frames"].as_u64().unwrap() as usize;
+    let pivot_rounds = json["pivot_rounds"].as_u64().unwrap() as usize;
+    let config = BenchConfig {
+        protocol: Protocol {
+            scenarios: vec![scenario],
+            frames,
+            scenes: 1,
+            first_seed: seed,
+            only_frames: Some(vec![0, 1]),
+            ..Protocol::default()
+        },
+        methods: paper_methods(selector, pivot_rounds, None),
+        selector,
+        vlm_model: None,
+        figure_frame: 0,
+        world: WorldConfig::default(),
+    };
+    let cvae = Generator::embedded().unwrap();
+    let report = run_benchmark(&config, &cvae, None, &|_, _| {}).unwrap();
+    let records = json["records"].as_array().unwrap();
+    assert_eq!(report.records.len(), 2 * config.methods.len());
+    for r in &report.records {
+        let FrameRecord { method, scenario, seed, frame, rep, .. } = r;
+        let p = records
+            .iter()
+            .find(|p| {
+                p["method"] == method.as_str()
+                    && p["scenario"] == *scenario
+                    && p["seed"] == *seed
+                    && p["frame"] == *frame
+                    && p["rep"] == *rep
+            })
+            .unwrap_or_else(|| panic!("{run}: no published record for {r:?}"));
+        assert_eq!(
+            (p["candidates"].as_u64(), p["offered"].as_u64()),
+            (Some(r.candidates as u64), Some(r.offered as u64))
+        );
+        match &r.score {
+            Some(s) => {
+                let q = &p["score"];
+                assert!(
+                    close(s.traversability, &q["traversability"])
+                        && close(s.frechet_m, &q["frechet_m"])
+                        && close(s.compared_length_m, &q["compared_length_m"]),
+                    "{run}: {r:?} against {p}"
+                );
+            }
+            None => assert!(p["score"].is_null() && p["failure"].is_string(), "{run}: {r:?} against {p}"),
+        }
+    }
+}
+
+#[test]
+fn the_published_heuristic_and_oracle_tables_rerun_to_the_same_numbers() {
+    check("bench-nav-heuristic", SelectorKind::Heuristic);
+    check("bench-nav-oracle", SelectorKind::Oracle);
+}
