@@ -23,12 +23,11 @@ fn setup(server: &MockServer) -> VlmSetup {
         use_system_proxy: false,
         ..HttpOptions::default()
     };
-    let vlm = VlmSetup {
+    VlmSetup {
         selector: Arc::new(HttpSelector::new(config, options).unwrap()),
         prompt: PromptTemplate::default(),
         deadline: Duration::from_secs(10),
-    };
-    vlm
+    }
 }
 
 fn text_and_image(body: &Value) -> Option<(String, String)> {
