@@ -13,8 +13,10 @@ fn published(run: &str) -> Value {
     serde_json::from_str(&text).unwrap()
 }
 
-fn close(a: f64, b: &Value) -> bool {
-    b.as_f64().is_some_and(|b| (a - b).abs() <= 1e-9 * (1.0 + b.abs()))
+/// Equal to `tolerance`: the network computes in f32, and another CPU (other SIMD widths in
+/// its matrix kernels) rounds it differently, moving a waypoint by an f32 ulp or two (~1e-6 m).
+fn close(a: f64, b: &Value, tolerance: f64) -> bool {
+    b.as_f64().is_some_and(|b| (a - b).abs() <= tolerance * (1.0 + b.abs()))
 }
 
 fn check(run: &str, selector: SelectorKind) {
@@ -65,9 +67,9 @@ fn check(run: &str, selector: SelectorKind) {
             Some(s) => {
                 let q = &p["score"];
                 assert!(
-                    close(s.traversability, &q["traversability"])
-                        && close(s.frechet_m, &q["frechet_m"])
-                        && close(s.compared_length_m, &q["compared_length_m"]),
+                    close(s.traversability, &q["traversability"], 1e-9)
+                        && close(s.frechet_m, &q["frechet_m"], 1e-4)
+                        && close(s.compared_length_m, &q["compared_length_m"], 1e-4),
                     "{run}: {r:?} against {p}"
                 );
             }
