@@ -36,6 +36,7 @@ pub struct LiveInputs {
     pose: Pose2,
     scan: Option<Arc<PointCloud>>,
     events: Vec<SensorEvent>,
+    ready: Option<SensorFrame>,
     arrivals: Arrivals,
     dropped: Vec<Dropped>,
     received: [usize; 4],
@@ -52,6 +53,7 @@ impl LiveInputs {
             pose: Pose2::IDENTITY,
             scan: None,
             events: Vec::new(),
+            ready: None,
             arrivals: Arrivals::default(),
             dropped: Vec::new(),
             received: [0; 4],
@@ -145,25 +147,39 @@ impl LiveInputs {
         }
     }
 
-    /// What the loop senses now: the newest pose and scan, and the newest frame that
-    /// completed since the last call (its image decoded; one that does not decode is dropped
-    /// and the frame goes on without it).
-    pub fn sensed(&mut self) -> Sensed {
+    /// Moves the messages taken so far through the synchroniser and decodes the newest frame
+    /// that completed (its image too; one that does not decode is dropped and the frame goes
+    /// on without it). A newer frame replaces one not yet taken: a loop that falls behind gets
+    /// the newest. The heavy part of [`LiveInputs::sensed`], for a thread of its own.
+    pub fn advance(&mut self) {
         // The synchroniser wants arrival order by time; topics were drained one after another.
         let mut events = std::mem::take(&mut self.events);
         events.sort_by_key(event_stamp);
-        // A loop that falls behind gets the newest frame only; images are decoded for it alone.
         let frame: Option<Frame> = events.into_iter().flat_map(|e| self.sync.push(e)).last();
-        let frame = frame.map(|f| self.sensor_frame(f));
+        if let Some(f) = frame {
+            self.ready = Some(self.sensor_frame(f));
+        }
+    }
+
+    /// What the loop senses now, without decoding anything: the newest pose and scan, the
+    /// frame [`LiveInputs::advance`] made ready (if any), arrivals and drops since the last
+    /// call.
+    pub fn take_sensed(&mut self) -> Sensed {
         Sensed {
             odom_from_robot: self.pose,
             scan: self.scan.clone(),
-            frame,
+            frame: self.ready.take(),
             finished: false,
             arrivals: self.arrivals,
             dropped: std::mem::take(&mut self.dropped),
             stop_requested: false,
         }
+    }
+
+    /// [`LiveInputs::advance`], then [`LiveInputs::take_sensed`].
+    pub fn sensed(&mut self) -> Sensed {
+        self.advance();
+        self.take_sensed()
     }
 
     fn sensor_frame(&mut self, f: Frame) -> SensorFrame {

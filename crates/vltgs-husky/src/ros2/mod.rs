@@ -13,7 +13,12 @@
 //! - Odometry is decimated to 10 Hz for the generator's velocity history (the paper's 10
 //!   samples at 10 Hz); [`Sensed::odom_from_robot`] is always the newest pose.
 //! - Clocks, arrival times and dropped messages are [`LiveInputs`]'s: a message that does not
-//!   decode (or a failed `take`) is dropped and counted, never fatal. `TwistStamped` commands
+//!   decode (or a failed `take`) is dropped and counted, never fatal.
+//! - The subscriptions live on an ingest thread that takes what DDS received every 5 ms and
+//!   converts it there (PointCloud2 → cloud, the synchroniser, the frame's image decode), so
+//!   the 20 Hz control thread only copies a snapshot (`try_lock`: it never waits; a busy cycle
+//!   reuses the last pose and scan). Nothing is taken before the first `sense`, which tells
+//!   the loop's clock: the first cycle sees no data and brakes. `TwistStamped` commands
 //!   are stamped on the robot's clock (the system clock before the first message).
 //! - On every exit the loop calls [`Robot::stop`]: a zero twist is published every 50 ms for
 //!   the profile's `watchdog.stop_repeat_s`, since a best-effort subscriber may miss one.
@@ -25,8 +30,8 @@
 
 use std::fmt;
 use std::net::IpAddr;
-use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, OnceLock};
 use std::time::{Duration, Instant};
 
 use ros2_client::qos::{Durability, History, WhenFull};
@@ -59,23 +64,53 @@ enum Command {
     Stamped(Publisher<TwistStamped>),
 }
 
-/// A ROS 2 robot as a [`Robot`]: see the module docs.
-pub struct Ros2Robot {
-    // Entities live as long as the node and its context.
-    node: Node,
+/// The sensor subscriptions, owned by the ingest thread.
+struct Subscriptions {
     topics: TopicProfile,
     lidar: Subscription<PointCloud2>,
     odometry: Subscription<Odometry>,
     camera: Camera,
     gps: Subscription<NavSatFix>,
+}
+
+/// What the ingest thread and the control thread share.
+struct Shared {
+    inputs: Mutex<LiveInputs>,
+    /// The loop's time 0, learnt at the first `sense` (`Instant::now() - now_s`).
+    origin: OnceLock<Instant>,
+    quit: AtomicBool,
+}
+
+/// How often the ingest thread takes what DDS received.
+const INGEST_PERIOD: Duration = Duration::from_millis(5);
+
+/// A ROS 2 robot as a [`Robot`]: see the module docs.
+pub struct Ros2Robot {
+    // Entities live as long as the node and its context.
+    node: Node,
+    topics: TopicProfile,
     command: Command,
-    inputs: LiveInputs,
+    shared: Arc<Shared>,
+    ingest: Option<std::thread::JoinHandle<()>>,
+    /// The last snapshot, for a `sense` that finds the ingest thread busy.
+    last: Sensed,
+    /// The robot's clock at the loop's time 0, ns, once known (for `TwistStamped`).
+    robot_offset_ns: Option<i128>,
     stop: Option<Arc<AtomicBool>>,
 }
 
 impl fmt::Debug for Ros2Robot {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.debug_struct("Ros2Robot").field("topics", &self.topics).field("received", &self.inputs.received()).finish()
+        f.debug_struct("Ros2Robot").field("topics", &self.topics).field("received", &self.received()).finish()
+    }
+}
+
+impl Drop for Ros2Robot {
+    fn drop(&mut self) {
+        self.shared.quit.store(true, Ordering::SeqCst);
+        if let Some(t) = self.ingest.take() {
+            let _ = t.join();
+        }
     }
 }
 
@@ -125,15 +160,27 @@ impl Ros2Robot {
         } else {
             Command::Plain(advertise(&mut node, &topics.command, command_qos)?)
         };
+        let subs = Subscriptions { topics: topics.clone(), lidar, odometry, camera, gps };
+        let shared = Arc::new(Shared {
+            inputs: Mutex::new(LiveInputs::new(&topics)),
+            origin: OnceLock::new(),
+            quit: AtomicBool::new(false),
+        });
+        let ingest = {
+            let shared = shared.clone();
+            std::thread::Builder::new()
+                .name("vltgs-husky-ros2-ingest".into())
+                .spawn(move || ingest(&subs, &shared))
+                .map_err(|e| HuskyError::file("ROS 2 ingest thread", e))?
+        };
         Ok(Ros2Robot {
             node,
-            inputs: LiveInputs::new(&topics),
             topics,
-            lidar,
-            odometry,
-            camera,
-            gps,
             command,
+            shared,
+            ingest: Some(ingest),
+            last: Sensed::default(),
+            robot_offset_ns: None,
             stop: None,
         })
     }
@@ -158,10 +205,10 @@ impl Ros2Robot {
                 Ok(Some((msg, _))) => match msg.to_geo_fix() {
                     Ok(Some(fix)) => return Ok(fix),
                     Ok(None) => {}
-                    Err(e) => self.inputs.drop_message(topic, e),
+                    Err(e) => self.inputs().drop_message(topic, e),
                 },
                 Ok(None) => std::thread::sleep(Duration::from_millis(20)),
-                Err(e) => self.inputs.drop_message(topic, format!("{e:?}")),
+                Err(e) => self.inputs().drop_message(topic, format!("{e:?}")),
             }
             if self.stop.as_ref().is_some_and(|s| s.load(Ordering::SeqCst)) {
                 break;
@@ -172,28 +219,43 @@ impl Ros2Robot {
 
     /// Valid messages received so far on the LiDAR, odometry, camera and GPS topics.
     pub fn received(&self) -> [usize; 4] {
-        self.inputs.received()
+        self.inputs().received()
     }
 
-    /// Takes every message waiting on every subscription into the inputs.
-    fn drain(&mut self, now_s: f64) {
-        let inputs = &mut self.inputs;
-        drain_one(&self.lidar, &self.topics.lidar, inputs, |i, m| i.lidar(&m, now_s));
-        drain_one(&self.odometry, &self.topics.odometry, inputs, |i, m| i.odometry(&m, now_s));
-        match &self.camera {
-            Camera::Compressed(s) => drain_one(s, &self.topics.camera, inputs, |i, m| {
-                i.camera(m.header.stamp.as_nanos(), CameraImage::Compressed(m), now_s)
-            }),
-            Camera::Raw(s) => drain_one(s, &self.topics.camera, inputs, |i, m| {
-                i.camera(m.header.stamp.as_nanos(), CameraImage::Raw(m), now_s)
-            }),
-        }
-        drain_one(&self.gps, &self.topics.gps, inputs, |i, m| i.gps(&m, now_s));
+    fn inputs(&self) -> std::sync::MutexGuard<'_, LiveInputs> {
+        // A panic on the ingest thread poisons the lock; the inputs are still consistent (each
+        // message is taken whole), so the loop reads on and the watchdogs see what stopped.
+        self.shared.inputs.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
     }
 }
 
-/// At most this many messages are taken from one subscription per control cycle, so that a
-/// flood (or a take that keeps failing) cannot hold the control thread.
+/// The ingest thread: takes what DDS received, converts and decodes it off the control thread,
+/// until the robot is dropped. Nothing is taken before the loop's clock is known.
+fn ingest(subs: &Subscriptions, shared: &Shared) {
+    while !shared.quit.load(Ordering::SeqCst) {
+        if let Some(origin) = shared.origin.get() {
+            let now_s = origin.elapsed().as_secs_f64();
+            let mut inputs = shared.inputs.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+            let t = &subs.topics;
+            drain_one(&subs.lidar, &t.lidar, &mut inputs, |i, m| i.lidar(&m, now_s));
+            drain_one(&subs.odometry, &t.odometry, &mut inputs, |i, m| i.odometry(&m, now_s));
+            match &subs.camera {
+                Camera::Compressed(s) => drain_one(s, &t.camera, &mut inputs, |i, m| {
+                    i.camera(m.header.stamp.as_nanos(), CameraImage::Compressed(m), now_s)
+                }),
+                Camera::Raw(s) => drain_one(s, &t.camera, &mut inputs, |i, m| {
+                    i.camera(m.header.stamp.as_nanos(), CameraImage::Raw(m), now_s)
+                }),
+            }
+            drain_one(&subs.gps, &t.gps, &mut inputs, |i, m| i.gps(&m, now_s));
+            inputs.advance();
+        }
+        std::thread::sleep(INGEST_PERIOD);
+    }
+}
+
+/// At most this many messages are taken from one subscription per ingest cycle, so that a
+/// flood (or a take that keeps failing) cannot hold the inputs.
 const MAX_TAKES_PER_TICK: usize = 200;
 
 /// Takes the messages waiting on `sub` into `inputs` with `take_into`; a message that does not
@@ -215,8 +277,24 @@ fn drain_one<M: DeserializeOwned + 'static>(
 
 impl Robot for Ros2Robot {
     fn sense(&mut self, now_s: f64) -> Result<Sensed, HuskyError> {
-        self.drain(now_s);
-        let mut sensed = self.inputs.sensed();
+        // The loop's clock, for the ingest thread's arrival stamps.
+        self.shared.origin.get_or_init(|| {
+            Instant::now().checked_sub(Duration::from_secs_f64(now_s.max(0.0))).unwrap_or_else(Instant::now)
+        });
+        // Never wait for the ingest thread: when it holds the inputs, this cycle gets the last
+        // pose and scan again, and the frame waits for the next.
+        let mut take = |inputs: &mut LiveInputs| {
+            self.robot_offset_ns = inputs.robot_now_ns(0.0);
+            inputs.take_sensed()
+        };
+        let mut sensed = match self.shared.inputs.try_lock() {
+            Ok(mut inputs) => take(&mut inputs),
+            Err(std::sync::TryLockError::Poisoned(p)) => take(&mut p.into_inner()),
+            Err(std::sync::TryLockError::WouldBlock) => {
+                Sensed { frame: None, dropped: Vec::new(), ..self.last.clone() }
+            }
+        };
+        self.last = Sensed { frame: None, dropped: Vec::new(), ..sensed.clone() };
         sensed.stop_requested = self.stop.as_ref().is_some_and(|s| s.load(Ordering::SeqCst));
         Ok(sensed)
     }
@@ -227,11 +305,12 @@ impl Robot for Ros2Robot {
             Command::Plain(p) => p.publish(Twist::from_twist2(&command)).map_err(|e| failed(format!("{e:?}"))),
             Command::Stamped(p) => {
                 // On the robot's clock once it is known, the system clock before.
-                let stamp = self.inputs.robot_now_ns(now_s).unwrap_or_else(|| {
-                    std::time::SystemTime::now()
-                        .duration_since(std::time::UNIX_EPOCH)
-                        .map_or(0, |d| d.as_nanos() as i128)
-                });
+                let stamp =
+                    self.robot_offset_ns.map(|offset| (now_s.max(0.0) * 1e9) as i128 + offset).unwrap_or_else(|| {
+                        std::time::SystemTime::now()
+                            .duration_since(std::time::UNIX_EPOCH)
+                            .map_or(0, |d| d.as_nanos() as i128)
+                    });
                 let header = Header::new(stamp.max(0) as u64, COMMAND_FRAME_ID);
                 p.publish(TwistStamped::from_twist2(&command, header)).map_err(|e| failed(format!("{e:?}")))
             }
