@@ -209,6 +209,11 @@ impl Watchdog {
         self.permanent.as_deref()
     }
 
+    /// When the fault now active started, loop seconds.
+    pub fn fault_since(&self) -> Option<f64> {
+        self.active.as_ref().map(|(_, since)| *since)
+    }
+
     /// Faults started so far.
     pub fn faults(&self) -> usize {
         self.faults

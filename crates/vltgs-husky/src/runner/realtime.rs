@@ -59,7 +59,6 @@ pub fn run_realtime(
         let mut asked = false; // a frame was sent with want_query since the last prepared query
         let mut in_flight: Option<(Arc<Prepared>, Instant)> = None;
         let mut abandoned = false; // the worker still runs a selection the loop gave up on
-        let mut fault_since: Option<f64> = None;
         let mut last_tick: Option<Instant> = None;
         let mut k: u64 = 0;
         let result = 'ticks: loop {
@@ -185,11 +184,10 @@ pub fn run_realtime(
                 break Err(e);
             }
             report.duration_s = now_s;
-            fault_since = if tick.halt { fault_since.or(Some(now_s)) } else { None };
             if let Some(cause) = guard.watchdog.permanent()
                 && command == Twist2::ZERO
             {
-                let seconds = now_s - fault_since.unwrap_or(now_s);
+                let seconds = now_s - guard.watchdog.fault_since().unwrap_or(now_s);
                 break Err(HuskyError::Fault { cause: cause.to_string(), seconds });
             }
             if guard.at_goal(command, &mut report) {
