@@ -19,12 +19,23 @@
 //! | [`core`] | `vltgs-core` | paths, poses, twists, point clouds, grid maps, GPS |
 //! | [`metrics`] | `vltgs-metrics` | Fréchet, Hausdorff, traversability |
 //! | [`sim`] | `vltgs-sim` | procedural campus scenes, VLP-16, camera, ground truth |
-//! | [`io`] | `vltgs-io` | ROS 2 MCAP + CDR, PCD, KITTI |
+//! | [`io`] | `vltgs-io` | ROS 2 recordings (MCAP, rosbag2 SQLite) + CDR, Velodyne packets, PCD, KITTI |
 //! | [`cvae`] | `vltgs-cvae` | the MTG CVAE: range images, inference |
 //! | [`candidates`] | `vltgs-candidates` | pooling, Hausdorff dedup, goal ordering |
 //! | [`overlay`] | `vltgs-overlay` | camera projection, numbered overlays, encoding |
 //! | [`vlm`] | `vltgs-vlm` | trajectory selectors: VLM providers and offline ones |
 //! | [`dwa`] | `vltgs-dwa` | Dynamic Window Approach path tracking |
+//! | [`eval`] | `vltgs-eval` | the open-loop benchmark (Table I): methods, protocol, tables, figures |
+//! | [`husky`] | `vltgs-husky` | the loop on a robot: profiles, schedules, watchdogs, simulated and ROS 2 robots, the closed-loop benchmark (Table II) |
+//!
+//! Features: `cli` (default) builds the `vltgs` binary and turns on `vltgs-cvae/train` (burn's
+//! autodiff, for `vltgs train`); `ros2` adds `vltgs run` and `vltgs sim-robot`. A library user
+//! who wants the crates without the tool says `default-features = false`.
+
+// The README's examples run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+mod readme {}
 
 pub use vltgs_candidates as candidates;
 pub use vltgs_core as core;

@@ -33,6 +33,8 @@ enum Command {
     Train(cli::train::TrainArgs),
     /// Reproduce the paper's Table I and ablations on the simulator (VL-TGS vs MTG, PIVOT, CoNVOI).
     BenchNav(cli::bench_nav::BenchNavArgs),
+    /// Reproduce the paper's Table II in closed loop on the simulator (failures, distance, time per route).
+    BenchDrive(cli::bench_drive::BenchDriveArgs),
     /// Score a vision-language model's choices on a fixed set of numbered overlays with known best answers.
     VlmEval(cli::vlm_eval::VlmEvalArgs),
     /// Drive a live robot over ROS 2 with the VL-TGS loop (feature `ros2`).
@@ -55,6 +57,7 @@ fn main() -> std::process::ExitCode {
         Command::Dataset(args) => cli::dataset::run(&args),
         Command::Train(args) => cli::train::run(&args),
         Command::BenchNav(args) => cli::bench_nav::run(&args),
+        Command::BenchDrive(args) => cli::bench_drive::run(&args),
         Command::VlmEval(args) => cli::vlm_eval::run(&args),
         #[cfg(feature = "ros2")]
         Command::Run(args) => cli::run::run(&args),

@@ -53,14 +53,6 @@ pub struct DriveArgs {
     vlm: VlmArgs,
 }
 
-fn scenario(name: &str) -> Result<ScenarioKind> {
-    let key = name.trim().to_ascii_lowercase().replace(['-', ' '], "_");
-    [ScenarioKind::FlowerBed, ScenarioKind::Curb, ScenarioKind::Crosswalk, ScenarioKind::Corner, ScenarioKind::Campus]
-        .into_iter()
-        .find(|k| k.name() == key || k.name().replace('_', "") == key)
-        .with_context(|| format!("unknown scenario {name:?} (flower_bed, curb, crosswalk, corner, campus)"))
-}
-
 /// Runs `vltgs drive`.
 pub fn run(args: &DriveArgs) -> Result<()> {
     if !(args.route_length.is_finite() && args.route_length > 0.0) {
@@ -71,7 +63,7 @@ pub fn run(args: &DriveArgs) -> Result<()> {
     }
     let mut profile = load_profile(args.profile.as_ref())?;
     args.vlm.apply(&mut profile)?;
-    let kind = scenario(&args.scenario)?;
+    let kind: ScenarioKind = args.scenario.parse().with_context(|| format!("--scenario {:?}", args.scenario))?;
     let mut world = vltgs_sim::generate(kind, args.seed, &WorldConfig::default())
         .with_context(|| format!("cannot generate {} with seed {}", kind.name(), args.seed))?;
     let route = cut_route(&mut world, args.route_length)?;
@@ -109,8 +101,8 @@ pub fn run(args: &DriveArgs) -> Result<()> {
         Some(l) => l,
         None => &mut none,
     };
-    let options = DriveOptions { latency, max_time, goal_radius: args.goal_radius };
-    let r = drive(world, &profile, generator, selector.as_ref(), &options, sink)?;
+    let options = DriveOptions { latency, max_time, goal_radius: args.goal_radius, offer: vltgs_husky::Offer::InView };
+    let r = drive(world, &profile, generator, &selector, &options, sink)?;
     if let Some(l) = log {
         l.finish()?;
     }

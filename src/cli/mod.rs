@@ -1,5 +1,6 @@
 //! Subcommands of the `vltgs` binary, one module each.
 
+pub mod bench_drive;
 pub mod bench_nav;
 pub mod dataset;
 pub mod demo;

@@ -119,6 +119,15 @@ pub enum CvaeError {
     /// use.
     #[error("training data: {0}")]
     Dataset(String),
+    /// A training file (checkpoint directory, loss history) that cannot be read, written or
+    /// parsed.
+    #[error("{}: {reason}", .path.display())]
+    TrainingFile {
+        /// The file or directory.
+        path: std::path::PathBuf,
+        /// What went wrong.
+        reason: String,
+    },
     /// Training diverged or its optimizer state could not be saved or restored.
     #[error("training: {0}")]
     Training(String),

@@ -17,7 +17,12 @@ fn main() -> Result<()> {
     let profile = Profile::husky();
     let generator = Arc::new(vltgs_cvae::Generator::embedded()?);
     let max = Duration::from_secs_f64(3.0 * route / profile.dwa.v_max + 30.0);
-    let options = DriveOptions { latency: Duration::from_secs(2), max_time: max, goal_radius: 1.0 };
+    let options = DriveOptions {
+        latency: Duration::from_secs(2),
+        max_time: max,
+        goal_radius: 1.0,
+        offer: vltgs_husky::Offer::InView,
+    };
     let r = drive(world, &profile, generator, &Heuristic, &options, &mut NoSink)?;
     println!(
         "route {:.1} m: drove {:.1} m in {:.1} s (sim), arrived: {}, {} failures, {} decisions, {} ticks, {:.1} s wall",

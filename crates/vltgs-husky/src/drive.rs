@@ -5,12 +5,11 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use vltgs_core::{Path2, Point2};
-use vltgs_cvae::Generator;
 use vltgs_sim::World;
-use vltgs_vlm::{PromptTemplate, Selector};
+use vltgs_vlm::PromptTemplate;
 
-use crate::perception::{Goal, GoalResolver, Perception};
-use crate::runner::{LoopConfig, LoopReport, LoopSink, run_simulated};
+use crate::perception::{Goal, GoalResolver, Offer, Perception, TrajectoryGenerator};
+use crate::runner::{FrameSelector, LoopConfig, LoopReport, LoopSink, run_simulated};
 use crate::sim::{Failure, SimRobot};
 use crate::{Controller, HuskyError, Profile};
 
@@ -58,14 +57,17 @@ pub struct DriveOptions {
     pub max_time: Duration,
     /// Arrived within this distance of the goal, metres.
     pub goal_radius: f64,
+    /// Which candidates the selector is offered (the live loop's [`Offer::InView`] unless the
+    /// selector ignores the image).
+    pub offer: Offer,
 }
 
 /// Drives `world` from its start to its goal (given to the loop as a GPS fix) with `selector`.
 pub fn drive(
     world: World,
     profile: &Profile,
-    generator: Arc<Generator>,
-    selector: &dyn Selector,
+    generator: Arc<dyn TrajectoryGenerator>,
+    selector: &dyn FrameSelector,
     options: &DriveOptions,
     sink: &mut dyn LoopSink,
 ) -> Result<DriveReport, HuskyError> {
@@ -74,7 +76,7 @@ pub fn drive(
     let goal = GoalResolver::new(Goal::Gps(world.goal_fix()));
     let mut goal = goal;
     let mut robot = SimRobot::new(world, profile.dwa.footprint, options.goal_radius);
-    let mut perception = Perception::new(generator, profile, PromptTemplate::default())?;
+    let mut perception = Perception::new(generator, profile, PromptTemplate::default())?.with_offer(options.offer);
     let mut controller = Controller::new(profile)?;
     let config =
         LoopConfig { simulated_latency: options.latency, ..LoopConfig::from_profile(profile, options.max_time) };

@@ -40,6 +40,16 @@ pub enum HuskyError {
         /// What is missing or wrong.
         reason: String,
     },
+    /// An argument (a route name, a benchmark setting) that cannot be used.
+    #[error("{what} {value:?}: expected {expected}")]
+    Argument {
+        /// What the argument is.
+        what: &'static str,
+        /// Its value as given.
+        value: String,
+        /// What would do.
+        expected: &'static str,
+    },
     /// The goal cannot be placed in the robot frame.
     #[error("goal: {0}")]
     Goal(String),

@@ -68,6 +68,7 @@
 //!   [`demo`] and [`drive`]: what `vltgs demo` and `vltgs drive` run. With feature `ros2`,
 //!   `ros2::SimPeer` is a simulated Husky on ROS 2 (`vltgs sim-robot`) for `vltgs run`.
 
+pub mod bench_drive;
 mod control;
 pub mod demo;
 pub mod drive;
@@ -88,13 +89,13 @@ pub mod watchdog;
 
 pub use control::{Choice, ChoiceSource, Controller, Outcome, resolve};
 pub use error::HuskyError;
-pub use perception::{Goal, GoalResolver, Perception, Prepared, SensorFrame, TrajectoryGenerator};
+pub use perception::{Goal, GoalResolver, Offer, Perception, Prepared, SensorFrame, TrajectoryGenerator};
 pub use profile::{
     CameraProfile, CandidateProfile, DwaProfile, LidarProfile, Profile, SelectorProfile, TopicProfile, WatchdogProfile,
 };
 pub use robot::{ReplayRobot, Robot, Sensed};
 pub use runner::{
-    Collect, DecisionRecord, Jitter, LoopConfig, LoopReport, LoopSink, NoSink, ThreadedSink, TickRecord, run_realtime,
-    run_simulated,
+    Collect, DecisionRecord, FrameSelector, Jitter, LoopConfig, LoopReport, LoopSink, NoSink, ThreadedSink, TickRecord,
+    run_realtime, run_simulated,
 };
 pub use selection::build_selector;

@@ -181,9 +181,23 @@ impl TrajectoryGenerator for Generator {
     }
 }
 
+/// Which candidates a selector is offered.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Offer {
+    /// Those in the camera's view, numbered 0..m as drawn: what an image-based selector (a
+    /// VLM) can see, and what the live loop offers.
+    #[default]
+    InView,
+    /// Every pooled candidate, numbered 0..n in goal order, in view or not: for selectors that
+    /// do not look at the image (MTG's shortest-to-goal rule). Out-of-view numbers are not on
+    /// the image, so do not use this with a VLM.
+    All,
+}
+
 /// The generator, the candidate pool and the overlay renderer.
 #[derive(Debug)]
 pub struct Perception {
+    offer: Offer,
     generator: Arc<dyn TrajectoryGenerator>,
     camera_max_age_s: f64,
     buffer: CandidateBuffer,
@@ -208,6 +222,7 @@ impl Perception {
         let renderer =
             OverlayRenderer::new(profile.camera_model()?).with_max_width(profile.camera.overlay_max_width)?;
         Ok(Perception {
+            offer: Offer::InView,
             generator,
             camera_max_age_s: profile.watchdog.camera_max_age_s,
             buffer: CandidateBuffer::new(profile.buffer_config())?,
@@ -221,6 +236,12 @@ impl Perception {
             pool_period_s: profile.candidates.pool_period_s,
             last_push_s: None,
         })
+    }
+
+    /// Offers `offer`'s candidates to the selector (default [`Offer::InView`]).
+    pub fn with_offer(mut self, offer: Offer) -> Self {
+        self.offer = offer;
+        self
     }
 
     /// The generator.
@@ -276,7 +297,13 @@ impl Perception {
         let pool = self.buffer.candidates(frame.stamp_s, &frame.odom_from_robot)?;
         let candidates = pool.shortlist(goal, &self.shortlist)?;
         let paths: Vec<Path2> = candidates.iter().map(|c| c.path.clone()).collect();
-        let InViewOverlay { overlay, shown } = self.draw_in_view(frame.image.as_deref(), &paths, None)?;
+        let (overlay, shown) = match self.offer {
+            Offer::InView => {
+                let InViewOverlay { overlay, shown } = self.draw_in_view(frame.image.as_deref(), &paths, None)?;
+                (overlay, shown)
+            }
+            Offer::All => (self.draw(frame.image.as_deref(), &paths, None)?, (0..paths.len()).collect()),
+        };
         let jpeg = encode_jpeg(&overlay.image, self.jpeg_quality)?;
         // The selector sees 0..m without gaps; `shown` maps its answer back to the pool.
         let query_candidates: Vec<vltgs_vlm::Candidate> = shown

@@ -31,6 +31,7 @@ pub mod dataset;
 mod eval;
 mod field;
 mod loss;
+mod run;
 mod sample;
 mod trainer;
 
@@ -42,6 +43,9 @@ pub use field::DistanceField;
 pub use loss::{
     DIVERSITY_SCALE_M, LossWeights, Matching, TRAVERSABILITY_FAR_M, TRAVERSABILITY_KNEE_M, WaypointTerms,
     average_hausdorff, match_paths, traversability_penalty, waypoint_losses, waypoint_losses_with,
+};
+pub use run::{
+    EvalRow, LOSS_COLUMNS, LossHistory, RunFiles, StepProgress, TrainOverrides, eval_markdown, evaluate_with_baselines,
 };
 pub use sample::{SHARD_MAGIC, SampleSource, TrainingSample, decode_shard, encode_shard};
 pub use trainer::{Checkpoint, LossReport, TrainConfig, TrainState, Trainer};

@@ -36,7 +36,7 @@ mod threaded;
 
 pub use jitter::Jitter;
 pub use realtime::run_realtime;
-pub use simulated::run_simulated;
+pub use simulated::{FrameSelector, run_simulated};
 pub use threaded::ThreadedSink;
 
 /// Scheduling limits.

@@ -4,6 +4,8 @@
 use std::sync::Arc;
 use std::time::Instant;
 
+use std::time::Duration;
+
 use vltgs_vlm::{Selection, Selector, VlmError};
 
 use super::{Guard, LoopConfig, LoopReport, LoopSink, TickRecord, control_tick, decide, stop_after};
@@ -12,6 +14,24 @@ use crate::control::Controller;
 use crate::perception::{GoalResolver, Perception, Prepared};
 use crate::robot::Robot;
 
+/// What answers a prepared frame on the simulated clock: any [`Selector`] (it sees the
+/// query: the image and the numbers drawn), or a benchmark's ground-truth oracle, which also
+/// reads the prepared candidates and their pose ([`crate::bench_drive::GroundTruthOracle`]; no
+/// robot has what it reads).
+pub trait FrameSelector {
+    /// Chooses one of the numbers drawn on `prepared`'s image within `budget`.
+    ///
+    /// # Errors
+    /// As [`Selector::select`].
+    fn select_frame(&self, prepared: &Prepared, budget: Duration) -> Result<Selection, VlmError>;
+}
+
+impl<S: Selector + ?Sized> FrameSelector for S {
+    fn select_frame(&self, prepared: &Prepared, budget: Duration) -> Result<Selection, VlmError> {
+        self.select_within(&prepared.query, budget)
+    }
+}
+
 /// Runs the loop on a simulated clock: `config.period` per tick, as fast as the machine goes.
 /// Each answer is applied `config.simulated_latency` after its frame (simulated time), or after
 /// the selector's measured latency when that is longer. The watchdogs work as in
@@ -19,7 +39,7 @@ use crate::robot::Robot;
 pub fn run_simulated(
     robot: &mut dyn Robot,
     perception: &mut Perception,
-    selector: &dyn Selector,
+    selector: &dyn FrameSelector,
     goal: &mut GoalResolver,
     controller: &mut Controller,
     config: &LoopConfig,
@@ -62,7 +82,7 @@ pub fn run_simulated(
                             // No (current) camera image: no question, decided at once.
                             Some(why) => (Err(why), now_s),
                             None => {
-                                let answer = selector.select_within(&p.query, config.selector_budget);
+                                let answer = selector.select_frame(&p, config.selector_budget);
                                 let measured = answer.as_ref().map_or(config.selector_budget, |s| s.latency);
                                 (answer, now_s + config.simulated_latency.max(measured).as_secs_f64())
                             }

@@ -1,0 +1,451 @@
+//! The closed-loop benchmark, the paper's Table II in simulation: every method drives the same
+//! routes from start to goal with the 20 Hz DWA and its selector, as in [`crate::drive`], and
+//! is scored on what would need a person (collisions, leaving traversable ground, getting
+//! stuck, not arriving in time), distance, time and route completion.
+//!
+//! ```no_run
+//! use std::sync::Arc;
+//! use vltgs_husky::bench_drive::{BenchDrive, DriveMethod, default_routes};
+//! use vltgs_husky::Profile;
+//!
+//! let generator = Arc::new(vltgs_cvae::Generator::embedded()?);
+//! let bench = BenchDrive::new(Profile::husky(), generator);
+//! let methods = [DriveMethod::MtgHeuristic, DriveMethod::VltgsHeuristic, DriveMethod::VltgsOracle];
+//! let runs = bench.run(&default_routes(&[0, 1]), &methods, |run| println!("{}", run.line()))?;
+//! let summary = vltgs_husky::bench_drive::summarise(&runs);
+//! println!("{}", vltgs_husky::bench_drive::table_markdown(&summary, bench.settings()));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! | method | candidates | offered to the selector | selector |
+//! |---|---|---|---|
+//! | `MTG (heuristic)` | the CVAE's K = 5 paths of the current frame (t = 1) | all of them (MTG does not look at the camera) | shortest to the goal |
+//! | `VL-TGS (heuristic)` | Algorithm 1: the last t = 2 generations pooled, de-duplicated, ordered | those in the camera's view, numbered as drawn | shortest to the goal |
+//! | `VL-TGS (oracle)` | as above | as above | **ground truth** ([`GroundTruthOracle`]): the ceiling of a perfect selector |
+//! | `VL-TGS (vlm: NAME)` | as above | as above | the VLM behind [`DriveMethod::Selector`] |
+//!
+//! What the methods get is what a robot has (scans, camera, odometry, a GPS goal); only the
+//! oracle reads ground truth, and its rows say so. The simulated robot's odometry is its true
+//! pose (the simulator has no odometry drift model in closed loop yet): pooling and tracking
+//! run on exact odometry, for every method alike.
+
+mod oracle;
+mod picture;
+mod summary;
+
+use std::sync::Arc;
+use std::time::Duration;
+
+use rayon::prelude::*;
+use serde::Serialize;
+use vltgs_core::{Path2, Point2};
+use vltgs_sim::{ScenarioKind, World, WorldConfig};
+use vltgs_vlm::{Heuristic, Selector};
+
+pub use oracle::GroundTruthOracle;
+pub use picture::route_picture;
+pub use summary::{MethodSummary, Stat, summarise, table_markdown};
+
+use crate::drive::{DriveOptions, DriveReport, cut_route, drive};
+use crate::perception::{Offer, TrajectoryGenerator};
+use crate::runner::{FrameSelector, NoSink};
+use crate::sim::Failure;
+use crate::{HuskyError, Profile};
+
+/// The scenarios of the paper's evaluation, each driven along its whole route.
+pub const ROUTE_SCENARIOS: [ScenarioKind; 4] =
+    [ScenarioKind::FlowerBed, ScenarioKind::Curb, ScenarioKind::Crosswalk, ScenarioKind::Corner];
+
+/// One route: a procedural world, driven from its start to its goal.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RouteSpec {
+    /// The route's group name in the table (`corner-100m`, `flower_bed`, ...).
+    pub name: String,
+    /// The scenario layout.
+    #[serde(serialize_with = "scenario_name")]
+    pub scenario: ScenarioKind,
+    /// The world's seed.
+    pub seed: u64,
+    /// The goal is moved along the reference route to this length when the route is longer
+    /// (`None`: the scenario's whole route).
+    pub length_m: Option<f64>,
+}
+
+fn scenario_name<S: serde::Serializer>(kind: &ScenarioKind, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(kind.name())
+}
+
+impl RouteSpec {
+    /// The route `name` on the world of `seed`: a scenario name (its whole route, any spelling
+    /// [`ScenarioKind`]'s `FromStr` takes) or `<scenario>-<metres>m` (cut to that length, as
+    /// `corner-100m`).
+    ///
+    /// # Errors
+    /// [`HuskyError::Sim`] for an unknown scenario, [`HuskyError::Argument`] for a length that
+    /// is not a positive number of metres.
+    pub fn parse(name: &str, seed: u64) -> Result<Self, HuskyError> {
+        let name = name.trim();
+        let (scenario, length_m) = match name.rsplit_once('-') {
+            Some((kind, len)) if len.ends_with('m') && len[..len.len() - 1].parse::<f64>().is_ok() => {
+                let l: f64 = len[..len.len() - 1].parse().unwrap_or(f64::NAN);
+                if !(l.is_finite() && l > 0.0) {
+                    return Err(HuskyError::Argument {
+                        what: "route length",
+                        value: name.into(),
+                        expected: "<scenario>-<metres>m with a positive length, e.g. corner-100m",
+                    });
+                }
+                (kind.parse::<ScenarioKind>()?, Some(l))
+            }
+            _ => (name.parse::<ScenarioKind>()?, None),
+        };
+        Ok(RouteSpec { name: name.to_ascii_lowercase(), scenario, seed, length_m })
+    }
+}
+
+/// The default routes, for each seed: the paper's 100 m route around a building corner, then
+/// one route per benchmark scenario (its whole route).
+pub fn default_routes(seeds: &[u64]) -> Vec<RouteSpec> {
+    let mut routes = Vec::new();
+    for &seed in seeds {
+        routes.push(RouteSpec {
+            name: "corner-100m".into(),
+            scenario: ScenarioKind::Corner,
+            seed,
+            length_m: Some(100.0),
+        });
+    }
+    for kind in ROUTE_SCENARIOS {
+        for &seed in seeds {
+            routes.push(RouteSpec { name: kind.name().into(), scenario: kind, seed, length_m: None });
+        }
+    }
+    routes
+}
+
+/// Who drives: a generator, what is offered, a selector.
+#[derive(Clone)]
+pub enum DriveMethod {
+    /// MTG: the current generation only, every candidate offered, shortest to the goal.
+    MtgHeuristic,
+    /// VL-TGS with the offline shortest-to-goal selector (no VLM).
+    VltgsHeuristic,
+    /// VL-TGS with the ground-truth oracle: the ceiling.
+    VltgsOracle,
+    /// VL-TGS with any selector (a VLM): `label` names it in the rows (`vlm: gpt-4o`).
+    Selector {
+        /// What the rows call the selector.
+        label: String,
+        /// The selector.
+        selector: Arc<dyn Selector>,
+    },
+}
+
+impl std::fmt::Debug for DriveMethod {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.name())
+    }
+}
+
+impl DriveMethod {
+    /// The row's name: the method and, in brackets, who chose.
+    pub fn name(&self) -> String {
+        match self {
+            DriveMethod::MtgHeuristic => "MTG (heuristic)".into(),
+            DriveMethod::VltgsHeuristic => "VL-TGS (heuristic)".into(),
+            DriveMethod::VltgsOracle => "VL-TGS (oracle: ground truth)".into(),
+            DriveMethod::Selector { label, .. } => format!("VL-TGS ({label})"),
+        }
+    }
+
+    /// Whether the method reads the simulator's ground truth.
+    pub fn uses_ground_truth(&self) -> bool {
+        matches!(self, DriveMethod::VltgsOracle)
+    }
+}
+
+/// The settings every drive shares.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct DriveSettings {
+    /// Modelled selector latency, seconds of simulated time (answers are applied this long
+    /// after their frame).
+    pub latency_s: f64,
+    /// Arrived within this distance of the goal, metres.
+    pub goal_radius_m: f64,
+    /// Time limit: `time_factor` x route / top speed + `time_margin_s`.
+    pub time_factor: f64,
+    /// See `time_factor`, seconds.
+    pub time_margin_s: f64,
+}
+
+impl Default for DriveSettings {
+    /// 2 s latency (the paper's VLM: 2-4 s), 1 m goal radius, 3 x the route at top speed + 30 s.
+    fn default() -> Self {
+        DriveSettings { latency_s: 2.0, goal_radius_m: 1.0, time_factor: 3.0, time_margin_s: 30.0 }
+    }
+}
+
+/// Failures of one drive by kind.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+pub struct FailureCounts {
+    /// The footprint touched ground that is not geometrically traversable.
+    pub collision: usize,
+    /// The robot's centre left semantically traversable ground.
+    pub off_traversable: usize,
+    /// Less than 0.2 m of progress in 10 s.
+    pub stuck: usize,
+    /// Did not arrive within the time limit.
+    pub timeout: usize,
+}
+
+impl FailureCounts {
+    /// All failures.
+    pub fn total(&self) -> usize {
+        self.collision + self.off_traversable + self.stuck + self.timeout
+    }
+
+    fn of(failures: &[Failure], arrived: bool) -> Self {
+        let mut c = FailureCounts { timeout: usize::from(!arrived), ..Default::default() };
+        for f in failures {
+            match f {
+                Failure::Collision { .. } => c.collision += 1,
+                Failure::LeftTraversable { .. } => c.off_traversable += 1,
+                Failure::Stuck { .. } => c.stuck += 1,
+            }
+        }
+        c
+    }
+}
+
+/// One method on one route.
+#[derive(Debug, Clone, Serialize)]
+pub struct DriveRun {
+    /// The route's group name.
+    pub route: String,
+    /// The scenario.
+    pub scenario: String,
+    /// The world's seed.
+    pub seed: u64,
+    /// The method's row name.
+    pub method: String,
+    /// Length of the reference route to the goal, metres.
+    pub route_m: f64,
+    /// Whether the robot reached the goal.
+    pub arrived: bool,
+    /// Share of the route done: 1 − (reference route left from where the robot ended) / route.
+    pub completion: f64,
+    /// Distance driven, metres.
+    pub distance_m: f64,
+    /// Simulated time to arrival (or to the time limit), seconds.
+    pub time_s: f64,
+    /// Failures by kind.
+    pub failures: FailureCounts,
+    /// Selections resolved.
+    pub decisions: usize,
+    /// Heuristic fallbacks (no usable answer).
+    pub fallbacks: usize,
+    /// Wall-clock time of the drive, seconds.
+    pub wall_s: f64,
+    /// Positions driven through, world frame, one per LiDAR period (not in the JSON).
+    #[serde(skip)]
+    pub trace: Vec<Point2>,
+}
+
+impl DriveRun {
+    /// One line for a progress log.
+    pub fn line(&self) -> String {
+        format!(
+            "{} seed {} | {}: {} {:.0} % of {:.1} m, {:.1} m in {:.1} s, failures {} (collision {}, off {}, stuck {}, timeout {}), {:.1} s wall",
+            self.route,
+            self.seed,
+            self.method,
+            if self.arrived { "arrived," } else { "stopped at" },
+            100.0 * self.completion,
+            self.route_m,
+            self.distance_m,
+            self.time_s,
+            self.failures.total(),
+            self.failures.collision,
+            self.failures.off_traversable,
+            self.failures.stuck,
+            self.failures.timeout,
+            self.wall_s
+        )
+    }
+}
+
+/// Everything a run of the benchmark measured, as `results.json` holds it.
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchDriveResults {
+    /// The shared settings.
+    pub settings: DriveSettings,
+    /// Where pooling and tracking got their poses.
+    pub odometry: &'static str,
+    /// The routes driven.
+    pub routes: Vec<RouteSpec>,
+    /// Per route group and method, then per method over all routes.
+    pub summaries: Vec<MethodSummary>,
+    /// Every drive.
+    pub runs: Vec<DriveRun>,
+}
+
+impl BenchDriveResults {
+    /// Collects the results of `runs` on `routes`.
+    pub fn new(settings: DriveSettings, routes: Vec<RouteSpec>, runs: Vec<DriveRun>) -> Self {
+        BenchDriveResults {
+            settings,
+            odometry: "exact: the simulator's true pose, for every method",
+            routes,
+            summaries: summarise(&runs),
+            runs,
+        }
+    }
+}
+
+/// The closed-loop benchmark: a profile, a generator and the shared settings.
+pub struct BenchDrive {
+    profile: Profile,
+    generator: Arc<dyn TrajectoryGenerator>,
+    settings: DriveSettings,
+}
+
+impl BenchDrive {
+    /// The benchmark of `profile` with `generator`, default settings.
+    pub fn new(profile: Profile, generator: Arc<dyn TrajectoryGenerator>) -> Self {
+        BenchDrive { profile, generator, settings: DriveSettings::default() }
+    }
+
+    /// Replaces the settings.
+    ///
+    /// # Errors
+    /// [`HuskyError::ProfileValue`] naming the setting that is not a finite non-negative number
+    /// (or, for the goal radius and time factor, not positive).
+    pub fn with_settings(mut self, settings: DriveSettings) -> Result<Self, HuskyError> {
+        let check = |key: &'static str, v: f64, positive: bool| {
+            if v.is_finite() && (v > 0.0 || (!positive && v == 0.0)) {
+                Ok(())
+            } else {
+                Err(HuskyError::Argument {
+                    what: key,
+                    value: v.to_string(),
+                    expected: if positive { "a finite number > 0" } else { "a finite number >= 0" },
+                })
+            }
+        };
+        check("latency (s)", settings.latency_s, false)?;
+        check("goal radius (m)", settings.goal_radius_m, true)?;
+        check("time factor", settings.time_factor, true)?;
+        check("time margin (s)", settings.time_margin_s, false)?;
+        self.settings = settings;
+        Ok(self)
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &DriveSettings {
+        &self.settings
+    }
+
+    /// Drives every method on every route (in parallel on rayon's pool), calling `progress`
+    /// after each drive; gives the runs in route, then method order.
+    ///
+    /// # Errors
+    /// A world that cannot be generated, a route that cannot be planned, a loop error.
+    pub fn run(
+        &self,
+        routes: &[RouteSpec],
+        methods: &[DriveMethod],
+        progress: impl Fn(&DriveRun) + Sync,
+    ) -> Result<Vec<DriveRun>, HuskyError> {
+        let jobs: Vec<(&RouteSpec, &DriveMethod)> =
+            routes.iter().flat_map(|r| methods.iter().map(move |m| (r, m))).collect();
+        jobs.par_iter()
+            .map(|(route, method)| {
+                let run = self.drive_one(route, method)?;
+                progress(&run);
+                Ok(run)
+            })
+            .collect()
+    }
+
+    /// The world of `route`, its goal moved to the route's length; gives the world and the
+    /// route's length.
+    ///
+    /// # Errors
+    /// A world that cannot be generated or planned.
+    pub fn world(&self, route: &RouteSpec) -> Result<(World, f64), HuskyError> {
+        let mut world = vltgs_sim::generate(route.scenario, route.seed, &WorldConfig::default())?;
+        let length = match route.length_m {
+            Some(l) => cut_route(&mut world, l)?,
+            None => cut_route(&mut world, f64::INFINITY)?,
+        };
+        Ok((world, length))
+    }
+
+    /// Drives one method on one route.
+    ///
+    /// # Errors
+    /// As [`BenchDrive::run`].
+    pub fn drive_one(&self, route: &RouteSpec, method: &DriveMethod) -> Result<DriveRun, HuskyError> {
+        let (world, route_m) = self.world(route)?;
+        let mut profile = self.profile.clone();
+        let mut offer = Offer::InView;
+        let oracle;
+        let selector: &dyn FrameSelector = match method {
+            DriveMethod::MtgHeuristic => {
+                profile.candidates.generations = 1;
+                offer = Offer::All;
+                &Heuristic
+            }
+            DriveMethod::VltgsHeuristic => &Heuristic,
+            DriveMethod::VltgsOracle => {
+                oracle = GroundTruthOracle::new(world.clone());
+                &oracle
+            }
+            DriveMethod::Selector { selector, .. } => selector,
+        };
+        let s = &self.settings;
+        let max_time = Duration::from_secs_f64(s.time_factor * route_m / profile.dwa.v_max + s.time_margin_s);
+        let options = DriveOptions {
+            latency: Duration::from_secs_f64(s.latency_s),
+            max_time,
+            goal_radius: s.goal_radius_m,
+            offer,
+        };
+        let judge = world.clone();
+        let report = drive(world, &profile, self.generator.clone(), selector, &options, &mut NoSink)?;
+        Ok(self.scored(route, method, route_m, &judge, report)?)
+    }
+
+    fn scored(
+        &self,
+        route: &RouteSpec,
+        method: &DriveMethod,
+        route_m: f64,
+        world: &World,
+        r: DriveReport,
+    ) -> Result<DriveRun, HuskyError> {
+        let end = r.trace.last().copied().unwrap_or_else(|| world.start_pose().translation());
+        let completion = if r.arrived {
+            1.0
+        } else {
+            let left = Path2::new(world.reference_path_world(&end)?).map(|p| p.length()).unwrap_or(route_m);
+            (1.0 - left / route_m.max(1e-9)).clamp(0.0, 1.0)
+        };
+        Ok(DriveRun {
+            route: route.name.clone(),
+            scenario: route.scenario.name().into(),
+            seed: route.seed,
+            method: method.name(),
+            route_m,
+            arrived: r.arrived,
+            completion,
+            distance_m: r.distance_m,
+            time_s: r.time_s,
+            failures: FailureCounts::of(&r.failures, r.arrived),
+            decisions: r.loop_report.decisions,
+            fallbacks: r.loop_report.fallbacks,
+            wall_s: r.wall_s,
+            trace: r.trace,
+        })
+    }
+}

@@ -1,0 +1,210 @@
+//! Table II's figures: per route group and method, mean ± standard deviation over the runs.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+use serde::Serialize;
+
+use super::{DriveRun, DriveSettings};
+
+/// Mean and sample standard deviation of some runs (`n` of them; std 0 for one run).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct Stat {
+    /// How many values.
+    pub n: usize,
+    /// Their mean (NaN when there is none).
+    pub mean: f64,
+    /// Their sample standard deviation.
+    pub std: f64,
+}
+
+impl Stat {
+    /// The statistic of `values`.
+    pub fn of(values: impl IntoIterator<Item = f64>) -> Self {
+        let v: Vec<f64> = values.into_iter().collect();
+        let n = v.len();
+        if n == 0 {
+            return Stat { n, mean: f64::NAN, std: f64::NAN };
+        }
+        let mean = v.iter().sum::<f64>() / n as f64;
+        let std = if n > 1 { (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt() } else { 0.0 };
+        Stat { n, mean, std }
+    }
+
+    fn cell(&self, digits: usize) -> String {
+        if self.n == 0 { "–".into() } else { format!("{:.d$} ± {:.d$}", self.mean, self.std, d = digits) }
+    }
+}
+
+/// One method on one route group (or on all routes: group `all`).
+#[derive(Debug, Clone, Serialize)]
+pub struct MethodSummary {
+    /// The route group (`corner-100m`, `flower_bed`, ..., `all`).
+    pub route: String,
+    /// The method's row name.
+    pub method: String,
+    /// Runs (seeds).
+    pub runs: usize,
+    /// Runs that reached the goal.
+    pub arrived: usize,
+    /// Route completion per run, 0..1.
+    pub completion: Stat,
+    /// All failures per run.
+    pub failures: Stat,
+    /// Collisions per run.
+    pub collision: Stat,
+    /// Departures from traversable ground per run.
+    pub off_traversable: Stat,
+    /// Stuck episodes per run.
+    pub stuck: Stat,
+    /// Timeouts (did not arrive) per run.
+    pub timeout: Stat,
+    /// Distance driven, metres, over the runs that arrived.
+    pub distance_m: Stat,
+    /// Time to the goal, seconds, over the runs that arrived.
+    pub time_s: Stat,
+    /// Length of the reference routes, metres.
+    pub route_m: Stat,
+    /// Heuristic fallbacks per run (no usable answer from the selector).
+    pub fallbacks: Stat,
+}
+
+fn summary_of(route: &str, method: &str, runs: &[&DriveRun]) -> MethodSummary {
+    let per = |f: &dyn Fn(&DriveRun) -> f64| Stat::of(runs.iter().map(|r| f(r)));
+    let arrived: Vec<&&DriveRun> = runs.iter().filter(|r| r.arrived).collect();
+    MethodSummary {
+        route: route.into(),
+        method: method.into(),
+        runs: runs.len(),
+        arrived: arrived.len(),
+        completion: per(&|r| r.completion),
+        failures: per(&|r| r.failures.total() as f64),
+        collision: per(&|r| r.failures.collision as f64),
+        off_traversable: per(&|r| r.failures.off_traversable as f64),
+        stuck: per(&|r| r.failures.stuck as f64),
+        timeout: per(&|r| r.failures.timeout as f64),
+        distance_m: Stat::of(arrived.iter().map(|r| r.distance_m)),
+        time_s: Stat::of(arrived.iter().map(|r| r.time_s)),
+        route_m: per(&|r| r.route_m),
+        fallbacks: per(&|r| r.fallbacks as f64),
+    }
+}
+
+/// Summaries per route group and method, in the order the runs first name them, then one
+/// `all` group per method over every run.
+pub fn summarise(runs: &[DriveRun]) -> Vec<MethodSummary> {
+    let mut groups: Vec<(String, String)> = Vec::new();
+    let mut by: BTreeMap<(String, String), Vec<&DriveRun>> = BTreeMap::new();
+    for r in runs {
+        let key = (r.route.clone(), r.method.clone());
+        if !by.contains_key(&key) {
+            groups.push(key.clone());
+        }
+        by.entry(key).or_default().push(r);
+    }
+    let mut out: Vec<MethodSummary> = groups.iter().map(|k| summary_of(&k.0, &k.1, &by[k])).collect();
+    let mut methods: Vec<&str> = Vec::new();
+    for r in runs {
+        if !methods.contains(&r.method.as_str()) {
+            methods.push(&r.method);
+        }
+    }
+    for m in methods {
+        let all: Vec<&DriveRun> = runs.iter().filter(|r| r.method == m).collect();
+        out.push(summary_of("all", m, &all));
+    }
+    out
+}
+
+/// The table as Markdown: one row per route group and method.
+pub fn table_markdown(summaries: &[MethodSummary], settings: &DriveSettings) -> String {
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "Closed loop in the simulator: each method drives each route from start to goal (20 Hz DWA; selector answers applied {:.1} s after their frame; goal radius {:.1} m; time limit {:.0} x route / top speed + {:.0} s). Failures per run (mean ± std over the runs): collision (footprint on ground that is not geometrically traversable), off (centre off semantically traversable ground), stuck (< 0.2 m in 10 s), timeout (no arrival). Distance and time over the runs that arrived. Odometry is the simulator's true pose for every method. Only rows marked *oracle: ground truth* read the simulator's maps.\n",
+        settings.latency_s, settings.goal_radius_m, settings.time_factor, settings.time_margin_s
+    );
+    let _ = writeln!(
+        t,
+        "| route | method | arrived | completion | failures | collision | off | stuck | timeout | distance (m) | time (s) | fallbacks |"
+    );
+    let _ = writeln!(t, "|---|---|---|---|---|---|---|---|---|---|---|---|");
+    for s in summaries {
+        let completion = Stat { mean: 100.0 * s.completion.mean, std: 100.0 * s.completion.std, ..s.completion };
+        let _ = writeln!(
+            t,
+            "| {} ({:.0} m) | {} | {}/{} | {} % | {} | {} | {} | {} | {} | {} | {} | {} |",
+            s.route,
+            s.route_m.mean,
+            s.method,
+            s.arrived,
+            s.runs,
+            completion.cell(0),
+            s.failures.cell(2),
+            s.collision.cell(2),
+            s.off_traversable.cell(2),
+            s.stuck.cell(2),
+            s.timeout.cell(2),
+            s.distance_m.cell(1),
+            s.time_s.cell(1),
+            s.fallbacks.cell(1)
+        );
+    }
+    t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bench_drive::FailureCounts;
+
+    fn run(route: &str, method: &str, arrived: bool, collisions: usize, distance: f64) -> DriveRun {
+        DriveRun {
+            route: route.into(),
+            scenario: "corner".into(),
+            seed: 0,
+            method: method.into(),
+            route_m: 20.0,
+            arrived,
+            completion: if arrived { 1.0 } else { 0.5 },
+            distance_m: distance,
+            time_s: distance,
+            failures: FailureCounts { collision: collisions, timeout: usize::from(!arrived), ..Default::default() },
+            decisions: 3,
+            fallbacks: 0,
+            wall_s: 0.1,
+            trace: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn stat_is_mean_and_sample_std() {
+        let s = Stat::of([1.0, 2.0, 3.0]);
+        assert_eq!((s.n, s.mean), (3, 2.0));
+        assert!((s.std - 1.0).abs() < 1e-12);
+        assert_eq!(Stat::of([5.0]).std, 0.0);
+        assert!(Stat::of([]).mean.is_nan());
+    }
+
+    #[test]
+    fn groups_keep_order_and_distance_counts_only_arrivals() {
+        let runs = vec![
+            run("b", "m1", true, 1, 20.0),
+            run("b", "m2", false, 0, 5.0),
+            run("a", "m1", true, 0, 22.0),
+            run("b", "m1", false, 2, 9.0),
+        ];
+        let s = summarise(&runs);
+        let names: Vec<(&str, &str)> = s.iter().map(|x| (x.route.as_str(), x.method.as_str())).collect();
+        assert_eq!(names, [("b", "m1"), ("b", "m2"), ("a", "m1"), ("all", "m1"), ("all", "m2")]);
+        let b1 = &s[0];
+        assert_eq!((b1.runs, b1.arrived), (2, 1));
+        assert_eq!(b1.distance_m.mean, 20.0);
+        assert_eq!(b1.failures.mean, 2.0); // (1) and (2 + timeout)
+        assert_eq!(b1.completion.mean, 0.75);
+        assert_eq!(s[1].distance_m.n, 0);
+        let table = table_markdown(&s, &DriveSettings::default());
+        assert!(table.contains("| b (20 m) | m2 | 0/1 | 50 ± 0 % |"), "{table}");
+        assert!(table.contains("| – | – |"), "no arrival, no distance: {table}");
+    }
+}
