@@ -21,7 +21,9 @@ pub enum CvaeError {
     },
     /// A point's ring number does not fit the range image's rows (a sensor with more beams than
     /// the image has rows).
-    #[error("point has ring {ring} but the range image has only {rows} rows")]
+    #[error(
+        "point has ring {ring} but the range image has only {rows} rows (a LiDAR other than a VLP-16 goes by elevation: RowSource::Elevation)"
+    )]
     RingOutOfRange {
         /// The point's ring.
         ring: u16,

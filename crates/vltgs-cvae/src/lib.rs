@@ -36,6 +36,20 @@
 //! [`MtgConfig::paper`] is the released sizes (29.79 M parameters); [`MtgConfig::small`], the
 //! default for CPUs, is the same topology at 2.8 M (the docs of `small` say why those widths).
 //!
+//! # Other LiDARs
+//! The network's rows are a VLP-16's 16 rings (-15° ... +15°, 2° apart). A VLP-16 cloud keeps
+//! row = ring number ([`RowSource::Ring`], the default, bit for bit what the shipped weights
+//! were trained on). Another sensor's cloud (HDL-64E as in KITTI, HDL-32E as in nuScenes,
+//! VLP-32C, Ouster) is resampled by elevation ([`RowSource::Elevation`]): ring numbers are
+//! ignored, the elevation is taken in the LiDAR frame with the mount's rotation undone
+//! ([`RangeImageConfig::mount_rpy`]), a point fills the nearest VLP-16 row when it is within
+//! [`RangeImageConfig::elevation_window`] (±1°) of that row's beam, and is dropped otherwise.
+//! It is an approximation: a denser LiDAR's beams near a VLP-16 elevation fill that row (the
+//! nearest return per cell wins), rows no beam reaches stay empty, elevations beyond ±16° are
+//! discarded, and the mount height is not corrected (KITTI's HDL-64E at 1.73 m sees the ground
+//! at other ranges than a VLP-16 at 0.7-1.0 m). Measured on a KITTI frame: `vltgs-husky`'s
+//! README.
+//!
 //! # Weights
 //! [`Generator::save`] / [`Generator::to_bytes`] write a burnpack whose metadata holds the
 //! configuration and a format version ([`FORMAT_VERSION`]); [`Generator::load`] builds the
@@ -65,5 +79,5 @@ mod weights;
 pub use config::MtgConfig;
 pub use error::CvaeError;
 pub use generator::{Generator, LidarInput};
-pub use range_image::{RangeImage, RangeImageConfig};
+pub use range_image::{RangeImage, RangeImageConfig, RowSource};
 pub use weights::{FORMAT_VERSION, PYTORCH_NAME_MAP};

@@ -1,10 +1,47 @@
 //! LiDAR range images: the network's view of a scan.
+//!
+//! Clouds of other LiDARs than a VLP-16 are resampled by elevation: see [`RowSource`].
 
 use std::f64::consts::PI;
 
 use vltgs_core::{LidarPoint, PointCloud};
 
 use crate::CvaeError;
+
+/// Which image row a point goes to.
+///
+/// The network was trained on a Velodyne VLP-16 mounted level: 16 rings at -15° ... +15° in 2°
+/// steps, one image row each. A VLP-16 cloud ([`RowSource::Ring`], the default) goes row = ring
+/// number, exactly as the shipped weights saw it. A cloud from another sensor
+/// ([`RowSource::Elevation`]) is *resampled* by elevation: its ring numbers are ignored (ring 40
+/// of an HDL-64E is no row of this image), each point's elevation and azimuth are taken in the
+/// LiDAR frame after undoing the mount's rotation ([`RangeImageConfig::mount_rpy`]), the point
+/// goes to the row whose beam elevation is nearest, and it is dropped when that beam is farther
+/// than [`RangeImageConfig::elevation_window`] from it (default: half the 2° spacing, so the
+/// windows meet and only points beyond -16° ... +16° are dropped; a narrower window leaves gaps
+/// between the rows whose points are dropped). Columns come from azimuth as for a VLP-16.
+///
+/// This is an approximation, not a VLP-16 scan:
+/// - a denser LiDAR's beams near a VLP-16 elevation all fill that row, and the nearest return
+///   in a cell wins (on flat ground the lowest beam of the window, so ground looks a little
+///   nearer than a VLP-16 would see it, up to the window's width in elevation);
+/// - rows no beam of the sensor reaches stay empty (no return), like open sky; a window
+///   narrower than 1° leaves the elevations between rows unused;
+/// - elevations beyond the outer rows' windows are discarded;
+/// - the mount height is not corrected: KITTI's HDL-64E at 1.73 m sees the ground at other
+///   ranges, row by row, than a VLP-16 at 0.7-1.0 m on a Husky does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum RowSource {
+    /// The point's ring number (a VLP-16: its 16 rings are the 16 rows). Points without a ring
+    /// go by elevation, the nearest of `rows` beams evenly spread over
+    /// `[min_elevation, max_elevation]`; the mount rotation is not undone for the row.
+    #[default]
+    Ring,
+    /// Elevation only, for any other LiDAR: ring numbers are ignored, the elevation is taken
+    /// after undoing the mount rotation, and points farther than
+    /// [`RangeImageConfig::elevation_window`] from the nearest row's beam are dropped.
+    Elevation,
+}
 
 /// How a scan is projected into a range image. The defaults are the authors' VLP-16 setting:
 /// 16 rows (one per ring), 1824 columns over the front 200°, ranges beyond 100 m dropped.
@@ -18,10 +55,23 @@ pub struct RangeImageConfig {
     pub horizontal_fov: f64,
     /// Returns farther than this are dropped (their cell stays 0), metres.
     pub max_range: f64,
-    /// Lowest beam elevation, radians: used only for points without a ring number.
+    /// Returns nearer than this are dropped, metres (0: only range 0, no return, is dropped).
+    pub min_range: f64,
+    /// Lowest beam elevation, radians: row 0's beam for points placed by elevation.
     pub min_elevation: f64,
-    /// Highest beam elevation, radians: used only for points without a ring number.
+    /// Highest beam elevation, radians: the last row's beam for points placed by elevation.
     pub max_elevation: f64,
+    /// How rows are chosen: ring number (VLP-16) or elevation (another LiDAR).
+    pub rows_from: RowSource,
+    /// [`RowSource::Elevation`]: a point farther than this from its nearest row's beam
+    /// elevation is dropped, radians (default: half the beam spacing, 1°).
+    pub elevation_window: f64,
+    /// Roll, pitch and yaw of the LiDAR on the robot (the rotation of `base_from_lidar`,
+    /// fixed axes x, y, z as in ROS), radians. Undone before a point's azimuth (column) and,
+    /// with [`RowSource::Elevation`], its elevation are taken, so that column 912 looks along
+    /// the robot's x axis and rows stay level on a tilted mount. All zero (the default): the
+    /// point is used as the sensor gave it.
+    pub mount_rpy: [f64; 3],
 }
 
 impl Default for RangeImageConfig {
@@ -32,16 +82,45 @@ impl Default for RangeImageConfig {
 
 impl RangeImageConfig {
     /// The released MTG setting for a Velodyne VLP-16: 16 x 1824 over 200°, 100 m, beams at
-    /// -15° ... +15°.
+    /// -15° ... +15°, rows from the ring numbers, mounted level and facing forward.
     pub fn vlp16() -> Self {
         Self {
             rows: 16,
             columns: 1824,
             horizontal_fov: 200.0_f64.to_radians(),
             max_range: 100.0,
+            min_range: 0.0,
             min_elevation: (-15.0_f64).to_radians(),
             max_elevation: 15.0_f64.to_radians(),
+            rows_from: RowSource::Ring,
+            elevation_window: 1.0_f64.to_radians(),
+            mount_rpy: [0.0; 3],
         }
+    }
+
+    /// The elevation of row `row`'s beam, radians (rows evenly spread over
+    /// `[min_elevation, max_elevation]`).
+    pub fn row_elevation(&self, row: usize) -> f64 {
+        if self.rows < 2 {
+            return 0.5 * (self.min_elevation + self.max_elevation);
+        }
+        self.min_elevation + (self.max_elevation - self.min_elevation) * row as f64 / (self.rows - 1) as f64
+    }
+
+    /// The row a beam at `elevation` (radians, level LiDAR frame) fills under
+    /// [`RowSource::Elevation`], or `None` when it is outside every row's window.
+    pub fn row_of_elevation(&self, elevation: f64) -> Option<usize> {
+        let row = self.nearest_row(elevation);
+        ((elevation - self.row_elevation(row)).abs() <= self.elevation_window).then_some(row)
+    }
+
+    fn nearest_row(&self, elevation: f64) -> usize {
+        if self.rows == 1 {
+            return 0;
+        }
+        let span = self.max_elevation - self.min_elevation;
+        let r = ((elevation - self.min_elevation) / span * (self.rows - 1) as f64).round();
+        r.clamp(0.0, (self.rows - 1) as f64) as usize
     }
 
     /// Checks every parameter.
@@ -59,53 +138,80 @@ impl RangeImageConfig {
         if !(self.max_range > 0.0 && self.max_range.is_finite()) {
             return bad("maximum range", "finite and > 0 m", self.max_range);
         }
+        if !(self.min_range >= 0.0 && self.min_range < self.max_range) {
+            return bad("minimum range", "in [0, maximum range) m", self.min_range);
+        }
         if !(self.min_elevation.is_finite() && self.max_elevation.is_finite())
             || self.max_elevation <= self.min_elevation
         {
             return bad("maximum elevation", "finite and above the minimum elevation", self.max_elevation);
         }
+        if !(self.elevation_window > 0.0 && self.elevation_window < PI / 2.0) {
+            return bad("elevation window", "in (0, π/2) rad", self.elevation_window);
+        }
+        if let Some(a) = self.mount_rpy.iter().find(|a| !(a.is_finite() && a.abs() <= PI)) {
+            return bad("LiDAR mount roll, pitch or yaw", "in [-π, π] rad", *a);
+        }
         Ok(())
     }
 
+    /// The point with the mount rotation undone (`base_from_lidar`'s rotation applied), or as
+    /// given when the mount is not rotated (so a level VLP-16 stays bit for bit what it was).
+    fn unrotated(&self, p: &LidarPoint) -> (f64, f64, f64) {
+        let (x, y, z) = (f64::from(p.x), f64::from(p.y), f64::from(p.z));
+        if self.mount_rpy == [0.0; 3] {
+            return (x, y, z);
+        }
+        let [roll, pitch, yaw] = self.mount_rpy;
+        let (sr, cr) = roll.sin_cos();
+        let (sp, cp) = pitch.sin_cos();
+        let (sy, cy) = yaw.sin_cos();
+        // R = Rz(yaw) Ry(pitch) Rx(roll), applied in that order from the right.
+        let (y1, z1) = (cr * y - sr * z, sr * y + cr * z);
+        let (x2, z2) = (cp * x + sp * z1, -sp * x + cp * z1);
+        (cy * x2 - sy * y1, sy * x2 + cy * y1, z2)
+    }
+
     /// The image cell `(row, column)` a point falls in, or `None` when it is outside the field of
-    /// view, beyond the maximum range or has no return (range 0).
+    /// view, outside the range limits, has no return (range 0) or (by elevation) is outside every
+    /// row's window.
     ///
-    /// Column = ⌊(atan2(y, x) + FOV/2) · columns / FOV⌋, so column 0 looks to the right edge of
-    /// the field of view (REP-103: y is left). Row = the ring number, or, without one, the
-    /// nearest of `rows` beams evenly spread over `[min_elevation, max_elevation]`.
+    /// Column = ⌊(atan2(y, x) + FOV/2) · columns / FOV⌋ of the point with the mount rotation
+    /// undone, so column 0 looks to the right edge of the field of view (REP-103: y is left).
+    /// Row: see [`RowSource`].
     pub fn cell(&self, p: &LidarPoint) -> Result<Option<(usize, usize, f32)>, CvaeError> {
         let range = p.range();
-        if range <= 0.0 || f64::from(range) > self.max_range {
+        if range <= 0.0 || f64::from(range) > self.max_range || f64::from(range) < self.min_range {
             return Ok(None);
         }
-        let (x, y, z) = (f64::from(p.x), f64::from(p.y), f64::from(p.z));
+        let (x, y, z) = self.unrotated(p);
         let azimuth = y.atan2(x);
         let u = (azimuth + self.horizontal_fov / 2.0) * self.columns as f64 / self.horizontal_fov;
         if u < 0.0 || u >= self.columns as f64 {
             return Ok(None);
         }
         let column = u.floor() as usize;
-        let row = match p.ring {
-            Some(ring) => {
+        let row = match (self.rows_from, p.ring) {
+            (RowSource::Ring, Some(ring)) => {
                 if usize::from(ring) >= self.rows {
                     return Err(CvaeError::RingOutOfRange { ring, rows: self.rows });
                 }
                 usize::from(ring)
             }
-            None => {
+            (RowSource::Ring, None) => {
+                // The released behaviour for ring-less VLP-16 points: kept as it was, bit for bit.
                 let elevation = z.atan2(x.hypot(y));
                 let span = self.max_elevation - self.min_elevation;
                 let half_beam = span / (2.0 * (self.rows.max(2) - 1) as f64);
                 if elevation < self.min_elevation - half_beam || elevation > self.max_elevation + half_beam {
                     return Ok(None);
                 }
-                if self.rows == 1 {
-                    0
-                } else {
-                    let r = ((elevation - self.min_elevation) / span * (self.rows - 1) as f64).round();
-                    r.clamp(0.0, (self.rows - 1) as f64) as usize
-                }
+                self.nearest_row(elevation)
             }
+            (RowSource::Elevation, _) => match self.row_of_elevation(z.atan2(x.hypot(y))) {
+                Some(row) => row,
+                None => return Ok(None),
+            },
         };
         Ok(Some((row, column, range)))
     }
@@ -229,6 +335,7 @@ impl RangeImage {
 mod tests {
     use super::*;
     use proptest::prelude::*;
+    use std::f64::consts::FRAC_PI_2;
 
     fn ring_point(x: f32, y: f32, z: f32, ring: u16) -> LidarPoint {
         LidarPoint { ring: Some(ring), ..LidarPoint::xyz(x, y, z) }
@@ -293,6 +400,164 @@ mod tests {
             Err(CvaeError::InvalidRange { column: 1, .. })
         ));
         assert!(RangeImage::new(1, 1, 2, vec![1.0]).is_err());
+    }
+
+    /// A deterministic cloud over every case the VLP-16 projection handles: points with and without
+    /// a ring, in and out of the field of view, the range limit and the elevation span.
+    fn pin_cloud() -> PointCloud {
+        let mut state = 0x9E37_79B9_7F4A_7C15u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let points = (0..20_000)
+            .map(|i| {
+                let azimuth = (next() * 360.0 - 180.0).to_radians();
+                let elevation = (next() * 40.0 - 20.0).to_radians();
+                let range = 0.3 + next() * 120.0;
+                let ring = (i % 4 != 0).then_some((next() * 16.0) as u16);
+                let (x, y, z) = (
+                    range * elevation.cos() * azimuth.cos(),
+                    range * elevation.cos() * azimuth.sin(),
+                    range * elevation.sin(),
+                );
+                LidarPoint { ring, ..LidarPoint::xyz(x as f32, y as f32, z as f32) }
+            })
+            .collect();
+        PointCloud::new(points)
+    }
+
+    /// FNV-1a over the bits of the image's values.
+    fn fnv(data: &[f32]) -> u64 {
+        data.iter()
+            .flat_map(|v| v.to_bits().to_le_bytes())
+            .fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3))
+    }
+
+    #[test]
+    fn the_vlp16_projection_is_pinned_bit_for_bit() {
+        // The hash and count were computed with the projection as it was before other LiDARs
+        // (rows from ring numbers only): a VLP-16 cloud, and so the shipped weights' input,
+        // must not change.
+        let cloud = pin_cloud();
+        let img = RangeImage::from_cloud(&cloud, &RangeImageConfig::vlp16()).unwrap();
+        assert_eq!(img.data().iter().filter(|v| **v > 0.0).count(), 7603);
+        assert_eq!(fnv(img.data()), 0x403d_f909_d33e_8540);
+    }
+
+    #[test]
+    fn elevation_rows_ignore_ring_ids() {
+        let ring = RangeImageConfig::vlp16();
+        let elev = RangeImageConfig { rows_from: RowSource::Elevation, ..ring };
+        // Ring 40 at +1°: no VLP-16 ring, but the +1° row by elevation.
+        let e = 1.0f32.to_radians();
+        let p = ring_point(10.0 * e.cos(), 0.0, 10.0 * e.sin(), 40);
+        assert!(matches!(ring.cell(&p), Err(CvaeError::RingOutOfRange { ring: 40, rows: 16 })));
+        assert_eq!(elev.cell(&p).unwrap().unwrap().0, 8);
+        // A ring-3 point at -1° goes to row 7 by elevation, to row 3 by ring.
+        let e = (-1.0f32).to_radians();
+        let p = ring_point(10.0 * e.cos(), 0.0, 10.0 * e.sin(), 3);
+        assert_eq!(elev.cell(&p).unwrap().unwrap().0, 7);
+        assert_eq!(ring.cell(&p).unwrap().unwrap().0, 3);
+    }
+
+    #[test]
+    fn a_tilted_mount_is_levelled_before_the_row_and_column() {
+        let pitched = RangeImageConfig {
+            rows_from: RowSource::Elevation,
+            mount_rpy: [0.0, 5.0_f64.to_radians(), 0.0],
+            ..RangeImageConfig::vlp16()
+        };
+        // Pitched 5° down, a beam at +4° in the sensor frame looks 1° down ahead of the robot.
+        let e = 4.0f32.to_radians();
+        let p = LidarPoint::xyz(10.0 * e.cos(), 0.0, 10.0 * e.sin());
+        assert_eq!(pitched.cell(&p).unwrap().unwrap().0, 7);
+        // Yawed 90° left, the sensor's x axis is the robot's y axis: 90° left of forward.
+        let yawed = RangeImageConfig { mount_rpy: [0.0, 0.0, FRAC_PI_2], ..RangeImageConfig::vlp16() };
+        assert_eq!(yawed.cell(&ring_point(3.0, 0.0, 0.0, 0)).unwrap().unwrap().1, 1732);
+        let bad = RangeImageConfig { mount_rpy: [f64::NAN, 0.0, 0.0], ..yawed };
+        assert!(bad.validate().is_err());
+    }
+
+    /// 64 rings evenly over -24.8° ... +1.9° (about KITTI's HDL-64E), ring id = rank, each ring
+    /// at its own range (10 m + 0.1 m per ring) on 400 azimuths over the front 180°.
+    fn sixty_four_rings() -> (Vec<f64>, PointCloud) {
+        let elevations: Vec<f64> = (0..64).map(|k| -24.8 + 26.7 * k as f64 / 63.0).collect();
+        let points = elevations
+            .iter()
+            .enumerate()
+            .flat_map(|(k, &e)| {
+                (0..400).map(move |i| {
+                    let a = (-90.0 + 180.0 * (i as f64 + 0.5) / 400.0).to_radians();
+                    let (r, e) = (10.0 + 0.1 * k as f64, e.to_radians());
+                    let (x, y, z) = (r * e.cos() * a.cos(), r * e.cos() * a.sin(), r * e.sin());
+                    ring_point(x as f32, y as f32, z as f32, k as u16)
+                })
+            })
+            .collect();
+        (elevations, PointCloud::new(points))
+    }
+
+    #[test]
+    fn a_64_ring_cloud_fills_the_rows_near_its_beams() {
+        let (elevations, cloud) = sixty_four_rings();
+        let cfg = RangeImageConfig { rows_from: RowSource::Elevation, ..RangeImageConfig::vlp16() };
+        let img = RangeImage::from_cloud(&cloud, &cfg).unwrap();
+        // Rows -15° ... +1° (0..=8) are filled on every azimuth; +3° and up (9..) no beam reaches.
+        for row in 0..=8 {
+            assert_eq!(img.filled_in_row(0, row), 400, "row {row}");
+        }
+        for row in 9..16 {
+            assert_eq!(img.filled_in_row(0, row), 0, "row {row}");
+        }
+        // Each filled row holds its nearest beam's range: the lowest ring within ±1° of the row
+        // (rows at odd degrees -15 + 2 r; the rings are 0.42° apart, none on a window's edge).
+        for row in 0..=8 {
+            let centre = -15.0 + 2.0 * row as f64;
+            let lowest = elevations.iter().position(|e| (e - centre).abs() <= 1.0).unwrap();
+            assert!(elevations.iter().all(|e| ((e - centre).abs() - 1.0).abs() > 1e-3));
+            let want = 10.0 + 0.1 * lowest as f32;
+            assert!(
+                img.row(0, row).unwrap().iter().filter(|v| **v > 0.0).all(|v| (v - want).abs() < 1e-4),
+                "row {row}"
+            );
+        }
+        // Beams below -16° (outside row 0's window) are dropped: 21 of the 64 rings.
+        let dropped = elevations.iter().filter(|e| **e < -16.0).count();
+        assert_eq!(dropped, 21);
+        let kept = cloud.points().iter().filter(|p| cfg.cell(p).unwrap().is_some()).count();
+        assert_eq!(kept, (64 - dropped) * 400);
+    }
+
+    #[test]
+    fn a_narrow_window_drops_the_beams_between_rows() {
+        let (elevations, cloud) = sixty_four_rings();
+        let cfg = RangeImageConfig {
+            rows_from: RowSource::Elevation,
+            elevation_window: 0.2_f64.to_radians(),
+            ..RangeImageConfig::vlp16()
+        };
+        let img = RangeImage::from_cloud(&cloud, &cfg).unwrap();
+        let kept = cloud.points().iter().filter(|p| cfg.cell(p).unwrap().is_some()).count();
+        // Only beams within 0.2° of an odd degree -15 ... +1 are kept, one row each.
+        let near: Vec<usize> = (0..64)
+            .filter(|&k| {
+                let r = ((elevations[k] + 15.0) / 2.0).round();
+                (0.0..=15.0).contains(&r) && (elevations[k] - (-15.0 + 2.0 * r)).abs() <= 0.2
+            })
+            .collect();
+        // One beam per row survives, 55 of the 64 rings are dropped between the rows.
+        assert_eq!(near.len(), 9, "{near:?}");
+        assert_eq!(kept, near.len() * 400);
+        for (row, k) in near.iter().enumerate() {
+            let want = 10.0 + 0.1 * *k as f32;
+            assert!(
+                img.row(0, row).unwrap().iter().filter(|v| **v > 0.0).all(|v| (v - want).abs() < 1e-4),
+                "row {row}"
+            );
+        }
     }
 
     proptest! {
