@@ -81,7 +81,8 @@ pub fn run(args: &DemoArgs) -> Result<()> {
     args.vlm.apply(&mut profile)?;
     let selector = build_selector(&profile.selector)?;
     let budget = Duration::from_secs_f64(profile.selector.deadline_s);
-    let generator = Arc::new(Generator::embedded().context("cannot load the embedded trajectory generator")?);
+    let generator =
+        Arc::new(profile.apply_lidar(Generator::embedded().context("cannot load the embedded trajectory generator")?)?);
     let mut perception = Perception::new(generator, &profile, PromptTemplate::default())?;
     let scenes =
         args.scenes.clone().unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/scenes")));

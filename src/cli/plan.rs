@@ -113,16 +113,21 @@ pub fn run(args: &PlanArgs) -> Result<()> {
     };
     let replay = ReplayRobot::from_recording(&rec, &topics, &args.bag.display().to_string())?.with_linger(0.5);
     let frames = replay.frames().len();
-    let generator = Arc::new(Generator::embedded().context("cannot load the embedded trajectory generator")?);
+    let generator =
+        profile.apply_lidar(Generator::embedded().context("cannot load the embedded trajectory generator")?)?;
+    println!("{}", profile.lidar.describe(generator.range_image_config()));
+    let generator = Arc::new(generator);
     // the loop logs a frame it cannot use and goes on: a LiDAR the network's range image cannot
     // take (e.g. 32 rings for its 16 rows) would end in no decision at all, so check one first
     if let Some(first) = replay.frames().first() {
         let scans: Vec<_> = first.scans.iter().map(|s| s.as_ref().clone()).collect();
         RangeImage::from_scans(&scans, generator.range_image_config()).with_context(|| {
             format!(
-                "{}: the LiDAR frame at {:.3} s does not fit the generator's range image",
+                "{}: the LiDAR frame at {:.3} s does not fit the generator's range image (profile LiDAR {}; \
+                 another sensor than a VLP-16 must be named in the profile's [lidar] model)",
                 args.bag.display(),
-                first.stamp_s
+                first.stamp_s,
+                profile.lidar.model.name()
             )
         })?;
     }

@@ -108,7 +108,8 @@ pub fn run(args: &RunArgs) -> Result<()> {
     let start_ns = SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_nanos() as u64);
     let log = DecisionLog::create(&log_path, start_ns, &profile.topics.command, profile.topics.command_stamped)?;
     let selector = build_selector(&profile.selector)?;
-    let generator = Arc::new(Generator::embedded().context("cannot load the embedded trajectory generator")?);
+    let generator =
+        Arc::new(profile.apply_lidar(Generator::embedded().context("cannot load the embedded trajectory generator")?)?);
     let perception = Perception::new(generator, &profile, PromptTemplate::default())?;
     let mut controller = Controller::new(&profile)?;
     let config = LoopConfig { arrival_radius_m: args.goal_radius, ..LoopConfig::from_profile(&profile, max_time) };

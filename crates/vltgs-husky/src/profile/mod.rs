@@ -16,7 +16,10 @@ use vltgs_overlay::{CameraModel, Intrinsics, PlumbBob, camera_from_mount};
 
 use crate::HuskyError;
 
+mod lidar;
 mod validate;
+
+pub use lidar::{LidarModel, LidarProfile};
 
 /// A robot profile. [`Default`] is [`Profile::husky`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -24,7 +27,7 @@ mod validate;
 pub struct Profile {
     /// Free text naming the robot.
     pub name: String,
-    /// The LiDAR mount.
+    /// The LiDAR: model (rings), range limits, mount.
     pub lidar: LidarProfile,
     /// The camera's intrinsics and mount.
     pub camera: CameraProfile,
@@ -38,16 +41,6 @@ pub struct Profile {
     pub candidates: CandidateProfile,
     /// How old each input may be before the loop stops trusting it.
     pub watchdog: WatchdogProfile,
-}
-
-/// Where the LiDAR sits on `base_link` (REP-103, metres, radians).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct LidarProfile {
-    /// `[x, y, z]` of the sensor origin in `base_link`, metres.
-    pub xyz: [f64; 3],
-    /// Yaw of the sensor in `base_link`, degrees.
-    pub yaw_deg: f64,
 }
 
 /// A pinhole camera (plumb_bob distortion) and its mount on `base_link`.
@@ -192,13 +185,6 @@ impl Default for WatchdogProfile {
 impl Default for Profile {
     fn default() -> Self {
         Self::husky()
-    }
-}
-
-impl Default for LidarProfile {
-    fn default() -> Self {
-        // vltgs-sim's VLP-16 mount: on the top plate above base_link.
-        LidarProfile { xyz: [0.0, 0.0, 0.70], yaw_deg: 0.0 }
     }
 }
 
@@ -432,6 +418,32 @@ mod tests {
         assert!(e.contains("width"), "{e}");
         let e = Profile::from_toml_str("[selector]\nprovider = \"magic\"\n").unwrap_err().to_string();
         assert!(e.contains("selector.provider"), "{e}");
+    }
+
+    #[test]
+    fn lidar_keys_are_checked() {
+        let p = Profile::from_toml_str("[lidar]\nmodel = \"HDL-64E\"\n").unwrap();
+        assert_eq!(p.lidar.model, LidarModel::Hdl64e);
+        let e = Profile::from_toml_str("[lidar]\nmodel = \"HDL-65E\"\n").unwrap_err().to_string();
+        assert!(e.contains("HDL-65E") && e.contains("HDL-64E"), "{e}");
+        let custom = Profile::from_toml_str("[lidar]\nmodel = \"custom\"\nring_elevations_deg = [-15.0, -5.0, 5.0]\n");
+        assert_eq!(custom.unwrap().lidar.ring_elevations_deg(), Some(vec![-15.0, -5.0, 5.0]));
+        for (text, key) in [
+            ("model = \"custom\"\n", "lidar.ring_elevations_deg"),
+            ("model = \"custom\"\nring_elevations_deg = [40.0, 45.0]\n", "lidar.ring_elevations_deg"),
+            ("ring_elevations_deg = [1.0]\n", "lidar.ring_elevations_deg"),
+            ("range_m = [5.0, 2.0]\n", "lidar.range_m"),
+            ("row_window_deg = 3.0\n", "lidar.row_window_deg"),
+            ("pitch_deg = 95.0\n", "lidar.pitch_deg"),
+        ] {
+            let e = Profile::from_toml_str(&format!("[lidar]\n{text}")).unwrap_err().to_string();
+            assert!(e.contains(key), "{text}: {e}");
+        }
+        // The shipped rigs' profiles load.
+        for file in ["kitti_hdl64e.toml", "nuscenes_hdl32e.toml"] {
+            let p = Profile::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles").join(file)).unwrap();
+            assert_ne!(p.lidar.model, LidarModel::Vlp16, "{file}");
+        }
     }
 
     #[test]

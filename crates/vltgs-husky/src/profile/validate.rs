@@ -1,6 +1,6 @@
 //! The range of every profile value: out of range is an error naming the key.
 
-use super::Profile;
+use super::{LidarModel, Profile};
 use crate::HuskyError;
 
 fn check(key: &'static str, value: f64, ok: bool, expected: &'static str) -> Result<(), HuskyError> {
@@ -35,7 +35,7 @@ impl Profile {
         }
         check("camera.pitch_down_deg", c.pitch_down_deg, c.pitch_down_deg.abs() < 90.0, "in (-90, 90) degrees")?;
         check("camera.yaw_deg", c.yaw_deg, c.yaw_deg.abs() <= 180.0, "in [-180, 180] degrees")?;
-        check("lidar.yaw_deg", self.lidar.yaw_deg, self.lidar.yaw_deg.abs() <= 180.0, "in [-180, 180] degrees")?;
+        self.validate_lidar()?;
         check(
             "camera.overlay_max_width",
             c.overlay_max_width as f64,
@@ -115,6 +115,53 @@ impl Profile {
                     expected: "an absolute topic name",
                 });
             }
+        }
+        Ok(())
+    }
+
+    fn validate_lidar(&self) -> Result<(), HuskyError> {
+        let l = &self.lidar;
+        check("lidar.yaw_deg", l.yaw_deg, l.yaw_deg.abs() <= 180.0, "in [-180, 180] degrees")?;
+        check("lidar.roll_deg", l.roll_deg, l.roll_deg.abs() < 90.0, "in (-90, 90) degrees")?;
+        check("lidar.pitch_deg", l.pitch_deg, l.pitch_deg.abs() < 90.0, "in (-90, 90) degrees")?;
+        let [min, max] = l.range_m;
+        check("lidar.range_m", min, min >= 0.0 && min < max, "[min, max] with 0 <= min < max")?;
+        check("lidar.range_m", max, max > min && max <= 1000.0, "[min, max] with max <= 1000 m")?;
+        check(
+            "lidar.row_window_deg",
+            l.row_window_deg,
+            l.row_window_deg > 0.0 && l.row_window_deg <= 1.0,
+            "in (0, 1] degrees",
+        )?;
+        let rings = &l.ring_elevations_deg;
+        match l.model {
+            LidarModel::Custom => {
+                check(
+                    "lidar.ring_elevations_deg",
+                    rings.len() as f64,
+                    (1..=512).contains(&rings.len()),
+                    "1..=512 rings with model = \"custom\"",
+                )?;
+                for e in rings {
+                    check("lidar.ring_elevations_deg", *e, e.abs() < 90.0, "each in (-90, 90) degrees")?;
+                }
+                let network = vltgs_cvae::RangeImageConfig::vlp16();
+                if l.rings_per_row(&network).is_some_and(|per_row| per_row.iter().all(|c| *c == 0)) {
+                    return Err(HuskyError::ProfileValue {
+                        key: "lidar.ring_elevations_deg",
+                        value: format!("{rings:?}"),
+                        expected: "at least one ring within lidar.row_window_deg of a VLP-16 row (-15, -13, ..., 15 degrees)",
+                    });
+                }
+            }
+            _ if !rings.is_empty() => {
+                return Err(HuskyError::ProfileValue {
+                    key: "lidar.ring_elevations_deg",
+                    value: format!("{rings:?}"),
+                    expected: "empty unless model = \"custom\" (a preset has its own rings)",
+                });
+            }
+            _ => {}
         }
         Ok(())
     }
