@@ -80,6 +80,9 @@ impl KittiCalib {
 
     fn numbers<const N: usize>(&self, key: &str) -> Result<[f64; N]> {
         let v = self.get(key).ok_or_else(|| kerr(key, "missing"))?;
+        if let Some(bad) = v.iter().find(|x| !x.is_finite()) {
+            return Err(kerr(key, format!("has a non-finite value {bad}")));
+        }
         v.try_into().map_err(|_| kerr(key, format!("has {} numbers, expected {N}", v.len())))
     }
 
@@ -141,6 +144,13 @@ impl ObjectCalib {
         Self::from_calib(&KittiCalib::read(path)?)
     }
 
+    /// `rect_from_velo`: `R0_rect · Tr_velo_to_cam`, the rigid transform from the Velodyne frame
+    /// into the rectified camera frame (with [`ObjectCalib::p2`], what
+    /// `vltgs_overlay::CameraModel::from_projection` takes).
+    pub fn rect_from_velo(&self) -> Matrix4<f64> {
+        self.rect_from_camera * self.camera_from_velo
+    }
+
     /// `image_from_velo`: `P2 · R0_rect · Tr_velo_to_cam`, homogeneous 3x4.
     pub fn image_from_velo(&self) -> Matrix3x4<f64> {
         self.p2 * self.rect_from_camera * self.camera_from_velo
@@ -188,5 +198,23 @@ Tr_velo_to_cam: 0 -1 0 0 0 0 -1 0 1 0 0 0\ncalib_time: 15-Mar-2012 11:37:16\n";
         assert!(oc.project(&LidarPoint::xyz(-10.0, 0.0, 0.0)).is_none());
         assert!(KittiCalib::parse("R: 1 2 3\n").unwrap().matrix3("R").is_err());
         assert!(KittiCalib::parse("nothing here").is_err());
+        assert_eq!(oc.rect_from_velo(), oc.camera_from_velo);
+    }
+
+    #[test]
+    fn calib_errors_name_the_matrix() {
+        let full = "P2: 700 0 600 0 0 700 180 0 0 0 1 0\nR0_rect: 1 0 0 0 1 0 0 0 1\n\
+Tr_velo_to_cam: 0 -1 0 0 0 0 -1 0 1 0 0 0\n";
+        let error = |text: &str| ObjectCalib::from_calib(&KittiCalib::parse(text).unwrap()).unwrap_err().to_string();
+        // a missing matrix, a short one, a non-number (the line is skipped: missing) and a
+        // non-finite value each name their key
+        let no_tr: String = full.lines().take(2).map(|l| format!("{l}\n")).collect();
+        assert!(error(&no_tr).contains("Tr_velo_to_cam"), "{}", error(&no_tr));
+        let e = error(&full.replace("P2: 700 0 600 0", "P2: 700 0 600"));
+        assert!(e.contains("P2") && e.contains("11 numbers"), "{e}");
+        let e = error(&full.replace("R0_rect: 1 0", "R0_rect: x 0"));
+        assert!(e.contains("R0_rect") && e.contains("missing"), "{e}");
+        let e = error(&full.replace("R0_rect: 1 0", "R0_rect: inf 0"));
+        assert!(e.contains("R0_rect") && e.contains("non-finite"), "{e}");
     }
 }

@@ -16,6 +16,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use nalgebra::Isometry3;
+use vltgs_io::kitti::{ObjectCalib, read_velodyne_bin};
 use vltgs_overlay::{
     CameraModel, GroundProjection, OverlayRenderer, draw_depth_points, encode_jpeg, encode_png, synthetic_frame,
 };
@@ -47,9 +48,11 @@ fn main() -> Result<()> {
             let image = image::open(dir.join(format!("image_2/{frame_name}.png")))
                 .with_context(|| format!("KITTI image {frame_name}"))?
                 .to_rgb8();
-            let calib = std::fs::read_to_string(dir.join(format!("calib/{frame_name}.txt")))?;
-            let camera = CameraModel::from_kitti_str(&calib, image.width(), image.height())?;
-            let scan = common::read_kitti_bin(&std::fs::read(dir.join(format!("velodyne/{frame_name}.bin")))?);
+            // vltgs-io parses the files; the overlay takes the matrices
+            let calib = ObjectCalib::read(dir.join(format!("calib/{frame_name}.txt")))?;
+            let camera =
+                CameraModel::from_projection(&calib.p2, &calib.rect_from_velo(), image.width(), image.height())?;
+            let scan = read_velodyne_bin(dir.join(format!("velodyne/{frame_name}.bin")))?.points().to_vec();
             println!("KITTI frame {frame_name}: {}x{} px, {} LiDAR points", image.width(), image.height(), scan.len());
             (image, camera, -1.73, Some(scan))
         }

@@ -22,11 +22,12 @@ pub enum OverlayError {
         /// Number of coefficients in `D`.
         coefficients: usize,
     },
-    /// A KITTI calibration file lacked a matrix or had a malformed one.
-    #[error("KITTI calibration: {key} {problem}")]
-    KittiCalib {
-        /// The matrix name (`P2`, `R0_rect`, `Tr_velo_to_cam`).
-        key: &'static str,
+    /// A projection matrix or rigid transform given to [`crate::CameraModel::from_projection`]
+    /// is not what a rectified camera has.
+    #[error("{what} {problem}")]
+    Projection {
+        /// Which matrix (`image_from_rect`, `rect_from_robot`, `projection` for both).
+        what: &'static str,
         /// What was wrong, in words.
         problem: String,
     },

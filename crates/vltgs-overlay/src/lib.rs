@@ -27,8 +27,9 @@
 //! leave as bytes.
 //!
 //! - [`CameraModel`]: pinhole + plumb_bob distortion + `camera_from_robot`, from a ROS
-//!   [`CameraInfo`], a [`KittiCalib`], or the D435i-on-Husky preset; projection with near-plane
-//!   cutting, [`CameraModel::unproject_to_ground`].
+//!   [`CameraInfo`], a rectified projection matrix ([`CameraModel::from_projection`]: KITTI's
+//!   `P2` and `R0_rect · Tr_velo_to_cam`, parsed by `vltgs_io::kitti`), or the D435i-on-Husky
+//!   preset; projection with near-plane cutting, [`CameraModel::unproject_to_ground`].
 //! - [`CameraModel::project_ground_path`]: a path on the ground as image polylines clipped to
 //!   the image, with where its label goes.
 //! - [`draw_overlay`] / [`OverlayRenderer`]: anti-aliased outlined lines, numbered discs that
@@ -48,11 +49,11 @@ mod camera;
 mod depth;
 mod encode;
 mod error;
-mod kitti;
 mod labels;
 mod overlay;
 mod project;
 mod raster;
+mod rectified;
 mod scene;
 mod style;
 
@@ -60,7 +61,6 @@ pub use camera::{CameraInfo, CameraModel, Intrinsics, PlumbBob, camera_from_moun
 pub use depth::{ProjectedPoint, draw_depth_points, turbo};
 pub use encode::{Chroma, EncodedImage, encode_jpeg, encode_jpeg_with, encode_png, resize, resize_to_width};
 pub use error::OverlayError;
-pub use kitti::KittiCalib;
 pub use overlay::{InViewOverlay, Label, Overlay, OverlayRenderer, draw_caption, draw_overlay};
 pub use project::{GroundProjection, LabelAt, ProjectedPath};
 pub use scene::synthetic_frame;

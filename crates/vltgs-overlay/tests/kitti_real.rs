@@ -2,15 +2,24 @@
 
 mod common;
 
-use nalgebra::{Isometry3, Matrix4, Point3, Vector3, Vector4};
-use vltgs_overlay::{CameraModel, KittiCalib, draw_depth_points, encode_png};
+use nalgebra::{Isometry3, Point3, Vector3, Vector4};
+use vltgs_io::kitti::{ObjectCalib, read_velodyne_bin};
+use vltgs_overlay::{CameraModel, draw_depth_points, encode_png};
 
 struct Frame {
     name: &'static str,
     image: image::RgbImage,
-    calib_text: String,
+    calib: ObjectCalib,
     points: Vec<vltgs_core::LidarPoint>,
     labels: String,
+}
+
+impl Frame {
+    /// The left colour camera from the frame's calibration matrices.
+    fn camera(&self) -> CameraModel {
+        let (w, h) = self.image.dimensions();
+        CameraModel::from_projection(&self.calib.p2, &self.calib.rect_from_velo(), w, h).unwrap()
+    }
 }
 
 fn frames() -> Option<Vec<Frame>> {
@@ -23,8 +32,8 @@ fn frames() -> Option<Vec<Frame>> {
         .map(|name| Frame {
             name,
             image: image::open(dir.join(format!("image_2/{name}.png"))).expect("KITTI image").to_rgb8(),
-            calib_text: std::fs::read_to_string(dir.join(format!("calib/{name}.txt"))).expect("calib"),
-            points: common::read_kitti_bin(&std::fs::read(dir.join(format!("velodyne/{name}.bin"))).expect("scan")),
+            calib: ObjectCalib::read(dir.join(format!("calib/{name}.txt"))).expect("calib"),
+            points: read_velodyne_bin(dir.join(format!("velodyne/{name}.bin"))).expect("scan").points().to_vec(),
             labels: std::fs::read_to_string(dir.join(format!("label_2/{name}.txt"))).expect("labels"),
         })
         .collect();
@@ -32,12 +41,8 @@ fn frames() -> Option<Vec<Frame>> {
 }
 
 /// The KITTI devkit's way, as a second method: x = P2 * R0_rect * Tr_velo_to_cam * X, depth > 0.
-fn devkit_count(calib: &KittiCalib, f: &Frame) -> usize {
-    let mut r0 = Matrix4::identity();
-    r0.fixed_view_mut::<3, 3>(0, 0).copy_from(&calib.r0_rect);
-    let mut tr = Matrix4::identity();
-    tr.fixed_view_mut::<3, 4>(0, 0).copy_from(&calib.tr_velo_to_cam);
-    let m = calib.p2 * r0 * tr;
+fn devkit_count(f: &Frame) -> usize {
+    let m = f.calib.image_from_velo();
     let (w, h) = (f64::from(f.image.width()), f64::from(f.image.height()));
     f.points
         .iter()
@@ -56,11 +61,10 @@ fn devkit_count(calib: &KittiCalib, f: &Frame) -> usize {
 fn velodyne_points_in_the_image_match_the_kitti_convention() {
     let Some(frames) = frames() else { return };
     for f in &frames {
-        let calib = KittiCalib::parse(&f.calib_text).unwrap();
-        let cam = CameraModel::from_kitti(&calib, f.image.width(), f.image.height()).unwrap();
+        let cam = f.camera();
         let projected = cam.project_points(&f.points, &Isometry3::identity());
         let n = projected.len();
-        let devkit = devkit_count(&calib, f);
+        let devkit = devkit_count(f);
         println!(
             "{}: {} of {} points in the {}x{} image (devkit: {devkit})",
             f.name,
@@ -89,8 +93,8 @@ fn points_inside_labelled_boxes_project_into_their_2d_boxes() {
     let Some(frames) = frames() else { return };
     let mut checked = 0;
     for f in &frames {
-        let calib = KittiCalib::parse(&f.calib_text).unwrap();
-        let cam = CameraModel::from_kitti(&calib, f.image.width(), f.image.height()).unwrap();
+        let cam = f.camera();
+        let calib = &f.calib;
         // Rectified camera-0 coordinates = camera-2 frame minus P2's baseline.
         let k = calib.p2.fixed_view::<3, 3>(0, 0).into_owned();
         let baseline: Vector3<f64> = k.try_inverse().unwrap() * calib.p2.column(3);

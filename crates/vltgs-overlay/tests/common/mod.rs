@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use vltgs_core::{LidarPoint, Path2};
+use vltgs_core::Path2;
 
 /// `n` constant-curvature arcs of `length` metres from the robot's origin, curvatures spread
 /// evenly over `[-max_curvature, max_curvature]` (1/m), left-turning first; waypoints every 0.5 m.
@@ -31,15 +31,4 @@ pub fn fan(n: usize, length: f64, max_curvature: f64) -> Vec<Path2> {
 pub fn kitti_dir() -> Option<PathBuf> {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/realdata/kitti_object_vis");
     dir.join("calib/000000.txt").is_file().then_some(dir)
-}
-
-/// A KITTI Velodyne scan: little-endian f32 x, y, z, reflectance.
-pub fn read_kitti_bin(bytes: &[u8]) -> Vec<LidarPoint> {
-    bytes
-        .chunks_exact(16)
-        .map(|c| {
-            let f = |i: usize| f32::from_le_bytes([c[i], c[i + 1], c[i + 2], c[i + 3]]);
-            LidarPoint { intensity: f(12), ..LidarPoint::xyz(f(0), f(4), f(8)) }
-        })
-        .collect()
 }
