@@ -1,10 +1,9 @@
 //! The obstacle grid of one control cycle: obstacle points binned in the robot frame, and a
 //! Euclidean distance field over them, built once and then queried by every rollout.
 
-use vltgs_core::{DistanceTransform, Point2, PointCloud, Pose2};
+use vltgs_core::{DistanceTransform, Point2};
 
-use crate::footprint::Shape;
-use crate::{DwaConfig, DwaError, LidarFilter};
+use crate::{DwaConfig, DwaError};
 
 /// Obstacle points of the current cycle in the robot frame (REP-103, metres), on a square grid
 /// centred on the robot, with the distance from every cell to the nearest occupied cell.
@@ -133,43 +132,27 @@ impl ObstacleField {
     /// Rebuilds from obstacle points already in the robot frame (metres). Non-finite points are
     /// counted and skipped.
     pub fn rebuild_from_points(&mut self, points: &[Point2]) {
-        let mut stats = FieldStats { input: points.len(), ..FieldStats::default() };
-        self.scratch.staged.clear();
-        for p in points {
-            if p.x.is_finite() && p.y.is_finite() {
-                self.scratch.staged.push(*p);
-            } else {
-                stats.non_finite += 1;
+        self.rebuild_staged(|staged| {
+            let mut stats = FieldStats { input: points.len(), ..FieldStats::default() };
+            for p in points {
+                if p.x.is_finite() && p.y.is_finite() {
+                    staged.push(*p);
+                } else {
+                    stats.non_finite += 1;
+                }
             }
-        }
-        self.finish(stats);
+            stats
+        });
     }
 
-    /// Rebuilds from a LiDAR scan in the sensor frame: points are moved into the robot frame
-    /// with `filter.robot_from_lidar` (a level mount `filter.lidar_height` metres above the
-    /// ground), those outside `[min_height, max_height]` above the ground are dropped (ground
-    /// returns, overhangs), and so are self-returns inside `footprint` at the current pose when
-    /// `filter.drop_self_returns` is set.
-    pub fn rebuild_from_cloud(&mut self, cloud: &PointCloud, filter: &LidarFilter, footprint: &crate::Footprint) {
-        let mut stats = FieldStats { input: cloud.len(), ..FieldStats::default() };
-        let shape = Shape::new(footprint, 0.0);
-        let m: Pose2 = filter.robot_from_lidar;
-        let (s, c) = m.theta.sin_cos();
-        self.scratch.staged.clear();
-        for p in cloud.points() {
-            let z = p.z as f64 + filter.lidar_height;
-            if !(z >= filter.min_height && z <= filter.max_height) {
-                stats.outside_height_band += 1;
-                continue;
-            }
-            let (x, y) = (p.x as f64, p.y as f64);
-            let q = Point2::new(c * x - s * y + m.x, s * x + c * y + m.y);
-            if filter.drop_self_returns && shape.contains_local(q.x, q.y) {
-                stats.self_returns += 1;
-                continue;
-            }
-            self.scratch.staged.push(q);
-        }
+    /// Rebuilds from the points `stage` pushes (robot frame, metres; the vector comes empty),
+    /// with the counts it returns (`kept` and `out_of_grid` are filled in here). How a LiDAR
+    /// scan is staged lives in `lidar.rs`, so that this module knows nothing of footprints.
+    pub(crate) fn rebuild_staged(&mut self, stage: impl FnOnce(&mut Vec<Point2>) -> FieldStats) {
+        let mut staged = std::mem::take(&mut self.scratch.staged);
+        staged.clear();
+        let stats = stage(&mut staged);
+        self.scratch.staged = staged;
         self.finish(stats);
     }
 
@@ -364,7 +347,6 @@ pub(crate) enum CellVisit {
 mod tests {
     use super::*;
     use proptest::prelude::*;
-    use vltgs_core::LidarPoint;
 
     #[test]
     fn empty_field_is_infinitely_far() {
@@ -379,30 +361,6 @@ mod tests {
         assert!(ObstacleField::new(2.0, 0.0).is_err());
         assert!(ObstacleField::new(f64::NAN, 0.1).is_err());
         assert!(ObstacleField::new(1000.0, 0.01).is_err());
-    }
-
-    #[test]
-    fn cloud_filter_drops_ground_overhangs_self_returns_and_far_points() {
-        let filter = LidarFilter {
-            robot_from_lidar: Pose2::new(0.2, 0.0, std::f64::consts::FRAC_PI_2),
-            lidar_height: 0.5,
-            min_height: 0.15,
-            max_height: 1.2,
-            drop_self_returns: true,
-        };
-        let cloud = PointCloud::new(vec![
-            LidarPoint::xyz(0.0, -2.0, 0.0),  // 2 m ahead of the robot after the 90° mount: kept
-            LidarPoint::xyz(0.0, -2.0, -0.5), // on the ground
-            LidarPoint::xyz(0.0, -2.0, 1.0),  // 1.5 m up: overhang
-            LidarPoint::xyz(0.0, 0.1, 0.0),   // (0.1, 0) in the robot frame: inside the body
-            LidarPoint::xyz(0.0, -50.0, 0.0), // far away
-        ]);
-        let mut f = ObstacleField::new(3.0, 0.05).unwrap();
-        f.rebuild_from_cloud(&cloud, &filter, &crate::Footprint::rectangle(0.99, 0.67));
-        let s = f.stats();
-        assert_eq!((s.input, s.kept, s.outside_height_band, s.self_returns, s.out_of_grid), (5, 1, 2, 1, 1));
-        let p = f.points()[0];
-        assert!((p - Point2::new(2.2, 0.0)).norm() < 1e-6, "{p:?}");
     }
 
     #[test]

@@ -45,6 +45,7 @@ pub mod critics;
 mod error;
 mod field;
 mod footprint;
+mod lidar;
 mod path;
 mod planner;
 mod rollout;
