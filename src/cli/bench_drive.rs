@@ -32,7 +32,7 @@ pub struct BenchDriveArgs {
     #[arg(long, default_value_t = 0)]
     first_seed: u64,
     /// Routes, comma-separated: a scenario (its whole route) or <scenario>-<metres>m (default:
-    /// corner-100m,flower_bed,curb,crosswalk,corner).
+    /// campus-100m,flower_bed,curb,crosswalk,corner).
     #[arg(long, value_delimiter = ',')]
     routes: Option<Vec<String>>,
     /// Methods, comma-separated, of mtg, heuristic, oracle (a VLM row is added with --vlm-model).

@@ -28,7 +28,7 @@ fn route_names_parse_with_their_lengths() {
     assert!(e.to_string().contains("corner-0m"), "{e}");
     let d = default_routes(&[0, 1]);
     assert_eq!(d.len(), 10);
-    assert_eq!(d[0].name, "corner-100m");
+    assert_eq!((d[0].name.as_str(), d[0].scenario), ("campus-100m", ScenarioKind::Campus));
     assert_eq!(d.iter().filter(|r| r.name == "crosswalk").count(), 2);
 }
 

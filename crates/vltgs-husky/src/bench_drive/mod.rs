@@ -1,5 +1,5 @@
 //! The closed-loop benchmark, the paper's Table II in simulation: every method drives the same
-//! routes from start to goal with the 20 Hz DWA and its selector, as in [`crate::drive`], and
+//! routes ([`default_routes`]) from start to goal with the 20 Hz DWA and its selector, as in [`crate::drive`], and
 //! is scored on what would need a person (collisions, leaving traversable ground, getting
 //! stuck, not arriving in time), distance, time and route completion.
 //!
@@ -103,14 +103,17 @@ impl RouteSpec {
     }
 }
 
-/// The default routes, for each seed: the paper's 100 m route around a building corner, then
-/// one route per benchmark scenario (its whole route).
+/// The default routes, for each seed: the longest route the simulator has, the campus's (cut
+/// at 100 m, the paper's route length; its worlds' routes are 40-70 m, so most are driven
+/// whole), then one route per benchmark scenario (its whole route, 25-30 m). The simulator's
+/// corner worlds are too small for the paper's 100 m route behind a building: their routes
+/// go round the corner in about 25 m.
 pub fn default_routes(seeds: &[u64]) -> Vec<RouteSpec> {
     let mut routes = Vec::new();
     for &seed in seeds {
         routes.push(RouteSpec {
-            name: "corner-100m".into(),
-            scenario: ScenarioKind::Corner,
+            name: "campus-100m".into(),
+            scenario: ScenarioKind::Campus,
             seed,
             length_m: Some(100.0),
         });
