@@ -93,6 +93,16 @@ pub enum IoError {
         /// What was wrong.
         reason: String,
     },
+    /// A transform could not be looked up in a [`crate::tf::TfBuffer`], or a TF message was bad.
+    #[error("TF {target_frame} from {source_frame}: {failure}")]
+    Tf {
+        /// The frame asked for (`target` of `target_from_source`).
+        target_frame: String,
+        /// The frame the data is in.
+        source_frame: String,
+        /// What went wrong.
+        failure: crate::tf::TfFailure,
+    },
     /// A value handed to vltgs-core was rejected.
     #[error(transparent)]
     Core(#[from] vltgs_core::CoreError),

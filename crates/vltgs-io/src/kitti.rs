@@ -141,6 +141,35 @@ impl ObjectCalib {
         Self::from_calib(&KittiCalib::read(path)?)
     }
 
+    /// The same projection from a raw-data date folder's files: `P_rect_02` and `R_rect_00` of
+    /// `calib_cam_to_cam.txt`, `R`/`T` of `calib_velo_to_cam.txt`.
+    pub fn from_raw(cam_to_cam: &KittiCalib, velo_to_cam: &KittiCalib) -> Result<Self> {
+        let mut rect = Matrix4::identity();
+        rect.fixed_view_mut::<3, 3>(0, 0).copy_from(&cam_to_cam.matrix3("R_rect_00")?);
+        Ok(Self {
+            p2: cam_to_cam.matrix3x4("P_rect_02")?,
+            rect_from_camera: rect,
+            camera_from_velo: velo_to_cam.rigid_from_r_t()?,
+        })
+    }
+
+    /// `K` of the rectified colour camera (`P2`'s left 3x3), pixels.
+    pub fn camera2_k(&self) -> Matrix3<f64> {
+        self.p2.fixed_view::<3, 3>(0, 0).into_owned()
+    }
+
+    /// `camera2_from_velo`: the rectified colour camera's own optical frame (x right, y down,
+    /// z forward; `P2 = K · [I | t]`, so its frame sits `t` from the rectified reference camera),
+    /// as a 4x4 rigid transform, metres. Projecting with `K` alone in this frame is
+    /// [`Self::project`].
+    pub fn camera2_from_velo(&self) -> Result<Matrix4<f64>> {
+        let k_inv = self.camera2_k().try_inverse().ok_or_else(|| kerr("P2", "singular K"))?;
+        let t = k_inv * self.p2.column(3);
+        let mut shift = Matrix4::identity();
+        shift.fixed_view_mut::<3, 1>(0, 3).copy_from(&t);
+        Ok(shift * self.rect_from_camera * self.camera_from_velo)
+    }
+
     /// `image_from_velo`: `P2 · R0_rect · Tr_velo_to_cam`, homogeneous 3x4.
     pub fn image_from_velo(&self) -> Matrix3x4<f64> {
         self.p2 * self.rect_from_camera * self.camera_from_velo
@@ -173,6 +202,20 @@ mod tests {
         assert_eq!(bytes.len(), 32);
         assert_eq!(parse_velodyne_bin(&bytes).unwrap(), c);
         assert!(parse_velodyne_bin(&bytes[..31]).is_err());
+    }
+
+    #[test]
+    fn camera2_frame_projects_with_k_alone() {
+        let text = "P2: 700 0 600 45 0 700 180 0.2 0 0 1 0.003\nR0_rect: 1 0 0 0 1 0 0 0 1\n\
+Tr_velo_to_cam: 0 -1 0 0 0 0 -1 -0.08 1 0 0 -0.27\n";
+        let oc = ObjectCalib::from_calib(&KittiCalib::parse(text).unwrap()).unwrap();
+        let c2 = oc.camera2_from_velo().unwrap();
+        let p = LidarPoint::xyz(12.0, 2.0, -0.5);
+        let x = c2 * Vector4::new(12.0, 2.0, -0.5, 1.0);
+        let k = oc.camera2_k();
+        let h = k * x.fixed_rows::<3>(0);
+        let (u, v, _) = oc.project(&p).unwrap();
+        assert!((h.x / h.z - u).abs() < 1e-9 && (h.y / h.z - v).abs() < 1e-9);
     }
 
     #[test]

@@ -1,7 +1,8 @@
 //! Files and ROS 2 formats for vltgs: read a robot's `ros2 bag` recordings (MCAP, or rosbag2's
-//! SQLite `.db3`; CDR payloads) into frames, decode raw Velodyne packets (from recordings or
-//! pcap captures), write our own results as recordings that Foxglove, RViz and `ros2 bag play`
-//! open, and read PCD and KITTI point clouds.
+//! SQLite `.db3`; CDR payloads) into frames and their TF tree, decode raw Velodyne packets (from
+//! recordings or pcap captures), write our own results as recordings that Foxglove, RViz and
+//! `ros2 bag play` open, read PCD and KITTI point clouds, and convert KITTI and PCD data sets
+//! into recordings.
 //!
 //! ```
 //! use std::io::Cursor;
@@ -52,8 +53,18 @@
 //!   generator's velocity history is an assumption that shows, not an invention.
 //! - [`TopicMap`] and [`Synchroniser`] (sans-io) / [`Recording::frames`]: recordings as
 //!   [`Frame`]s of 3 scans, the nearest image, the last 10 velocities and the latest fix.
+//! - [`tf`]: TF. [`msg::TFMessage`] / [`msg::TransformStamped`] / [`msg::Transform`], a
+//!   sans-io [`tf::TfBuffer`] (static edges from `/tf_static`, dynamic ones from `/tf` looked up
+//!   at a time by linear interpolation and slerp, chains through the tree, errors for unknown
+//!   frames, times out of range, cycles and separate trees), [`Recording::tf_buffer`] and
+//!   [`Recording::frame_id_of`] (a sensor topic's frame). What vltgs writes carries its TF:
+//!   `/tf_static` (`base_link → velodyne`, `base_link → camera_color_optical_frame`) and
+//!   `/tf` (`odom → base_link`) with the odometry, so Foxglove's 3D panel shows one scene.
+//! - [`import`]: KITTI raw drives (clouds, images, CameraInfo, `/tf_static` from the
+//!   calibration files, odometry, `/tf` and fixes from OXTS), KITTI object frames and PCD
+//!   sequences as MCAP recordings on the Husky's topics (`vltgs convert`).
 //! - [`pcd`] and [`kitti`]: point-cloud files.
-//! - `sim` (feature `sim`): vltgs-sim frames as recordings.
+//! - `sim` (feature `sim`): vltgs-sim frames as recordings, with their TF.
 //!
 //! Frames are REP-103; stamps are nanoseconds since the epoch; distances metres.
 
@@ -63,6 +74,7 @@ mod convert;
 mod db3;
 mod error;
 mod frames;
+pub mod import;
 pub mod kitti;
 pub mod msg;
 pub mod pcd;
@@ -73,6 +85,7 @@ pub mod sim;
 mod still;
 mod stream;
 mod sync;
+pub mod tf;
 mod topics;
 pub mod velodyne;
 
@@ -83,4 +96,4 @@ pub use frames::{Frames, event_of};
 pub use recording::{ChannelInfo, RawMessage, Recording, RecordingWriter};
 pub use still::STILL_ODOMETRY_TOPIC;
 pub use sync::{CameraImage, Frame, OdomSample, SensorEvent, Stamped, SyncConfig, Synchroniser};
-pub use topics::{ResolvedTopics, TopicMap};
+pub use topics::{CAMERA_INFO_TOPIC, ResolvedTopics, TopicMap};

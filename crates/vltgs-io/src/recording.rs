@@ -439,6 +439,11 @@ impl<W: Write + Seek> RecordingWriter<W> {
         Ok(())
     }
 
+    /// Whether a message was written on `topic` already (e.g. to write `/tf_static` once).
+    pub fn has_topic(&self, topic: &str) -> bool {
+        self.channels.contains_key(topic)
+    }
+
     /// Writes the summary and footer and gives back the sink.
     pub fn finish(mut self) -> Result<W> {
         self.inner.finish()?;

@@ -58,6 +58,9 @@ pub fn definition_of(type_name: &str) -> Option<&'static str> {
         MarkerArray,
         VelodynePacket,
         VelodyneScan,
+        Transform,
+        TransformStamped,
+        TFMessage,
     );
     None
 }
@@ -167,6 +170,7 @@ mod tests {
             (Path::TYPE_NAME, schema_text::<Path>()),
             (TwistStamped::TYPE_NAME, schema_text::<TwistStamped>()),
             (VelodyneScan::TYPE_NAME, schema_text::<VelodyneScan>()),
+            (TFMessage::TYPE_NAME, schema_text::<TFMessage>()),
         ] {
             let mut sections = vec![(short_name(name), String::new())];
             for line in s.lines() {

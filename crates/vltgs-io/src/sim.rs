@@ -4,20 +4,24 @@
 //! Sim-clock seconds `t` become stamps `SIM_CLOCK_OFFSET_NS + t·10⁹` (clamped at 0), so the
 //! history before a frame at `t = 0` keeps positive stamps. The world frame (ENU) is published as
 //! `odom`; scans are in `velodyne`, the image in `camera_color_optical_frame`, paths in
-//! `base_link`.
+//! `base_link`. The TF tree that places them in one scene (Foxglove's 3D panel, RViz) is written
+//! too: `/tf_static` (`base_link → velodyne`, `base_link → camera_color_optical_frame`, the
+//! simulated mounts) once, with the first frame, and `/tf` (`odom → base_link`) with every
+//! odometry message.
 
 use std::io::{Seek, Write};
 
-use vltgs_sim::{Frame, ODOMETRY_HZ};
+use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion};
+use vltgs_sim::{Camera, Frame, ODOMETRY_HZ, Vlp16};
 
 use crate::convert::Compression;
 use crate::msg::{CameraInfo, CompressedImage, Header, NavSatFix, Odometry, Path, PointCloud2};
-use crate::{RecordingWriter, Result, TopicMap};
+use crate::tf::{BASE_FRAME, CAMERA_FRAME, LIDAR_FRAME, ODOM_FRAME, TF_STATIC_TOPIC, TF_TOPIC};
+use crate::{RecordingWriter, Result, TopicMap, tf};
 
 /// Added to sim-clock time, nanoseconds (10 s).
 pub const SIM_CLOCK_OFFSET_NS: u64 = 10_000_000_000;
-/// Topic of the camera calibration.
-pub const CAMERA_INFO_TOPIC: &str = "/camera/color/camera_info";
+pub use crate::topics::CAMERA_INFO_TOPIC;
 /// Topic of the goal's GNSS fix.
 pub const GOAL_FIX_TOPIC: &str = "/goal/fix";
 /// Topic of the human-like reference path (ground truth), in `base_link`.
@@ -29,27 +33,60 @@ pub fn sim_stamp_ns(t: f64) -> u64 {
     if ns.is_finite() && ns > 0.0 { ns.round() as u64 } else { 0 }
 }
 
-/// Writes one frame: its scans, odometry history (poses and velocities at [`ODOMETRY_HZ`]),
-/// camera image (JPEG, quality 90) with its calibration, the robot's and the goal's fixes and
-/// the reference path. Returns the number of messages written.
+/// `base_from_lidar` of a simulated VLP-16 mount (yaw, then pitch and roll, as it scans).
+pub fn base_from_lidar(lidar: &Vlp16) -> Isometry3<f64> {
+    let [x, y, z] = lidar.base_from_lidar_xyz;
+    let [pitch, roll] = lidar.base_from_lidar_pitch_roll;
+    Isometry3::from_parts(
+        Translation3::new(x, y, z),
+        UnitQuaternion::from_euler_angles(roll, pitch, lidar.base_from_lidar_yaw),
+    )
+}
+
+/// `base_from_camera` of a simulated camera: its optical frame (x right, y down, z forward).
+pub fn base_from_camera(camera: &Camera) -> Isometry3<f64> {
+    let [x, y, z] = camera.base_from_camera_xyz;
+    let [cx, cy, cz] = camera.base_from_optical();
+    let m = Matrix3::new(cx[0], cy[0], cz[0], cx[1], cy[1], cz[1], cx[2], cy[2], cz[2]);
+    let r = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(m));
+    Isometry3::from_parts(Translation3::new(x, y, z), r)
+}
+
+/// Writes one frame: its scans, odometry history (poses and velocities at [`ODOMETRY_HZ`])
+/// with the matching `/tf`, camera image (JPEG, quality 90) with its calibration, the robot's
+/// and the goal's fixes and the reference path; and `/tf_static` (the frame's LiDAR and camera
+/// mounts) when the writer has none yet. Returns the number of messages written.
 pub fn write_frame<W: Write + Seek>(w: &mut RecordingWriter<W>, frame: &Frame, topics: &TopicMap) -> Result<usize> {
     let mut n = 0;
     let t_now = sim_stamp_ns(frame.stamp);
     let odo = &frame.odometry;
     let k = odo.velocities.len().min(odo.poses.len());
-    for i in 0..k {
-        let t = sim_stamp_ns(frame.stamp - (k - 1 - i) as f64 / ODOMETRY_HZ);
-        let msg = Odometry::from_planar(Header::new(t, "odom"), "base_link", &odo.poses[i], &odo.velocities[i]);
-        w.write(&topics.odometry, t, &msg)?;
+    let odom_stamp = |i: usize| sim_stamp_ns(frame.stamp - (k - 1 - i) as f64 / ODOMETRY_HZ);
+    let has_image = frame.image.width() > 0 && frame.image.height() > 0;
+    if !w.has_topic(TF_STATIC_TOPIC) {
+        // before every other message, so a player that starts at the first message has the tree
+        let first = (0..k).map(odom_stamp).chain(frame.scans.iter().map(|s| sim_stamp_ns(s.stamp))).min();
+        let t = first.unwrap_or(t_now).min(t_now);
+        let lidar = base_from_lidar(&frame.lidar);
+        let camera = base_from_camera(&frame.camera);
+        let msg = tf::mounts_message(t, (LIDAR_FRAME, &lidar), has_image.then_some((CAMERA_FRAME, &camera)));
+        w.write(TF_STATIC_TOPIC, t, &msg)?;
         n += 1;
+    }
+    for i in 0..k {
+        let t = odom_stamp(i);
+        let msg = Odometry::from_planar(Header::new(t, ODOM_FRAME), BASE_FRAME, &odo.poses[i], &odo.velocities[i]);
+        w.write(&topics.odometry, t, &msg)?;
+        w.write(TF_TOPIC, t, &tf::odometry_message(t, &odo.poses[i]))?;
+        n += 2;
     }
     for scan in &frame.scans {
         let t = sim_stamp_ns(scan.stamp);
-        w.write(&topics.lidar, t, &PointCloud2::from_cloud(&scan.cloud, Header::new(t, "velodyne")))?;
+        w.write(&topics.lidar, t, &PointCloud2::from_cloud(&scan.cloud, Header::new(t, LIDAR_FRAME)))?;
         n += 1;
     }
-    if frame.image.width() > 0 && frame.image.height() > 0 {
-        let header = Header::new(t_now, "camera_color_optical_frame");
+    if has_image {
+        let header = Header::new(t_now, CAMERA_FRAME);
         let pin = frame.camera.intrinsics;
         let info = CameraInfo {
             header: header.clone(),
@@ -69,6 +106,6 @@ pub fn write_frame<W: Write + Seek>(w: &mut RecordingWriter<W>, frame: &Frame, t
     }
     w.write(&topics.gps, t_now, &NavSatFix::from_geo_fix(&frame.robot_fix, Header::new(t_now, "gps")))?;
     w.write(GOAL_FIX_TOPIC, t_now, &NavSatFix::from_geo_fix(&frame.goal_fix, Header::new(t_now, "gps")))?;
-    w.write(REFERENCE_PATH_TOPIC, t_now, &Path::from_path2(&frame.reference_path, Header::new(t_now, "base_link")))?;
+    w.write(REFERENCE_PATH_TOPIC, t_now, &Path::from_path2(&frame.reference_path, Header::new(t_now, BASE_FRAME)))?;
     Ok(n + 3)
 }

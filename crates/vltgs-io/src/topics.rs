@@ -4,6 +4,9 @@ use crate::msg::{CompressedImage, Image, NavSatFix, Odometry, PointCloud2, Twist
 use crate::recording::{ChannelInfo, same_type};
 use crate::{IoError, Result, RosMessage};
 
+/// Topic of the camera calibration (`sensor_msgs/CameraInfo`) in the recordings vltgs writes.
+pub const CAMERA_INFO_TOPIC: &str = "/camera/color/camera_info";
+
 /// Topic names of the sensors vltgs reads and the command it writes.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct TopicMap {

@@ -189,3 +189,43 @@ fn kitti_raw_calibration() {
     assert!(p2[(0, 0)] > 700.0 && p2[(2, 2)] == 1.0);
     assert_eq!(cam.get("S_rect_02").map(|s| s.len()), Some(2));
 }
+
+/// The TF of a `ros2 bag record` MCAP (a TurtleBot 4 in Nav2): `/tf_static` chains the camera
+/// through four frames, `/tf` has `map → odom → base_link`. The expected numbers are what
+/// `scripts/check_tf.py` (the Python `mcap` + `rosbags` packages) prints for this file.
+#[test]
+fn tf_of_a_ros2_bag() {
+    use nalgebra::Vector3;
+    use vltgs_io::tf::{At, TfFailure};
+
+    let Some(path) = realdata("evo/nav2_turtlebot.mcap") else { return };
+    let rec = Recording::open(&path).unwrap();
+    let tf = rec.tf_buffer().unwrap();
+    // base_link → shell_link (z 0.094) → oakd_camera_bracket (-0.118, 0, 0.053) → oakd_link
+    // (0.058, 0, 0.097) → oakd_rgb_camera_frame → oakd_rgb_camera_optical_frame
+    let cam = tf.lookup("base_link", "oakd_rgb_camera_optical_frame", At::Latest).unwrap();
+    assert!((cam.translation.vector - Vector3::new(-0.060, 0.0, 0.244)).norm() < 1e-3, "{cam}");
+    // the optical frame looks forward: its z is base_link's x
+    assert!((cam.rotation * Vector3::z() - Vector3::x()).norm() < 1e-6, "{cam}");
+    let lidar = tf.lookup("base_link", "rplidar_link", At::Latest).unwrap();
+    assert!((lidar.translation.vector - Vector3::new(-0.040, 0.0, 0.193)).norm() < 1e-3, "{lidar}");
+    assert!((lidar.rotation.euler_angles().2.to_degrees() - 90.0).abs() < 0.1);
+    assert_eq!(tf.parent_of("base_link"), Some(("odom", false)));
+    assert_eq!(tf.parent_of("odom"), Some(("map", false)));
+    // odom → base_link at each /odom stamp equals the odometry message (both from the robot)
+    let odom = rec.read_topic::<Odometry>("/odom").unwrap();
+    let mut matched = 0;
+    for (_, o) in odom.iter().skip(10).step_by(100) {
+        let t = o.header.stamp.as_nanos();
+        let Ok(m) = tf.lookup("odom", "base_link", At::Time(t)) else { continue };
+        let p = o.pose.pose.position;
+        assert!((m.translation.vector - Vector3::new(p.x, p.y, p.z)).norm() < 0.05, "{m} vs {p:?}");
+        matched += 1;
+    }
+    assert!(matched >= 20, "{matched} odometry stamps inside /tf");
+    // the camera in the map frame, chained through the dynamic edges at one time
+    let t = odom[500].1.header.stamp.as_nanos();
+    assert!(tf.lookup("map", "oakd_rgb_camera_optical_frame", At::Time(t)).is_ok());
+    let e = tf.lookup("map", "base_link", At::Time(1)).unwrap_err();
+    assert!(matches!(e, vltgs_io::IoError::Tf { failure: TfFailure::OutOfRange { .. }, .. }), "{e}");
+}

@@ -107,8 +107,9 @@ impl Camera {
         Ok(())
     }
 
-    /// Rotation taking optical-frame vectors to base-frame vectors, as three columns.
-    fn base_from_optical(&self) -> [[f64; 3]; 3] {
+    /// Rotation taking optical-frame vectors (x right, y down, z forward) to base-frame vectors,
+    /// as three columns (the optical x, y and z axes in the base frame).
+    pub fn base_from_optical(&self) -> [[f64; 3]; 3] {
         let (sy, cy) = self.yaw.sin_cos();
         let (sp, cp) = self.pitch_down.sin_cos();
         // body axes (x forward, y left, z up) after yaw about z and pitch about y (down positive)

@@ -7,6 +7,7 @@
 mod geometry;
 mod nav;
 mod sensor;
+mod tf;
 mod velodyne;
 mod viz;
 
@@ -18,6 +19,7 @@ pub use nav::{Odometry, Path};
 pub use sensor::{
     CameraInfo, CompressedImage, Image, NavSatFix, NavSatStatus, PointCloud2, PointField, RegionOfInterest,
 };
+pub use tf::{TFMessage, Transform, TransformStamped};
 pub use velodyne::{VelodynePacket, VelodyneScan};
 pub use viz::{ColorRGBA, Marker, MarkerArray, MeshFile, UVCoordinate};
 
