@@ -19,6 +19,8 @@ enum Command {
     Demo(cli::demo::DemoArgs),
     /// Run the VL-TGS loop on a recording in real time and write the decision log (MCAP).
     Plan(cli::plan::PlanArgs),
+    /// Convert KITTI raw / object folders or PCD sequences into a ROS 2 recording (MCAP) that `plan` replays.
+    Convert(cli::convert::ConvertArgs),
     /// Drive the VL-TGS loop in closed loop in the simulator; print failures, distance and time.
     Drive(cli::drive::DriveArgs),
     /// Compare a candidate path with a reference path (Fréchet, Hausdorff, traversability).
@@ -48,6 +50,7 @@ fn main() -> std::process::ExitCode {
     let result = match cli.command {
         Command::Demo(args) => cli::demo::run(&args),
         Command::Plan(args) => cli::plan::run(&args),
+        Command::Convert(args) => cli::convert::run(&args),
         Command::Drive(args) => cli::drive::run(&args),
         Command::Metrics(args) => cli::metrics::run(&args),
         Command::Sim(args) => cli::sim::run(&args),

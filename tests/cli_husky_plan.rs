@@ -5,6 +5,7 @@ use std::process::{Command, Output};
 
 use vltgs_io::Recording;
 use vltgs_io::msg::{CompressedImage, MarkerArray, Twist};
+use vltgs_io::tf::At;
 
 fn vltgs(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_vltgs")).args(args).output().expect("the vltgs binary runs")
@@ -41,6 +42,40 @@ fn plan_writes_the_decision_log() {
     let cmds = rec.read_topic::<Twist>("/cmd_vel").unwrap();
     assert!(cmds.len() >= 5, "{} commands", cmds.len());
     assert!(cmds.iter().all(|(_, c)| c.linear.x.is_finite() && c.linear.x <= 1.0 + 1e-9));
+    // the fixture has no TF: the profile's mounts, said so, and written into the log's tree
+    assert!(stdout.contains("LiDAR mount from the profile (the recording has no /tf_static or /tf)"), "{stdout}");
+    let tf = rec.tf_buffer().unwrap();
+    let lidar = tf.lookup("base_link", "velodyne", At::Latest).unwrap();
+    assert!((lidar.translation.vector.z - 0.70).abs() < 1e-12);
+    // the candidates are placed in the odometry frame at their own stamp
+    let (stamp, arr) = &markers[0];
+    assert_eq!(arr.markers[1].header.frame_id, "base_link");
+    assert!(tf.lookup("odom", "camera_color_optical_frame", At::Time(*stamp)).is_ok());
+}
+
+/// `vltgs sim` writes /tf_static and /tf; `plan` takes the mounts from them and says so.
+#[test]
+fn plan_takes_the_mounts_from_the_recordings_tf() {
+    let dir = tempfile::tempdir().unwrap();
+    let sim = dir.path().join("sim.mcap");
+    let o = vltgs(&["sim", "--scenario", "curb", "--seed", "3", "--out", sim.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = vltgs(&["plan", "--bag", sim.to_str().unwrap(), "--out", dir.path().to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        stdout.contains("LiDAR mount from the recording's TF (base_link → velodyne): xyz 0.000 0.000 0.700"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("camera mount from the recording's TF (base_link → camera_color_optical_frame)"),
+        "{stdout}"
+    );
+    let log = Recording::open(dir.path().join("decisions.mcap")).unwrap();
+    let channels = log.channels().unwrap();
+    let tf_static = channels.iter().find(|c| c.topic == "/tf_static").expect("/tf_static in the log");
+    assert_eq!((tf_static.schema_name.as_str(), tf_static.message_count), ("tf2_msgs/msg/TFMessage", 1));
+    assert!(channels.iter().any(|c| c.topic == "/tf" && c.message_count >= 1));
 }
 
 #[test]

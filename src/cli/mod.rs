@@ -1,6 +1,7 @@
 //! Subcommands of the `vltgs` binary, one module each.
 
 pub mod bench_nav;
+pub mod convert;
 pub mod dataset;
 pub mod demo;
 pub mod drive;

@@ -7,6 +7,7 @@ use std::time::Duration;
 use anyhow::{Context, Result, bail};
 use vltgs_core::{GeoFix, Point2};
 use vltgs_cvae::{Generator, RangeImage};
+use vltgs_husky::extrinsics::Extrinsics;
 use vltgs_husky::log::DecisionLog;
 use vltgs_husky::{
     Controller, Goal, GoalResolver, LoopConfig, Perception, ReplayRobot, ThreadedSink, build_selector, run_realtime,
@@ -100,6 +101,9 @@ pub fn run(args: &PlanArgs) -> Result<()> {
         resolved.camera.as_deref().unwrap_or("none (frames are decided without the selector)"),
         resolved.gps.as_deref().unwrap_or("none"),
     );
+    let extrinsics = Extrinsics::resolve(&rec, &resolved, &profile)?;
+    extrinsics.apply(&mut profile);
+    println!("{}", extrinsics.summary());
     let goal = match (args.goal, args.goal_gps) {
         (Some((x, y)), _) => Goal::Odom(Point2::new(x, y)),
         (None, Some((lat, lon))) => Goal::Gps(GeoFix::new(lat, lon, 0.0).context("--goal-gps")?),
@@ -129,9 +133,11 @@ pub fn run(args: &PlanArgs) -> Result<()> {
     let span = replay.frames().last().map_or(0.0, |f| f.stamp_s);
     std::fs::create_dir_all(&args.out).with_context(|| format!("cannot create {}", args.out.display()))?;
     let log_path = args.out.join("decisions.mcap");
-    let log = DecisionLog::create(&log_path, replay.start_ns(), &topics.command, profile.topics.command_stamped)?;
+    let log = DecisionLog::create(&log_path, replay.start_ns(), &topics.command, profile.topics.command_stamped)?
+        .with_extrinsics(&extrinsics)?;
     let selector = build_selector(&profile.selector)?;
-    let perception = Perception::new(generator, &profile, PromptTemplate::default())?;
+    let perception = Perception::new(generator, &profile, PromptTemplate::default())?
+        .with_camera(extrinsics.camera_model(&profile)?)?;
     let mut controller = Controller::new(&profile)?;
     let config =
         LoopConfig::from_profile(&profile, Duration::from_secs_f64(span + 2.0 * profile.selector.deadline_s + 5.0));

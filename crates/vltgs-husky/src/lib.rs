@@ -64,7 +64,9 @@
 //!   writes never run on the control thread; [`Collect`] keeps every record in memory.
 //! - [`TrajectoryGenerator`]: what proposes the K paths ([`vltgs_cvae::Generator`], or a
 //!   stand-in such as a constant fan).
-//! - [`log::DecisionLog`]: the decision log as MCAP; [`scene`]: the fixture scenes;
+//! - [`extrinsics::Extrinsics`]: the LiDAR and camera mounts from a recording's `/tf_static` /
+//!   `/tf` when it has them, from the profile otherwise, and which was used.
+//! - [`log::DecisionLog`]: the decision log as MCAP (with `/tf_static` and the odometry `/tf`); [`scene`]: the fixture scenes;
 //!   [`demo`] and [`drive`]: what `vltgs demo` and `vltgs drive` run. With feature `ros2`,
 //!   `ros2::SimPeer` is a simulated Husky on ROS 2 (`vltgs sim-robot`) for `vltgs run`.
 
@@ -72,6 +74,7 @@ mod control;
 pub mod demo;
 pub mod drive;
 mod error;
+pub mod extrinsics;
 pub mod live;
 pub mod log;
 pub mod msgs;

@@ -3,7 +3,9 @@
 //!
 //! | topic | type | when |
 //! |---|---|---|
-//! | `/vltgs/overlay/compressed` | `sensor_msgs/CompressedImage` (JPEG, exactly what was sent) | each decision |
+//! | `/tf_static` | `tf2_msgs/TFMessage`: `base_link → LiDAR frame`, `base_link → camera optical frame` (the mounts the loop used, [`DecisionLog::with_extrinsics`]) | once, at the start |
+//! | `/tf` | `tf2_msgs/TFMessage`: `odom → base_link`, the frame's odometry | each decision |
+//! | `/vltgs/overlay/compressed` | `sensor_msgs/CompressedImage` (JPEG, exactly what was sent; in the camera's frame) | each decision |
 //! | `/vltgs/candidates` | `visualization_msgs/MarkerArray` (`base_link` of the frame, every pooled candidate; labels = the numbers drawn, empty for candidates out of view) | each decision |
 //! | `/vltgs/selected_path` | `nav_msgs/Path` (`base_link` of the frame) | each decision with a path |
 //! | `/vltgs/selected_id` | `std_msgs/Int32`: the number drawn and answered (-1: none) | each decision |
@@ -14,7 +16,9 @@
 //! | `/vltgs/fault` | `std_msgs/String`: `stop: CAUSE` when a watchdog brakes the robot, `clear: CAUSE` when it resumes | each fault |
 //! | `/vltgs/dropped` | `std_msgs/String`: `TOPIC: N dropped (TOTAL in all): REASON` | at most once a second per topic |
 //!
-//! Stamps are `start_ns` plus the loop's time.
+//! Stamps are `start_ns` plus the loop's time. Candidates and paths are stamped with their
+//! frame's time, when `/tf` has that frame's `odom → base_link`: Foxglove's 3D panel places them
+//! with the input recording's cloud and image in one scene.
 
 use std::fs::File;
 use std::io::BufWriter;
@@ -22,9 +26,11 @@ use std::path::Path;
 
 use vltgs_io::RecordingWriter;
 use vltgs_io::msg::{CompressedImage, Header, MarkerArray, Path as PathMsg, Twist, TwistStamped};
+use vltgs_io::tf::{BASE_FRAME, CAMERA_FRAME, TF_STATIC_TOPIC, TF_TOPIC};
 
 use crate::HuskyError;
 use crate::control::Outcome;
+use crate::extrinsics::Extrinsics;
 use crate::msgs::{Float64Msg, Int32Msg, StringMsg};
 use crate::runner::{DecisionRecord, LoopSink, TickRecord};
 use crate::watchdog::{DroppedRecord, FaultRecord};
@@ -36,6 +42,7 @@ pub struct DecisionLog {
     command_topic: String,
     stamped: bool,
     decisions: usize,
+    camera_frame: String,
 }
 
 impl std::fmt::Debug for DecisionLog {
@@ -63,7 +70,17 @@ impl DecisionLog {
             command_topic: command_topic.to_string(),
             stamped,
             decisions: 0,
+            camera_frame: CAMERA_FRAME.into(),
         })
+    }
+
+    /// Writes `/tf_static` with the mounts the loop uses (at `start_ns`), and stamps overlays
+    /// with the camera's frame.
+    pub fn with_extrinsics(mut self, extrinsics: &Extrinsics) -> Result<Self, HuskyError> {
+        let t = self.start_ns;
+        self.w()?.write(TF_STATIC_TOPIC, t, &extrinsics.static_tf(t))?;
+        self.camera_frame = extrinsics.camera.frame.clone();
+        Ok(self)
     }
 
     /// Decisions written so far.
@@ -91,9 +108,9 @@ impl LoopSink for DecisionLog {
         let p = &r.prepared;
         let t = secs_ns(self.start_ns, r.applied_at_s);
         let frame_t = secs_ns(self.start_ns, p.stamp_s);
-        let base = Header::new(frame_t, "base_link");
+        let base = Header::new(frame_t, BASE_FRAME);
         let image = CompressedImage {
-            header: Header::new(frame_t, "camera_color_optical_frame"),
+            header: Header::new(frame_t, self.camera_frame.clone()),
             format: "jpeg".into(),
             data: p.jpeg.bytes.clone(),
         };
@@ -121,6 +138,7 @@ impl LoopSink for DecisionLog {
         let generator = p.generate_time.as_secs_f64();
         let prompt = p.query.instruction().to_string();
         let w = self.w()?;
+        w.write(TF_TOPIC, frame_t, &vltgs_io::tf::odometry_message(frame_t, &p.odom_from_robot))?;
         w.write("/vltgs/overlay/compressed", frame_t, &image)?;
         w.write("/vltgs/candidates", frame_t, &markers)?;
         if let Some(path) = &selected {
@@ -141,7 +159,7 @@ impl LoopSink for DecisionLog {
         let t = secs_ns(self.start_ns, r.now_s);
         let topic = self.command_topic.clone();
         if self.stamped {
-            let msg = TwistStamped::from_twist2(&r.command, Header::new(t, "base_link"));
+            let msg = TwistStamped::from_twist2(&r.command, Header::new(t, BASE_FRAME));
             self.w()?.write(&topic, t, &msg)?;
         } else {
             self.w()?.write(&topic, t, &Twist::from_twist2(&r.command))?;

@@ -8,7 +8,7 @@ use image::RgbImage;
 use vltgs_candidates::{Candidate, CandidateBuffer, ShortlistConfig};
 use vltgs_core::{GeoFix, LocalTangentPlane, Path2, Point2, PointCloud, Pose2, Twist2};
 use vltgs_cvae::Generator;
-use vltgs_overlay::{EncodedImage, InViewOverlay, Overlay, OverlayRenderer, encode_jpeg};
+use vltgs_overlay::{CameraModel, EncodedImage, InViewOverlay, Overlay, OverlayRenderer, encode_jpeg};
 use vltgs_vlm::{ImageData, PromptTemplate, SelectionQuery, VlmError};
 
 use crate::{HuskyError, Profile};
@@ -221,6 +221,14 @@ impl Perception {
             pool_period_s: profile.candidates.pool_period_s,
             last_push_s: None,
         })
+    }
+
+    /// The same perception drawing with `camera` instead of the profile's (e.g. the camera
+    /// mount of a recording's TF, [`crate::extrinsics::Extrinsics::camera_model`]).
+    pub fn with_camera(mut self, camera: CameraModel) -> Result<Self, HuskyError> {
+        self.renderer =
+            OverlayRenderer::new(camera).with_style(self.renderer.style().clone())?.with_max_width(self.max_width)?;
+        Ok(self)
     }
 
     /// The generator.

@@ -103,7 +103,7 @@ pub fn kitti_raw<W: Write + Seek>(
             images
                 .into_iter()
                 .zip(image_stamps)
-                .map(|(path, t)| Event { stamp_ns: t, item: Item::Image { path, calib: calib.clone() } }),
+                .map(|(path, t)| Event { stamp_ns: t, item: Item::Image { path, calib: Box::new(calib.clone()) } }),
         );
     } else {
         report.notes.push("no image_02/data: no camera".into());
@@ -166,7 +166,7 @@ pub fn kitti_object<W: Write + Seek>(
                 }
             }
         }
-        events.push(Event { stamp_ns: t, item: Item::Image { path: image, calib } });
+        events.push(Event { stamp_ns: t, item: Item::Image { path: image, calib: Box::new(calib) } });
     }
     if first_camera.is_none() {
         report.notes.push("no image_2/*.png beside the clouds: no camera".into());

@@ -121,7 +121,7 @@ impl std::fmt::Display for ImportReport {
 /// One thing to write at a time.
 enum Item {
     Cloud(PathBuf),
-    Image { path: PathBuf, calib: ObjectCalib },
+    Image { path: PathBuf, calib: Box<ObjectCalib> },
     Oxts(Oxts),
 }
 
