@@ -2,6 +2,7 @@
 
 pub mod bench_drive;
 pub mod bench_nav;
+pub mod convert;
 pub mod dataset;
 pub mod demo;
 pub mod drive;
