@@ -24,7 +24,7 @@ pub(super) fn run_eval(args: &TrainArgs) -> anyhow::Result<()> {
     let (rows, per_frame_ms) = evaluate_with_baselines(&trained, &compare, &samples, &opts)?;
     if args.json {
         let obj: serde_json::Map<String, serde_json::Value> =
-            rows.iter().map(|r| (r.name.clone(), serde_json::to_value(&r.report).unwrap_or_default())).collect();
+            rows.iter().map(|r| (r.name.clone(), serde_json::to_value(r.report).unwrap_or_default())).collect();
         println!("{}", serde_json::Value::Object(obj));
         return Ok(());
     }

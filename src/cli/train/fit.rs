@@ -78,7 +78,7 @@ pub(super) fn run_train(args: &TrainArgs) -> anyhow::Result<()> {
             bar.inc(1);
         })?;
         let epoch = trainer.state().epoch;
-        history.epochs.push((epoch, mean.clone()));
+        history.epochs.push((epoch, mean));
         trainer.checkpoint()?.write_dir(&files.checkpoint)?;
         history.write(&files.losses_csv)?;
         save(&trainer.generator()?, &files.weights, args.half)?;

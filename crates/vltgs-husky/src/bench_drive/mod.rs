@@ -38,7 +38,7 @@ use std::time::Duration;
 
 use rayon::prelude::*;
 use serde::Serialize;
-use vltgs_core::{Path2, Point2};
+use vltgs_core::Point2;
 use vltgs_sim::{ScenarioKind, World, WorldConfig};
 use vltgs_vlm::{Heuristic, Selector};
 
@@ -124,6 +124,19 @@ pub fn default_routes(seeds: &[u64]) -> Vec<RouteSpec> {
         }
     }
     routes
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn progress_is_the_arc_length_of_the_closest_point() {
+        let route = [Point2::new(0.0, 0.0), Point2::new(10.0, 0.0), Point2::new(10.0, 10.0)];
+        assert!((progress_along(&route, &Point2::new(4.0, 1.0)) - 4.0).abs() < 1e-12);
+        assert!((progress_along(&route, &Point2::new(12.0, 6.0)) - 16.0).abs() < 1e-12);
+        assert_eq!(progress_along(&route, &Point2::new(-3.0, 0.0)), 0.0);
+    }
 }
 
 /// Who drives: a generator, what is offered, a selector.
@@ -277,6 +290,23 @@ impl DriveRun {
     }
 }
 
+/// The arc length, from the route's start, of the point of the polyline `route` closest to `p`.
+fn progress_along(route: &[Point2], p: &Point2) -> f64 {
+    let (mut best, mut best_d, mut walked) = (0.0, f64::INFINITY, 0.0);
+    for w in route.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let ab = b - a;
+        let len = ab.norm();
+        let t = if len > 1e-12 { ((p - a).dot(&ab) / (len * len)).clamp(0.0, 1.0) } else { 0.0 };
+        let d = (a + ab * t - p).norm();
+        if d < best_d {
+            (best, best_d) = (walked + t * len, d);
+        }
+        walked += len;
+    }
+    best
+}
+
 /// Everything a run of the benchmark measured, as `results.json` holds it.
 #[derive(Debug, Clone, Serialize)]
 pub struct BenchDriveResults {
@@ -416,7 +446,7 @@ impl BenchDrive {
         };
         let judge = world.clone();
         let report = drive(world, &profile, self.generator.clone(), selector, &options, &mut NoSink)?;
-        Ok(self.scored(route, method, route_m, &judge, report)?)
+        self.scored(route, method, route_m, &judge, report)
     }
 
     fn scored(
@@ -431,8 +461,11 @@ impl BenchDrive {
         let completion = if r.arrived {
             1.0
         } else {
-            let left = Path2::new(world.reference_path_world(&end)?).map(|p| p.length()).unwrap_or(route_m);
-            (1.0 - left / route_m.max(1e-9)).clamp(0.0, 1.0)
+            // Progress along the reference route from the start: where the end point projects
+            // onto it. (A planner from the end point fails when the robot ended inside an
+            // obstacle.)
+            let route = world.reference_path_world(&world.start_pose().translation())?;
+            (progress_along(&route, &end) / route_m.max(1e-9)).clamp(0.0, 1.0)
         };
         Ok(DriveRun {
             route: route.name.clone(),
