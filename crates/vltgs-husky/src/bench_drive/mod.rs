@@ -444,44 +444,46 @@ impl BenchDrive {
             goal_radius: s.goal_radius_m,
             offer,
         };
-        let judge = world.clone();
+        // The reference route from the start, for completion: planned before the world moves
+        // into the drive, rather than keeping a copy of the whole world to plan it after.
+        let start = world.start_pose().translation();
+        let reference = world.reference_path_world(&start)?;
         let report = drive(world, &profile, self.generator.clone(), selector, &options, &mut NoSink)?;
-        self.scored(route, method, route_m, &judge, report)
+        Ok(scored(route, method, route_m, &reference, start, report))
     }
+}
 
-    fn scored(
-        &self,
-        route: &RouteSpec,
-        method: &DriveMethod,
-        route_m: f64,
-        world: &World,
-        r: DriveReport,
-    ) -> Result<DriveRun, HuskyError> {
-        let end = r.trace.last().copied().unwrap_or_else(|| world.start_pose().translation());
-        let completion = if r.arrived {
-            1.0
-        } else {
-            // Progress along the reference route from the start: where the end point projects
-            // onto it. (A planner from the end point fails when the robot ended inside an
-            // obstacle.)
-            let route = world.reference_path_world(&world.start_pose().translation())?;
-            (progress_along(&route, &end) / route_m.max(1e-9)).clamp(0.0, 1.0)
-        };
-        Ok(DriveRun {
-            route: route.name.clone(),
-            scenario: route.scenario.name().into(),
-            seed: route.seed,
-            method: method.name(),
-            route_m,
-            arrived: r.arrived,
-            completion,
-            distance_m: r.distance_m,
-            time_s: r.time_s,
-            failures: FailureCounts::of(&r.failures, r.arrived),
-            decisions: r.loop_report.decisions,
-            fallbacks: r.loop_report.fallbacks,
-            wall_s: r.wall_s,
-            trace: r.trace,
-        })
+fn scored(
+    route: &RouteSpec,
+    method: &DriveMethod,
+    route_m: f64,
+    reference: &[Point2],
+    start: Point2,
+    r: DriveReport,
+) -> DriveRun {
+    let end = r.trace.last().copied().unwrap_or(start);
+    let completion = if r.arrived {
+        1.0
+    } else {
+        // Progress along the reference route from the start: where the end point projects
+        // onto it. (A planner from the end point fails when the robot ended inside an
+        // obstacle.)
+        (progress_along(reference, &end) / route_m.max(1e-9)).clamp(0.0, 1.0)
+    };
+    DriveRun {
+        route: route.name.clone(),
+        scenario: route.scenario.name().into(),
+        seed: route.seed,
+        method: method.name(),
+        route_m,
+        arrived: r.arrived,
+        completion,
+        distance_m: r.distance_m,
+        time_s: r.time_s,
+        failures: FailureCounts::of(&r.failures, r.arrived),
+        decisions: r.loop_report.decisions,
+        fallbacks: r.loop_report.fallbacks,
+        wall_s: r.wall_s,
+        trace: r.trace,
     }
 }
