@@ -74,8 +74,8 @@ impl Footprint {
     }
 }
 
-/// How LiDAR points become obstacles. The mount is assumed level (no roll or pitch): a tilted
-/// sensor must be levelled upstream.
+/// How LiDAR points become obstacles. A tilted mount is levelled with
+/// [`LidarFilter::mount_roll_pitch`] before the height band is applied.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LidarFilter {
     /// Pose of the sensor in the robot frame (x, y in metres, yaw in radians).
@@ -89,6 +89,12 @@ pub struct LidarFilter {
     /// Drop points that fall inside the footprint at the robot's current pose (returns from the
     /// robot's own body, mast or payload).
     pub drop_self_returns: bool,
+    /// Roll (about x) and pitch (about y) of the sensor on the robot, radians, applied before
+    /// the yaw of `robot_from_lidar` (rotation `Rz(yaw) Ry(pitch) Rx(roll)`, fixed axes as in
+    /// ROS and as the simulator mounts it). `[0, 0]`: level, the points are used as given.
+    /// A 3° pitch puts ground returns 10 m away half a metre off the ground, so a tilted
+    /// sensor left unlevelled fills the field with false obstacles.
+    pub mount_roll_pitch: [f64; 2],
 }
 
 /// Weights of the built-in critics (dimensionless; each critic's cost is about 0..1, see
@@ -205,6 +211,7 @@ impl DwaConfig {
                 min_height: 0.15,
                 max_height: 1.2,
                 drop_self_returns: true,
+                mount_roll_pitch: [0.0, 0.0],
             },
         }
     }
@@ -246,6 +253,7 @@ impl DwaConfig {
                 min_height: -10.0,
                 max_height: 10.0,
                 drop_self_returns: false,
+                mount_roll_pitch: [0.0, 0.0],
             },
         }
     }

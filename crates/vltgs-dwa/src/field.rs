@@ -271,6 +271,27 @@ impl ObstacleField {
         }
     }
 
+    /// [`ObstacleField::distance_at`] interpolated bilinearly between the four nearest cell
+    /// centres: continuous, so its finite differences point away from obstacles (what a
+    /// gradient step needs; the cell lookup is flat within a cell). Infinite where any of the
+    /// four is (no obstacle in the grid, or at its edge).
+    pub fn interpolated_distance_at(&self, x: f64, y: f64) -> f64 {
+        let fx = (x - self.origin) * self.inv_resolution - 0.5;
+        let fy = (y - self.origin) * self.inv_resolution - 0.5;
+        let last = self.side as f64 - 1.0;
+        if self.side < 2 || !(fx >= 0.0 && fy >= 0.0 && fx <= last && fy <= last) {
+            return self.distance_at(x, y);
+        }
+        let (ix, iy) = ((fx as usize).min(self.side - 2), (fy as usize).min(self.side - 2));
+        let (tx, ty) = (fx - ix as f64, fy - iy as f64);
+        let d = |cx: usize, cy: usize| self.distance[cy * self.side + cx] as f64;
+        let (d00, d10, d01, d11) = (d(ix, iy), d(ix + 1, iy), d(ix, iy + 1), d(ix + 1, iy + 1));
+        if !(d00 + d10 + d01 + d11).is_finite() {
+            return f64::INFINITY;
+        }
+        (d00 * (1.0 - tx) + d10 * tx) * (1.0 - ty) + (d01 * (1.0 - tx) + d11 * tx) * ty
+    }
+
     /// Visits the occupied cells that overlap `[x0, x1] x [y0, y1]` (metres), blocks of cells
     /// first: `disc` gets the centre and radius (metres) of a disc holding the points of a block
     /// or cell and says what to do with them ([`CellVisit::Points`] on a block descends into
@@ -347,6 +368,20 @@ pub(crate) enum CellVisit {
 mod tests {
     use super::*;
     use proptest::prelude::*;
+
+    #[test]
+    fn interpolated_distance_is_continuous_and_exact_at_cell_centres() {
+        let mut f = ObstacleField::new(3.0, 0.1).unwrap();
+        assert_eq!(f.interpolated_distance_at(0.0, 0.0), f64::INFINITY);
+        f.rebuild_from_points(&[Point2::new(1.05, 0.05)]);
+        // At a cell centre it is the cell's value.
+        assert!((f.interpolated_distance_at(0.05, 0.05) - f.distance_at(0.05, 0.05)).abs() < 1e-6);
+        // Between centres it moves smoothly, and it falls towards the obstacle.
+        let a = f.interpolated_distance_at(0.50, 0.05);
+        let b = f.interpolated_distance_at(0.52, 0.05);
+        assert!(b < a && a - b < 0.03, "{a} {b}");
+        assert!((f.interpolated_distance_at(0.5, 0.05) - 0.55).abs() < 0.06);
+    }
 
     #[test]
     fn empty_field_is_infinitely_far() {

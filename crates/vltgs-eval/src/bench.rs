@@ -7,6 +7,7 @@ use std::sync::Arc;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
+use vltgs_candidates::ClearanceConfig;
 use vltgs_core::Path2;
 use vltgs_cvae::Generator;
 use vltgs_metrics::{Score, score_path, stopped_score};
@@ -113,6 +114,9 @@ pub struct BenchConfig {
     pub figure_frame: usize,
     /// The simulator's settings.
     pub world: WorldConfig,
+    /// The LiDAR clearance step run on every CVAE generation, as the live loop runs it
+    /// (`Some(ClearanceConfig::default())`); `None` scores the network's paths as they come.
+    pub clearance: Option<ClearanceConfig>,
 }
 
 fn rng_for(kind: ScenarioKind, seed: u64, frame: usize, rep: usize, generator: &str) -> ChaCha8Rng {
@@ -255,8 +259,11 @@ pub fn run_benchmark(
             let mut records = Vec::new();
             let mut figure = None;
             for frame in &frames {
-                let outputs =
-                    if needs_cvae { CvaeOutputs::of(&frame.observation(), cvae)? } else { CvaeOutputs::default() };
+                let outputs = if needs_cvae {
+                    CvaeOutputs::of(&frame.observation(), cvae, config.clearance.as_ref())?
+                } else {
+                    CvaeOutputs::default()
+                };
                 for rep in 0..protocol.reps {
                     let runs: Vec<Result<(FrameRecord, Option<MethodRun>), EvalError>> = config
                         .methods
@@ -326,7 +333,7 @@ mod tests {
         let frame = scene_frames(&world, &protocol).unwrap().remove(0);
         let blind = without_truth(&frame);
         let cvae = Generator::embedded().unwrap();
-        let outputs = CvaeOutputs::of(&frame.observation(), &cvae).unwrap();
+        let outputs = CvaeOutputs::of(&frame.observation(), &cvae, None).unwrap();
         let methods = paper_methods(SelectorKind::Heuristic, 3, None);
         let mut compared = 0;
         for m in &methods {

@@ -2,8 +2,9 @@
 
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
-use vltgs_core::{Path2, Point2};
+use vltgs_core::{Path2, Point2, PointCloud};
 use vltgs_dwa::{DwaConfig, ObstacleField};
+use vltgs_sim::Vlp16;
 
 use crate::methods::{CandidateGenerator, CandidateSet, CvaeOutputs};
 use crate::{EvalError, Observation};
@@ -17,13 +18,21 @@ pub const OBSTACLE_FIELD_HALF_EXTENT_M: f64 = 16.0;
 /// `DwaConfig::husky().lidar`, at the frame's LiDAR mount), on a 0.1 m grid. Every method
 /// that needs obstacles uses this.
 pub fn lidar_obstacles(obs: &Observation<'_>) -> Result<ObstacleField, EvalError> {
+    lidar_obstacles_of(obs.scans.last().map(|s| &s.cloud), obs.lidar)
+}
+
+/// [`lidar_obstacles`] of one scan (`None`: an empty field) from a LiDAR mounted as `lidar`
+/// (levelled by its pitch and roll).
+pub fn lidar_obstacles_of(cloud: Option<&PointCloud>, lidar: &Vlp16) -> Result<ObstacleField, EvalError> {
     let config = DwaConfig::husky();
     let mut filter = config.lidar;
-    filter.robot_from_lidar = obs.lidar.base_from_lidar();
-    filter.lidar_height = obs.lidar.base_from_lidar_xyz[2];
+    filter.robot_from_lidar = lidar.base_from_lidar();
+    filter.lidar_height = lidar.base_from_lidar_xyz[2];
+    let [pitch, roll] = lidar.base_from_lidar_pitch_roll;
+    filter.mount_roll_pitch = [roll, pitch];
     let mut field = ObstacleField::new(OBSTACLE_FIELD_HALF_EXTENT_M, 0.1)?;
-    if let Some(scan) = obs.scans.last() {
-        field.rebuild_from_cloud(&scan.cloud, &filter, &config.footprint);
+    if let Some(cloud) = cloud {
+        field.rebuild_from_cloud(cloud, &filter, &config.footprint);
     }
     Ok(field)
 }

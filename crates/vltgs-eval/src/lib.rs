@@ -16,6 +16,7 @@
 //!     vlm_model: None,
 //!     figure_frame: 0,
 //!     world: WorldConfig::default(),
+//!     clearance: None,
 //! };
 //! // No method here uses the CVAE; a tiny random network stands in.
 //! let cvae = vltgs_cvae::Generator::random(vltgs_cvae::MtgConfig::tiny(), 0)?;
@@ -75,7 +76,7 @@ mod table;
 pub mod vlm_eval;
 
 pub use bench::{BenchConfig, FigureData, MethodSpec, STOP_HORIZON_M, paper_methods, row_name, run_benchmark};
-pub use convoi::{ConvoiCells, OBSTACLE_FIELD_HALF_EXTENT_M, lidar_obstacles};
+pub use convoi::{ConvoiCells, OBSTACLE_FIELD_HALF_EXTENT_M, lidar_obstacles, lidar_obstacles_of};
 pub use error::EvalError;
 pub use figure::{REFERENCE_COLOUR, method_colour, render_figure};
 pub use methods::{

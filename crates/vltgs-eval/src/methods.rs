@@ -14,7 +14,7 @@
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
-use vltgs_candidates::{BufferConfig, CandidateBuffer, ShortlistConfig, order_by_goal};
+use vltgs_candidates::{BufferConfig, CandidateBuffer, ClearanceConfig, ShortlistConfig, keep_clear, order_by_goal};
 use vltgs_core::{Path2, Point2};
 
 use crate::{EvalError, Observation};
@@ -29,11 +29,26 @@ pub struct CvaeOutputs {
 }
 
 impl CvaeOutputs {
-    /// Runs `cvae` on the frame's current and previous generation.
-    pub fn of(obs: &Observation<'_>, cvae: &vltgs_cvae::Generator) -> Result<Self, EvalError> {
+    /// Runs `cvae` on the frame's current and previous generation, each kept clear of its own
+    /// newest scan's obstacles with `clearance` ([`vltgs_candidates::keep_clear`] on
+    /// [`crate::lidar_obstacles_of`], as the live loop does) unless it is `None`.
+    pub fn of(
+        obs: &Observation<'_>,
+        cvae: &vltgs_cvae::Generator,
+        clearance: Option<&ClearanceConfig>,
+    ) -> Result<Self, EvalError> {
+        let now = cvae.generate(&obs.clouds()[..], obs.velocities)?;
+        let previous = cvae.generate(&obs.previous.scans[..], &obs.previous.velocities)?;
+        let Some(config) = clearance else {
+            return Ok(CvaeOutputs { now, previous });
+        };
+        let clear = |paths: Vec<Path2>, cloud: Option<&vltgs_core::PointCloud>| -> Result<Vec<Path2>, EvalError> {
+            let field = crate::lidar_obstacles_of(cloud, obs.lidar)?;
+            Ok(keep_clear(&paths, |p| field.interpolated_distance_at(p.x, p.y), config)?.paths)
+        };
         Ok(CvaeOutputs {
-            now: cvae.generate(&obs.clouds()[..], obs.velocities)?,
-            previous: cvae.generate(&obs.previous.scans[..], &obs.previous.velocities)?,
+            now: clear(now, obs.scans.last().map(|s| &s.cloud))?,
+            previous: clear(previous, obs.previous.scans.last())?,
         })
     }
 }

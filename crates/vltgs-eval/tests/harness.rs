@@ -11,7 +11,15 @@ use vltgs_eval::{
 use vltgs_sim::{ScenarioKind, WorldConfig};
 
 fn config(protocol: Protocol, methods: Vec<MethodSpec>, selector: SelectorKind) -> BenchConfig {
-    BenchConfig { protocol, methods, selector, vlm_model: None, figure_frame: 0, world: WorldConfig::default() }
+    BenchConfig {
+        protocol,
+        methods,
+        selector,
+        vlm_model: None,
+        figure_frame: 0,
+        world: WorldConfig::default(),
+        clearance: None,
+    }
 }
 
 #[test]
@@ -184,7 +192,7 @@ fn generators_propose_what_their_docs_say() {
 
     // pooling t = 2: the previous generation's paths are offered too (before dedup)
     let cvae = Generator::embedded().unwrap();
-    let outputs = CvaeOutputs::of(&obs, &cvae).unwrap();
+    let outputs = CvaeOutputs::of(&obs, &cvae, None).unwrap();
     let pooled = CvaePooled::default().propose(&obs, &outputs, &mut rng).unwrap();
     let alone = CvaePooled {
         buffer: vltgs_candidates::BufferConfig { generations: 1, ..Default::default() },

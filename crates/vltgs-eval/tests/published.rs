@@ -42,6 +42,7 @@ fn check(run: &str, selector: SelectorKind) {
         vlm_model: None,
         figure_frame: 0,
         world: WorldConfig::default(),
+        clearance: json["lidar_clearance"].as_bool().unwrap_or(false).then(vltgs_candidates::ClearanceConfig::default),
     };
     let cvae = Generator::embedded().unwrap();
     let report = run_benchmark(&config, &cvae, None, &|_, _| {}).unwrap();

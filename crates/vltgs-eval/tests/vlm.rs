@@ -74,6 +74,7 @@ fn a_vlm_sees_the_annotated_image_and_its_answer_is_the_choice() {
         vlm_model: Some("test-model".into()),
         figure_frame: 0,
         world: WorldConfig::default(),
+        clearance: None,
     };
     let cvae = Generator::embedded().unwrap();
     let report = run_benchmark(&cfg, &cvae, Some(&vlm), &|_, _| {}).unwrap();
@@ -114,6 +115,7 @@ fn a_vlm_that_does_not_answer_counts_as_a_stop_and_a_fallback() {
         vlm_model: Some("test-model".into()),
         figure_frame: 0,
         world: WorldConfig::default(),
+        clearance: None,
     };
     let cvae = Generator::embedded().unwrap();
     let report = run_benchmark(&cfg, &cvae, Some(&vlm), &|_, _| {}).unwrap();

@@ -5,9 +5,10 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use image::RgbImage;
-use vltgs_candidates::{Candidate, CandidateBuffer, ShortlistConfig};
+use vltgs_candidates::{Candidate, CandidateBuffer, ClearanceConfig, ShortlistConfig, keep_clear};
 use vltgs_core::{GeoFix, LocalTangentPlane, Path2, Point2, PointCloud, Pose2, Twist2};
 use vltgs_cvae::Generator;
+use vltgs_dwa::{Footprint, LidarFilter, ObstacleField};
 use vltgs_overlay::{CameraModel, EncodedImage, InViewOverlay, Overlay, OverlayRenderer, encode_jpeg};
 use vltgs_vlm::{ImageData, PromptTemplate, SelectionQuery, VlmError};
 
@@ -90,7 +91,8 @@ pub struct Prepared {
     pub odom_from_robot: Pose2,
     /// The goal in this robot frame, metres.
     pub goal: Point2,
-    /// The K paths the generator proposed for this frame (robot frame).
+    /// The paths the generator proposed for this frame (robot frame), after the LiDAR
+    /// clearance step when it is on (up to K: the step drops paths it cuts too short).
     pub generated: Vec<Path2>,
     /// The pooled candidates in goal order (id 0 ends closest to the goal).
     pub candidates: Vec<Candidate>,
@@ -210,7 +212,21 @@ pub struct Perception {
     last_generate_time: Duration,
     pool_period_s: f64,
     last_push_s: Option<f64>,
+    clearance: Option<Clearance>,
 }
+
+/// The LiDAR clearance step: its settings and the obstacle field it rebuilds on each scan.
+#[derive(Debug, Clone)]
+struct Clearance {
+    config: ClearanceConfig,
+    filter: LidarFilter,
+    footprint: Footprint,
+    field: ObstacleField,
+}
+
+/// Half the side of the clearance step's obstacle square, metres: past the 12 m reach of a
+/// generated path plus its clearance.
+const CLEARANCE_HALF_EXTENT_M: f64 = 16.0;
 
 impl Perception {
     /// The perception of `profile` with `generator` (shared: it is read-only) and the prompt.
@@ -221,7 +237,7 @@ impl Perception {
     ) -> Result<Self, HuskyError> {
         let renderer =
             OverlayRenderer::new(profile.camera_model()?).with_max_width(profile.camera.overlay_max_width)?;
-        Ok(Perception {
+        Perception {
             offer: Offer::InView,
             generator,
             camera_max_age_s: profile.watchdog.camera_max_age_s,
@@ -235,7 +251,29 @@ impl Perception {
             last_generate_time: Duration::ZERO,
             pool_period_s: profile.candidates.pool_period_s,
             last_push_s: None,
-        })
+            clearance: None,
+        }
+        .with_clearance(profile.clearance_config(), profile)
+    }
+
+    /// Runs the LiDAR clearance step `config` on each generation (the profile's
+    /// `candidates.lidar_clearance` settings by default; `None` pools the network's paths as
+    /// they come), with the obstacle rule of the profile's DWA (height band, mount).
+    pub fn with_clearance(mut self, config: Option<ClearanceConfig>, profile: &Profile) -> Result<Self, HuskyError> {
+        self.clearance = match config {
+            None => None,
+            Some(config) => {
+                config.validate()?;
+                let dwa = profile.dwa_config();
+                Some(Clearance {
+                    config,
+                    filter: dwa.lidar,
+                    footprint: dwa.footprint,
+                    field: ObstacleField::new(CLEARANCE_HALF_EXTENT_M, 0.1)?,
+                })
+            }
+        };
+        Ok(self)
     }
 
     /// Offers `offer`'s candidates to the selector (default [`Offer::InView`]).
@@ -270,7 +308,8 @@ impl Perception {
         self.pool_period_s > 0.0 && self.last_push_s.is_some_and(|t| stamp_s - t >= self.pool_period_s - 1e-9)
     }
 
-    /// Runs the generator on the frame and pools its paths; gives the K paths (robot frame).
+    /// Runs the generator on the frame, keeps its paths clear of the newest scan's obstacles
+    /// (when the clearance step is on) and pools them; gives those paths (robot frame).
     pub fn push(&mut self, frame: &SensorFrame) -> Result<&[Path2], HuskyError> {
         let (n_scans, n_velocities) = self.generator.inputs();
         if frame.scans.len() < n_scans || frame.velocities.len() < n_velocities {
@@ -289,7 +328,12 @@ impl Perception {
             frame.scans[frame.scans.len() - n_scans..].iter().map(|s| s.as_ref().clone()).collect();
         let velocities = &frame.velocities[frame.velocities.len() - n_velocities..];
         let start = Instant::now();
-        let paths = self.generator.generate(&scans, velocities)?;
+        let mut paths = self.generator.generate(&scans, velocities)?;
+        if let (Some(c), Some(newest)) = (&mut self.clearance, scans.last()) {
+            c.field.rebuild_from_cloud(newest, &c.filter, &c.footprint);
+            let field = &c.field;
+            paths = keep_clear(&paths, |p| field.interpolated_distance_at(p.x, p.y), &c.config)?.paths;
+        }
         self.last_generate_time = start.elapsed();
         self.buffer.push(frame.stamp_s, frame.odom_from_robot, paths.clone())?;
         self.last_push_s = Some(frame.stamp_s);

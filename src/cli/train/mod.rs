@@ -96,6 +96,18 @@ pub struct TrainArgs {
     /// Average-Hausdorff distance under which a ground-truth path counts as covered, metres.
     #[arg(long, default_value_t = 1.0)]
     pub(super) coverage_threshold: f64,
+    /// `--eval`: the LiDAR clearance step's push target, metres (default: the live loop's).
+    #[arg(long)]
+    pub(super) clearance_target: Option<f64>,
+    /// `--eval`: the LiDAR clearance step's contact distance, where a path is cut, metres.
+    #[arg(long)]
+    pub(super) clearance_contact: Option<f64>,
+    /// `--eval`: the farthest the clearance step moves a waypoint, metres.
+    #[arg(long)]
+    pub(super) clearance_max_shift: Option<f64>,
+    /// `--eval`: the clearance step's push iterations.
+    #[arg(long)]
+    pub(super) clearance_iterations: Option<usize>,
     /// Store the weights written as half floats (half the size; how the embedded weights ship).
     #[arg(long)]
     pub(super) half: bool,

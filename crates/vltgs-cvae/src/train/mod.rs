@@ -30,6 +30,7 @@
 pub mod dataset;
 mod eval;
 mod field;
+mod lidar;
 mod loss;
 mod run;
 mod sample;
@@ -40,6 +41,7 @@ pub use eval::{
     generate_with_swaps, lidar_obstacles, mean_paths, point_contact, straight_fan, swap_partner,
 };
 pub use field::DistanceField;
+pub use lidar::{OBSTACLE_CELL_M, OBSTACLE_HALF_EXTENT_M, cleared, frame_obstacles};
 pub use loss::{
     DIVERSITY_SCALE_M, LossWeights, Matching, TRAVERSABILITY_FAR_M, TRAVERSABILITY_KNEE_M, WaypointTerms,
     average_hausdorff, match_paths, traversability_penalty, waypoint_losses, waypoint_losses_with,

@@ -8,7 +8,7 @@ use std::path::Path;
 use std::time::Duration;
 
 use serde::{Deserialize, Serialize};
-use vltgs_candidates::{BufferConfig, DedupConfig, ShortlistConfig};
+use vltgs_candidates::{BufferConfig, ClearanceConfig, DedupConfig, ShortlistConfig};
 use vltgs_core::Pose2;
 use vltgs_dwa::{DwaConfig, Footprint};
 use vltgs_io::TopicMap;
@@ -144,6 +144,14 @@ pub struct CandidateProfile {
     /// whenever this long has passed since the last one, seconds (for a slow selector whose
     /// cycles are far apart).
     pub pool_period_s: f64,
+    /// Keep each generation off the obstacles of the newest LiDAR scan
+    /// ([`vltgs_candidates::keep_clear`] on the DWA's obstacle rule) before it is pooled.
+    pub lidar_clearance: bool,
+    /// The clearance step pushes waypoints nearer than this to an obstacle away, metres.
+    pub clearance_target_m: f64,
+    /// The clearance step cuts a path where it still comes nearer than this, metres (the
+    /// Husky's half width).
+    pub clearance_contact_m: f64,
 }
 
 /// The loop's watchdogs: the age each input may reach before the robot brakes (odometry,
@@ -263,6 +271,9 @@ impl Default for CandidateProfile {
             dedup_threshold_m: vltgs_candidates::DEFAULT_DEDUP_THRESHOLD_M,
             max_count: ShortlistConfig::default().max_count.unwrap_or(0),
             pool_period_s: 0.0,
+            lidar_clearance: true,
+            clearance_target_m: ClearanceConfig::default().target_m,
+            clearance_contact_m: ClearanceConfig::default().contact_m,
         }
     }
 }
@@ -329,7 +340,19 @@ impl Profile {
         c.control_period = 1.0 / d.rate_hz;
         c.lidar.robot_from_lidar = self.base_from_lidar();
         c.lidar.lidar_height = self.lidar.xyz[2];
+        c.lidar.mount_roll_pitch = [self.lidar.roll_deg.to_radians(), self.lidar.pitch_deg.to_radians()];
         c
+    }
+
+    /// The LiDAR clearance step of each generation, `None` when `candidates.lidar_clearance`
+    /// is off.
+    pub fn clearance_config(&self) -> Option<ClearanceConfig> {
+        let k = &self.candidates;
+        k.lidar_clearance.then(|| ClearanceConfig {
+            target_m: k.clearance_target_m,
+            contact_m: k.clearance_contact_m,
+            ..ClearanceConfig::default()
+        })
     }
 
     /// `base_from_lidar` in the plane.

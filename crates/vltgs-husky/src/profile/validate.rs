@@ -74,6 +74,18 @@ impl Profile {
             (0.0..=60.0).contains(&k.pool_period_s),
             "0..=60 s (0: once per selection cycle)",
         )?;
+        check(
+            "candidates.clearance_contact_m",
+            k.clearance_contact_m,
+            (0.0..=5.0).contains(&k.clearance_contact_m),
+            "0..=5 m",
+        )?;
+        check(
+            "candidates.clearance_target_m",
+            k.clearance_target_m,
+            k.clearance_target_m >= k.clearance_contact_m && k.clearance_target_m <= 5.0,
+            "at least candidates.clearance_contact_m, at most 5 m",
+        )?;
         let w = &self.watchdog;
         let period = 1.0 / d.rate_hz;
         check(
