@@ -51,21 +51,13 @@ pub fn turbo(t: f64) -> Rgb<u8> {
 /// Draws projected points as small squares of `size` pixels, coloured by depth from
 /// `near` (blue) to `far` (red) metres. Far points are drawn first so near ones stay on top.
 pub fn draw_depth_points(img: &mut RgbImage, points: &[ProjectedPoint], near: f64, far: f64, size: u32) {
-    let (w, h) = img.dimensions();
     let mut order: Vec<&ProjectedPoint> = points.iter().collect();
     order.sort_by(|a, b| b.depth.total_cmp(&a.depth));
     let span = (far - near).max(1e-9);
-    let half = i64::from(size / 2);
+    let (side, half) = (size.max(1), i64::from(size / 2));
     for p in order {
-        let color = turbo((p.depth - near) / span);
         let (cx, cy) = (p.pixel.x.round() as i64, p.pixel.y.round() as i64);
-        for y in cy - half..cy - half + i64::from(size.max(1)) {
-            for x in cx - half..cx - half + i64::from(size.max(1)) {
-                if x >= 0 && y >= 0 && x < i64::from(w) && y < i64::from(h) {
-                    img.put_pixel(x as u32, y as u32, color);
-                }
-            }
-        }
+        vltgs_draw::fill_rect(img, cx - half, cy - half, side, side, turbo((p.depth - near) / span));
     }
 }
 

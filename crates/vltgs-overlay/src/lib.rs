@@ -39,8 +39,9 @@
 //! - [`CameraModel::project_points`], [`draw_depth_points`]: LiDAR-on-image, to check a
 //!   calibration by eye.
 //!
-//! The label font is DejaVu Sans Bold, embedded ([`FONT_BYTES`]); its licence is in
-//! `assets/DejaVu-LICENSE.txt`.
+//! Lines, discs and digits are drawn by `vltgs-draw`, the workspace's one drawing module (the
+//! same primitives draw the simulator's maps and the benchmark figures); the label font is its
+//! embedded DejaVu Sans Bold ([`FONT_BYTES`]).
 
 // `!(x > 0.0)` is how this crate rejects NaN along with the out-of-range values; keep it.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -52,7 +53,6 @@ mod error;
 mod labels;
 mod overlay;
 mod project;
-mod raster;
 mod rectified;
 mod scene;
 mod style;
@@ -64,4 +64,5 @@ pub use error::OverlayError;
 pub use overlay::{InViewOverlay, Label, Overlay, OverlayRenderer, draw_caption, draw_overlay};
 pub use project::{GroundProjection, LabelAt, ProjectedPath};
 pub use scene::synthetic_frame;
-pub use style::{FONT_BYTES, OverlayStyle};
+pub use style::OverlayStyle;
+pub use vltgs_draw::FONT_BYTES;

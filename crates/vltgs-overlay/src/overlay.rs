@@ -1,13 +1,12 @@
 //! Drawing numbered candidate paths on a camera frame.
 
-use ab_glyph::FontRef;
 use image::RgbImage;
 use nalgebra::Point2;
 use vltgs_core::Path2;
+use vltgs_draw::{Anchor, Stroke, disc, ink_size, polyline, ringed_disc, text};
 
 use crate::encode::resize_to_width;
-use crate::raster::{Stroke, disc, stroke_polyline, text_centered, text_extent};
-use crate::{CameraModel, FONT_BYTES, GroundProjection, OverlayError, OverlayStyle, ProjectedPath};
+use crate::{CameraModel, GroundProjection, OverlayError, OverlayStyle, ProjectedPath};
 
 /// What was drawn for one candidate.
 #[derive(Debug, Clone, PartialEq)]
@@ -63,11 +62,6 @@ impl InViewOverlay {
     }
 }
 
-fn font() -> FontRef<'static> {
-    // The font is embedded at build time and checked by a unit test, so this cannot fail at run time.
-    FontRef::try_from_slice(FONT_BYTES).expect("embedded DejaVu Sans Bold parses")
-}
-
 /// Draws `candidates` (ground paths in the robot frame, metres) on `img`, which must be the size
 /// of the camera's image. The selected candidate (if any) is drawn on top in the selected colour.
 pub fn draw_overlay(
@@ -111,14 +105,13 @@ pub fn draw_overlay(
     for &k in &order {
         let s = stroke(k);
         for run in &projected[k].runs {
-            stroke_polyline(img, run, &s);
+            polyline(img, run, &s);
         }
     }
 
-    let font = font();
     let texts: Vec<String> = (0..candidates.len()).map(|k| (style.first_number + k).to_string()).collect();
     let radius = |k: usize| {
-        let (tw, th) = text_extent(&font, &texts[k], style.font_size);
+        let (tw, th) = ink_size(&texts[k], style.font_size);
         f64::from(tw.max(th) * 0.5 + style.label_padding + style.label_ring)
     };
     // The selection claims its spot first, then candidates by number.
@@ -143,35 +136,23 @@ pub fn draw_overlay(
     for (&k, (c, &(anchor, r))) in visible.iter().zip(centers.iter().zip(&wanted)) {
         if (c - anchor).norm() > r {
             let leader = Stroke { width: (style.line_width * 0.5).max(1.0), ..stroke(k) };
-            stroke_polyline(img, &[anchor, *c], &leader);
+            polyline(img, &[anchor, *c], &leader);
         }
     }
     for (&k, (c, &(_, r))) in visible.iter().zip(centers.iter().zip(&wanted)).rev() {
-        disc(img, *c, r as f32 + style.outline_width, style.outline_color, 0.0, style.outline_color);
-        disc(img, *c, r as f32, style.label_fill, style.label_ring, color(k));
-        text_centered(img, &font, &texts[k], style.font_size, *c, style.label_text);
+        disc(img, *c, r as f32 + style.outline_width, style.outline_color);
+        ringed_disc(img, *c, r as f32, style.label_fill, style.label_ring, color(k));
+        text(img, &texts[k], style.font_size, *c, Anchor::Centre, style.label_text);
         labels[k].center = Some(*c);
     }
     Ok(labels)
 }
 
 /// Writes `text` in a dark bar across the top of `img` (`height` pixels tall), in the overlay's
-/// font: captions for contact sheets and figures, drawn by the same code as the labels.
+/// font: captions for contact sheets and figures, drawn by the same code as the labels
+/// ([`vltgs_draw::caption`]).
 pub fn draw_caption(img: &mut RgbImage, text: &str, height: u32) {
-    let height = height.min(img.height());
-    if height == 0 || img.width() == 0 {
-        return;
-    }
-    for y in 0..height {
-        for x in 0..img.width() {
-            img.put_pixel(x, y, image::Rgb([20, 20, 20]));
-        }
-    }
-    let font = font();
-    let size = (height as f32 * 0.7).max(1.0);
-    let (w, _) = text_extent(&font, text, size);
-    let center = Point2::new(f64::from(w * 0.5 + height as f32 * 0.3), f64::from(height) * 0.5);
-    text_centered(img, &font, text, size, center, image::Rgb([255, 255, 255]));
+    vltgs_draw::caption(img, text, height);
 }
 
 /// Renders overlays at the size sent to the VLM: the frame is downscaled to at most
@@ -313,11 +294,6 @@ mod tests {
                 Path2::from_xy(&pts).unwrap()
             })
             .collect()
-    }
-
-    #[test]
-    fn font_is_embedded_and_parses() {
-        assert!(FontRef::try_from_slice(FONT_BYTES).is_ok());
     }
 
     #[test]

@@ -1,13 +1,9 @@
-//! How overlays look: colours, widths and the label font.
+//! How overlays look: colours, widths and label sizes.
 
 use image::Rgb;
 
 use crate::OverlayError;
 use crate::error::positive;
-
-/// DejaVu Sans Bold (Bitstream Vera licence, `assets/DejaVu-LICENSE.txt`), embedded so that
-/// nothing is loaded at run time.
-pub const FONT_BYTES: &[u8] = include_bytes!("../assets/DejaVuSans-Bold.ttf");
 
 /// The look of an overlay. Sizes are pixels of the image the overlay is drawn on; the default
 /// suits images about 1024 px wide (see [`OverlayStyle::scaled`] for others).

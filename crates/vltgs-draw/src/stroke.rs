@@ -1,29 +1,13 @@
-//! Anti-aliased drawing on `RgbImage`: thick polylines with an outline, discs, glyphs.
+//! Thick anti-aliased polylines with an outline.
 //!
 //! Strokes are drawn from the exact distance to the polyline (a union of capsules), one image row
 //! at a time, so joins are round, overlapping segments of one path never double-blend, and the
-//! edge coverage is a one-pixel linear ramp. Pixel centres are at integer coordinates (OpenCV).
+//! edge coverage is a one-pixel linear ramp.
 
-use ab_glyph::{Font, FontRef, PxScale, ScaleFont};
 use image::{Rgb, RgbImage};
 use nalgebra::Point2;
 
-/// Blends `color` over the pixel with coverage `alpha` in [0, 1].
-#[inline]
-fn blend(img: &mut RgbImage, x: u32, y: u32, color: Rgb<u8>, alpha: f32) {
-    if alpha <= 0.0 {
-        return;
-    }
-    let p = img.get_pixel_mut(x, y);
-    if alpha >= 1.0 {
-        *p = color;
-        return;
-    }
-    for c in 0..3 {
-        let v = f32::from(p.0[c]) + (f32::from(color.0[c]) - f32::from(p.0[c])) * alpha;
-        p.0[c] = v.round().clamp(0.0, 255.0) as u8;
-    }
-}
+use crate::blend;
 
 #[derive(Clone, Copy)]
 struct Seg {
@@ -92,17 +76,38 @@ impl Seg {
     }
 }
 
-/// A stroke style in pixels: a core of `width` and an outline band of `outline` on each side.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Stroke {
+/// How a line looks, in pixels: a core of `width` in `color`, and on each side an outline band
+/// of `outline` pixels in `outline_color` (0: none) that keeps the line visible on any ground.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stroke {
+    /// The core's colour.
     pub color: Rgb<u8>,
+    /// The core's width, pixels (> 0; otherwise nothing is drawn).
     pub width: f32,
+    /// The outline band's colour.
     pub outline_color: Rgb<u8>,
+    /// The outline band's width on each side, pixels (0: no outline).
     pub outline: f32,
 }
 
-/// Draws an anti-aliased polyline (pixel coordinates) with round joins and caps.
-pub(crate) fn stroke_polyline(img: &mut RgbImage, points: &[Point2<f64>], s: &Stroke) {
+impl Stroke {
+    /// A line of `width` pixels in `color`, without an outline.
+    pub fn solid(color: Rgb<u8>, width: f32) -> Self {
+        Stroke { color, width, outline_color: color, outline: 0.0 }
+    }
+
+    /// The same line with an outline band of `outline` pixels in `color` on each side.
+    pub fn outlined(self, color: Rgb<u8>, outline: f32) -> Self {
+        Stroke { outline_color: color, outline, ..self }
+    }
+}
+
+/// Draws an anti-aliased polyline through `points` (pixels) with round joins and caps; one
+/// point is drawn as a dot of the stroke's width. Non-finite points are skipped (the line joins
+/// their neighbours).
+pub fn polyline(img: &mut RgbImage, points: &[Point2<f64>], s: &Stroke) {
+    let finite: Vec<Point2<f64>> = points.iter().copied().filter(|p| p.x.is_finite() && p.y.is_finite()).collect();
+    let points = finite.as_slice();
     let (w, h) = img.dimensions();
     if points.is_empty() || w == 0 || h == 0 || !(s.width > 0.0) {
         return;
@@ -169,99 +174,6 @@ pub(crate) fn stroke_polyline(img: &mut RgbImage, points: &[Point2<f64>], s: &St
     }
 }
 
-/// Draws an anti-aliased filled disc of `radius` pixels with a ring of `ring` pixels inside it.
-pub(crate) fn disc(img: &mut RgbImage, c: Point2<f64>, radius: f32, fill: Rgb<u8>, ring: f32, ring_color: Rgb<u8>) {
-    let (w, h) = img.dimensions();
-    let (cx, cy) = (c.x as f32, c.y as f32);
-    let x0 = (cx - radius - 1.0).floor().max(0.0) as u32;
-    let y0 = (cy - radius - 1.0).floor().max(0.0) as u32;
-    let x1 = ((cx + radius + 1.0).ceil().max(0.0) as u32).min(w.saturating_sub(1));
-    let y1 = ((cy + radius + 1.0).ceil().max(0.0) as u32).min(h.saturating_sub(1));
-    for y in y0..=y1 {
-        for x in x0..=x1 {
-            let d = ((x as f32 - cx).powi(2) + (y as f32 - cy).powi(2)).sqrt();
-            let outer = (radius - d + 0.5).clamp(0.0, 1.0);
-            if outer <= 0.0 {
-                continue;
-            }
-            if ring > 0.0 {
-                blend(img, x, y, ring_color, outer);
-                blend(img, x, y, fill, (radius - ring - d + 0.5).clamp(0.0, 1.0));
-            } else {
-                blend(img, x, y, fill, outer);
-            }
-        }
-    }
-}
-
-/// Width and height of `text` at `size` pixels (the ink box of its glyphs).
-pub(crate) fn text_extent(font: &FontRef<'static>, text: &str, size: f32) -> (f32, f32) {
-    match ink_box(font, text, size) {
-        Some((x0, y0, x1, y1)) => (x1 - x0, y1 - y0),
-        None => (0.0, 0.0),
-    }
-}
-
-fn layout(font: &FontRef<'static>, text: &str, size: f32) -> Vec<ab_glyph::Glyph> {
-    let scaled = font.as_scaled(PxScale::from(size));
-    let mut x = 0.0;
-    let mut prev = None;
-    let mut glyphs = Vec::new();
-    for ch in text.chars() {
-        let id = scaled.glyph_id(ch);
-        if let Some(p) = prev {
-            x += scaled.kern(p, id);
-        }
-        glyphs.push(id.with_scale_and_position(size, ab_glyph::point(x, scaled.ascent())));
-        x += scaled.h_advance(id);
-        prev = Some(id);
-    }
-    glyphs
-}
-
-fn ink_box(font: &FontRef<'static>, text: &str, size: f32) -> Option<(f32, f32, f32, f32)> {
-    let mut b: Option<(f32, f32, f32, f32)> = None;
-    for g in layout(font, text, size) {
-        if let Some(o) = font.outline_glyph(g) {
-            let r = o.px_bounds();
-            b = Some(match b {
-                None => (r.min.x, r.min.y, r.max.x, r.max.y),
-                Some((a, c, d, e)) => (a.min(r.min.x), c.min(r.min.y), d.max(r.max.x), e.max(r.max.y)),
-            });
-        }
-    }
-    b
-}
-
-/// Draws `text` at `size` pixels with its ink box centred on `c`.
-pub(crate) fn text_centered(
-    img: &mut RgbImage,
-    font: &FontRef<'static>,
-    text: &str,
-    size: f32,
-    c: Point2<f64>,
-    color: Rgb<u8>,
-) {
-    let Some((x0, y0, x1, y1)) = ink_box(font, text, size) else { return };
-    let dx = (c.x as f32 - (x0 + x1) * 0.5).round();
-    let dy = (c.y as f32 - (y0 + y1) * 0.5).round();
-    let (w, h) = img.dimensions();
-    for mut g in layout(font, text, size) {
-        g.position.x += dx;
-        g.position.y += dy;
-        if let Some(o) = font.outline_glyph(g) {
-            let r = o.px_bounds();
-            o.draw(|gx, gy, cov| {
-                let x = r.min.x as i64 + i64::from(gx);
-                let y = r.min.y as i64 + i64::from(gy);
-                if x >= 0 && y >= 0 && (x as u64) < u64::from(w) && (y as u64) < u64::from(h) {
-                    blend(img, x as u32, y as u32, color, cov);
-                }
-            });
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -273,13 +185,13 @@ mod tests {
     #[test]
     fn horizontal_stroke_has_the_requested_width_and_soft_edges() {
         let mut img = black(40, 20);
-        let s = Stroke { color: Rgb([255, 0, 0]), width: 6.0, outline_color: Rgb([0, 0, 0]), outline: 0.0 };
-        stroke_polyline(&mut img, &[Point2::new(5.0, 10.0), Point2::new(35.0, 10.0)], &s);
+        polyline(&mut img, &[Point2::new(5.0, 10.0), Point2::new(35.0, 10.0)], &Stroke::solid(Rgb([255, 0, 0]), 6.0));
         // Rows 8..=12 are full (distance <= 2), rows 7 and 13 are half covered (distance 3 = radius).
         for y in 8..=12 {
             assert_eq!(img.get_pixel(20, y).0, [255, 0, 0], "row {y}");
         }
         assert_eq!(img.get_pixel(20, 7).0[0], 128);
+        assert_eq!(img.get_pixel(20, 13).0[0], 128);
         assert_eq!(img.get_pixel(20, 6).0[0], 0);
         // Round cap: the pixel 2 px beyond the end on the axis is inside.
         assert_eq!(img.get_pixel(37, 10).0[0], 255);
@@ -287,12 +199,39 @@ mod tests {
     }
 
     #[test]
+    fn a_diagonal_line_is_coloured_along_it_and_ramps_off_at_its_edge() {
+        let mut img = black(60, 60);
+        let c = Rgb([0, 200, 0]);
+        polyline(&mut img, &[Point2::new(5.0, 5.0), Point2::new(55.0, 55.0)], &Stroke::solid(c, 4.0));
+        for k in 6..=54 {
+            assert_eq!(img.get_pixel(k, k).0, c.0, "on the line at {k}");
+        }
+        // Along a row, away from the line, coverage falls monotonically from full to none within
+        // a pixel of the nominal edge (distance 2; the pixel d columns off is d / √2 away).
+        let across: Vec<u8> = (0..6).map(|d| img.get_pixel(30 + d, 30).0[1]).collect();
+        assert_eq!(&across[..3], &[200, 200, 200], "{across:?}");
+        assert!(across.windows(2).all(|w| w[0] >= w[1]), "{across:?}");
+        let partial = across.iter().filter(|&&v| v > 0 && v < 200).count();
+        assert!(partial >= 1, "an anti-aliased edge: {across:?}");
+        assert_eq!(*across.last().unwrap(), 0);
+    }
+
+    #[test]
+    fn an_outline_surrounds_the_core() {
+        let mut img = RgbImage::from_pixel(30, 30, Rgb([255, 255, 255]));
+        let s = Stroke::solid(Rgb([255, 0, 0]), 4.0).outlined(Rgb([0, 0, 0]), 2.0);
+        polyline(&mut img, &[Point2::new(5.0, 15.0), Point2::new(25.0, 15.0)], &s);
+        assert_eq!(img.get_pixel(15, 15).0, [255, 0, 0]);
+        assert_eq!(img.get_pixel(15, 18).0, [0, 0, 0], "the band, 3 px off the axis");
+        assert_eq!(img.get_pixel(15, 22).0, [255, 255, 255]);
+    }
+
+    #[test]
     fn overlapping_segments_do_not_double_blend() {
         let mut img = black(60, 60);
-        let s = Stroke { color: Rgb([200, 200, 200]), width: 6.0, outline_color: Rgb([0, 0, 0]), outline: 0.0 };
         // A path that folds back over itself.
         let pts = [Point2::new(10.0, 30.0), Point2::new(50.0, 30.4), Point2::new(10.0, 30.8)];
-        stroke_polyline(&mut img, &pts, &s);
+        polyline(&mut img, &pts, &Stroke::solid(Rgb([200, 200, 200]), 6.0));
         let max = img.pixels().map(|p| p.0[0]).max().unwrap();
         assert_eq!(max, 200);
         let edge = img.get_pixel(30, 34).0[0];
@@ -300,29 +239,22 @@ mod tests {
     }
 
     #[test]
-    fn strokes_far_outside_do_nothing_and_do_not_panic() {
-        let mut img = black(10, 10);
-        let s = Stroke { color: Rgb([255, 255, 255]), width: 4.0, outline_color: Rgb([0, 0, 0]), outline: 1.0 };
-        stroke_polyline(&mut img, &[Point2::new(-100.0, -100.0), Point2::new(-50.0, 500.0)], &s);
-        stroke_polyline(&mut img, &[], &s);
-        assert!(img.pixels().all(|p| p.0 == [0, 0, 0]));
+    fn a_single_point_is_a_dot_and_non_finite_points_are_skipped() {
+        let mut img = black(20, 20);
+        let s = Stroke::solid(Rgb([255, 255, 255]), 6.0);
+        polyline(&mut img, &[Point2::new(10.0, 10.0), Point2::new(f64::NAN, 3.0)], &s);
+        assert_eq!(img.get_pixel(10, 10).0, [255, 255, 255]);
+        assert_eq!(img.get_pixel(12, 10).0, [255, 255, 255]);
+        assert_eq!(img.get_pixel(15, 10).0, [0, 0, 0]);
     }
 
     #[test]
-    fn text_is_drawn_centred() {
-        let font = FontRef::try_from_slice(crate::style::FONT_BYTES).unwrap();
-        let mut img = black(40, 40);
-        text_centered(&mut img, &font, "8", 24.0, Point2::new(20.0, 20.0), Rgb([255, 255, 255]));
-        let (mut sx, mut sy, mut n) = (0.0, 0.0, 0.0);
-        for (x, y, p) in img.enumerate_pixels() {
-            let v = f64::from(p.0[0]);
-            sx += x as f64 * v;
-            sy += y as f64 * v;
-            n += v;
-        }
-        assert!(n > 0.0);
-        assert!((sx / n - 20.0).abs() < 1.5 && (sy / n - 20.0).abs() < 1.5, "{} {}", sx / n, sy / n);
-        let (tw, th) = text_extent(&font, "8", 24.0);
-        assert!(tw > 8.0 && th > 14.0, "{tw}x{th}");
+    fn strokes_far_outside_do_nothing_and_do_not_panic() {
+        let mut img = black(10, 10);
+        let s = Stroke::solid(Rgb([255, 255, 255]), 4.0).outlined(Rgb([0, 0, 0]), 1.0);
+        polyline(&mut img, &[Point2::new(-100.0, -100.0), Point2::new(-50.0, 500.0)], &s);
+        polyline(&mut img, &[], &s);
+        polyline(&mut RgbImage::new(0, 0), &[Point2::new(0.0, 0.0)], &s);
+        assert!(img.pixels().all(|p| p.0 == [0, 0, 0]));
     }
 }
