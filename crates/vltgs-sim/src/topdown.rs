@@ -1,9 +1,11 @@
-//! Pictures for people: a top-down view of a frame and a LiDAR range image.
+//! Pictures for people: a top-down view of a frame and a LiDAR range image, drawn with
+//! `vltgs-draw` (the workspace's one drawing module).
 
 use crate::frame::Frame;
 use crate::lidar::LidarScan;
 use image::{Rgb, RgbImage};
 use vltgs_core::{GridMap, Point2, SemanticClass};
+use vltgs_draw::{LegendStyle, Stroke, fill_polygon, legend, polyline, ringed_disc};
 
 /// The display colour of a class (sRGB).
 pub fn class_colour(class: SemanticClass) -> [u8; 3] {
@@ -20,35 +22,17 @@ pub fn class_colour(class: SemanticClass) -> [u8; 3] {
     }
 }
 
-fn put(img: &mut RgbImage, x: i64, y: i64, c: [u8; 3]) {
-    if x >= 0 && y >= 0 && (x as u32) < img.width() && (y as u32) < img.height() {
-        img.put_pixel(x as u32, y as u32, Rgb(c));
-    }
-}
+/// A pixel position (pixel centres at integers, `vltgs-draw`'s convention).
+type Px = Point2;
 
-fn disc(img: &mut RgbImage, cx: f64, cy: f64, r: f64, c: [u8; 3]) {
-    let n = r.ceil() as i64;
-    for dy in -n..=n {
-        for dx in -n..=n {
-            if ((dx * dx + dy * dy) as f64) <= r * r {
-                put(img, cx.round() as i64 + dx, cy.round() as i64 + dy, c);
-            }
-        }
-    }
-}
-
-fn line(img: &mut RgbImage, a: (f64, f64), b: (f64, f64), r: f64, c: [u8; 3]) {
-    let n = ((b.0 - a.0).hypot(b.1 - a.1) / 0.5).ceil().max(1.0) as usize;
-    for i in 0..=n {
-        let t = i as f64 / n as f64;
-        disc(img, a.0 + (b.0 - a.0) * t, a.1 + (b.1 - a.1) * t, r, c);
-    }
-}
+/// Outline of paths, the robot and markers: keeps them visible on any class.
+const DARK: Rgb<u8> = Rgb([20, 20, 20]);
+const WHITE: Rgb<u8> = Rgb([255, 255, 255]);
 
 /// Draws the map's cells (x forward pointing up the image, y left to the left), at 80 %
 /// brightness where the class table says not traversable, and returns the image and the
 /// robot-frame → pixel mapping.
-fn draw_cells(map: &GridMap, scale: u32) -> (RgbImage, impl Fn(&Point2) -> (f64, f64)) {
+fn draw_cells(map: &GridMap, scale: u32) -> (RgbImage, impl Fn(&Point2) -> Px) {
     let (w, h) = (map.width() as u32, map.height() as u32);
     // image column ← -y (left is left), image row ← -x (forward is up)
     let mut img = RgbImage::new(h * scale, w * scale);
@@ -68,29 +52,27 @@ fn draw_cells(map: &GridMap, scale: u32) -> (RgbImage, impl Fn(&Point2) -> (f64,
     }
     let grid_from_frame = map.frame_from_grid().inverse();
     let res = map.resolution();
+    // Cell edges fall on pixel edges, half a pixel off the pixel centres.
     let to_px = move |p: &Point2| {
         let g = grid_from_frame.transform_point(p);
         let (gx, gy) = (g.x / res, g.y / res);
-        ((h as f64 - gy) * scale as f64, (w as f64 - gx) * scale as f64)
+        Px::new((h as f64 - gy) * scale as f64 - 0.5, (w as f64 - gx) * scale as f64 - 0.5)
     };
     (img, to_px)
 }
 
 /// The goal as a red disc with a white rim, clamped to the border when outside the picture.
-fn draw_goal(img: &mut RgbImage, g: (f64, f64)) {
-    let gx = g.0.clamp(6.0, img.width() as f64 - 7.0);
-    let gy = g.1.clamp(6.0, img.height() as f64 - 7.0);
-    disc(img, gx, gy, 6.0, [255, 255, 255]);
-    disc(img, gx, gy, 4.5, [230, 20, 20]);
+fn draw_goal(img: &mut RgbImage, g: Px) {
+    let gx = g.x.clamp(6.0, img.width() as f64 - 7.0);
+    let gy = g.y.clamp(6.0, img.height() as f64 - 7.0);
+    ringed_disc(img, Px::new(gx, gy), 6.0, Rgb([230, 20, 20]), 1.5, WHITE);
 }
 
-/// The robot as a white triangle pointing up (forward).
-fn draw_robot(img: &mut RgbImage, r: (f64, f64)) {
-    for k in 0..8 {
-        let t = k as f64;
-        line(img, (r.0 - 5.0 + t * 0.6, r.1 + 5.0), (r.0, r.1 - 7.0), 0.6, [255, 255, 255]);
-        line(img, (r.0 + 5.0 - t * 0.6, r.1 + 5.0), (r.0, r.1 - 7.0), 0.6, [255, 255, 255]);
-    }
+/// The robot as a white triangle pointing up (forward), outlined.
+fn draw_robot(img: &mut RgbImage, r: Px) {
+    let tri = [Px::new(r.x - 5.0, r.y + 5.0), Px::new(r.x, r.y - 7.0), Px::new(r.x + 5.0, r.y + 5.0)];
+    polyline(img, &[tri[0], tri[1], tri[2], tri[0]], &Stroke::solid(DARK, 2.0));
+    fill_polygon(img, &tri, WHITE);
 }
 
 /// A top-down picture of a robot-frame map with the robot (white triangle at the origin, x
@@ -102,18 +84,14 @@ pub fn render_map(map: &GridMap, path: &[Point2], goal: &Point2, hfov: Option<f6
     let scale = scale.max(1);
     let (mut img, to_px) = draw_cells(map, scale);
     if let Some(fov) = hfov {
-        for s in [-1.0, 1.0] {
+        let edge = |s: f64| {
             let a = s * 0.5 * fov;
-            let far = Point2::new(30.0 * a.cos(), 30.0 * a.sin());
-            line(&mut img, to_px(&Point2::origin()), to_px(&far), 0.6, [255, 255, 255]);
-        }
+            to_px(&Point2::new(30.0 * a.cos(), 30.0 * a.sin()))
+        };
+        polyline(&mut img, &[edge(1.0), to_px(&Point2::origin()), edge(-1.0)], &Stroke::solid(WHITE, 1.2));
     }
-    let mut prev = to_px(&Point2::origin());
-    for p in path {
-        let q = to_px(p);
-        line(&mut img, prev, q, 1.2 * scale as f64, [220, 20, 30]);
-        prev = q;
-    }
+    let line: Vec<Px> = std::iter::once(Point2::origin()).chain(path.iter().copied()).map(|p| to_px(&p)).collect();
+    polyline(&mut img, &line, &Stroke::solid(Rgb([220, 20, 30]), 2.4 * scale as f32));
     draw_goal(&mut img, to_px(goal));
     draw_robot(&mut img, to_px(&Point2::origin()));
     img
@@ -143,27 +121,23 @@ impl MapLayer {
 /// A top-down picture of a robot-frame map with several paths: the cells as in [`render_map`],
 /// then each layer in order (later layers on top, each with a thin dark outline so that paths
 /// stay visible on any class), the goal when given (clamped to the border when outside), the
-/// robot at the origin, and a legend (top-left: colour swatch and label, upper-case
-/// letters/digits/`-+._:()%/#` in a 3x5 pixel font, other characters as blanks) for the layers that
-/// have a label. Points are robot-frame metres on the map's frame; `scale` is pixels per cell.
+/// robot at the origin, and a legend (top-left: colour swatch and label, in the workspace's font)
+/// for the layers that have a label. Points are robot-frame metres on the map's frame; `scale` is pixels per cell.
 /// The layers do not start at the robot: a layer that should, must include the origin.
 pub fn render_map_layers(map: &GridMap, layers: &[MapLayer], goal: Option<Point2>, scale: u32) -> RgbImage {
     let scale = scale.max(1);
     let (mut img, to_px) = draw_cells(map, scale);
     for layer in layers {
-        let r = (layer.width_px.max(1.0) as f64) * 0.5;
-        let px: Vec<(f64, f64)> =
-            layer.points.iter().filter(|p| p.x.is_finite() && p.y.is_finite()).map(&to_px).collect();
-        for (pass, (radius, colour)) in [(r + 1.0, [20u8, 20, 20]), (r, layer.colour)].into_iter().enumerate() {
-            if pass == 0 && layer.width_px < 2.0 {
-                continue; // an outline would swallow a hairline
-            }
-            match px.as_slice() {
-                [] => {}
-                [p] => disc(&mut img, p.0, p.1, radius + 1.0, colour),
-                _ => px.windows(2).for_each(|s| line(&mut img, s[0], s[1], radius, colour)),
-            }
+        let px: Vec<Px> = layer.points.iter().map(&to_px).collect();
+        let finite = px.iter().filter(|p| p.x.is_finite() && p.y.is_finite()).count();
+        // A lone point is a dot a little wider than the line, so that it shows.
+        let width = layer.width_px.max(1.0) + if finite == 1 { 2.0 } else { 0.0 };
+        let mut stroke = Stroke::solid(Rgb(layer.colour), width);
+        // A hairline gets no outline: the outline would swallow it.
+        if layer.width_px >= 2.0 {
+            stroke = stroke.outlined(DARK, 1.0);
         }
+        polyline(&mut img, &px, &stroke);
     }
     // the legend under the goal and robot: those matter more than a label
     draw_legend(&mut img, layers);
@@ -174,92 +148,10 @@ pub fn render_map_layers(map: &GridMap, layers: &[MapLayer], goal: Option<Point2
     img
 }
 
-/// 3x5 glyphs, rows top to bottom, 3 bits each (bit 2 = left column).
-fn glyph(c: char) -> [u8; 5] {
-    match c.to_ascii_uppercase() {
-        'A' => [2, 5, 7, 5, 5],
-        'B' => [6, 5, 6, 5, 6],
-        'C' => [3, 4, 4, 4, 3],
-        'D' => [6, 5, 5, 5, 6],
-        'E' => [7, 4, 6, 4, 7],
-        'F' => [7, 4, 6, 4, 4],
-        'G' => [3, 4, 5, 5, 3],
-        'H' => [5, 5, 7, 5, 5],
-        'I' => [7, 2, 2, 2, 7],
-        'J' => [1, 1, 1, 5, 2],
-        'K' => [5, 5, 6, 5, 5],
-        'L' => [4, 4, 4, 4, 7],
-        'M' => [5, 7, 7, 5, 5],
-        'N' => [6, 5, 5, 5, 5],
-        'O' => [2, 5, 5, 5, 2],
-        'P' => [6, 5, 6, 4, 4],
-        'Q' => [2, 5, 5, 6, 3],
-        'R' => [6, 5, 6, 5, 5],
-        'S' => [3, 4, 2, 1, 6],
-        'T' => [7, 2, 2, 2, 2],
-        'U' => [5, 5, 5, 5, 7],
-        'V' => [5, 5, 5, 5, 2],
-        'W' => [5, 5, 7, 7, 5],
-        'X' => [5, 5, 2, 5, 5],
-        'Y' => [5, 5, 2, 2, 2],
-        'Z' => [7, 1, 2, 4, 7],
-        '0' => [7, 5, 5, 5, 7],
-        '1' => [2, 6, 2, 2, 7],
-        '2' => [6, 1, 2, 4, 7],
-        '3' => [6, 1, 2, 1, 6],
-        '4' => [5, 5, 7, 1, 1],
-        '5' => [7, 4, 6, 1, 6],
-        '6' => [3, 4, 7, 5, 7],
-        '7' => [7, 1, 1, 2, 2],
-        '8' => [7, 5, 7, 5, 7],
-        '9' => [7, 5, 7, 1, 6],
-        '-' => [0, 0, 7, 0, 0],
-        '+' => [0, 2, 7, 2, 0],
-        '.' => [0, 0, 0, 0, 2],
-        '_' => [0, 0, 0, 0, 7],
-        ':' => [0, 2, 0, 2, 0],
-        '(' => [1, 2, 2, 2, 1],
-        ')' => [4, 2, 2, 2, 4],
-        '%' => [5, 1, 2, 4, 5],
-        '/' => [1, 1, 2, 4, 4],
-        '#' => [5, 7, 5, 7, 5],
-        _ => [0; 5],
-    }
-}
-
-fn fill(img: &mut RgbImage, x0: i64, y0: i64, w: i64, h: i64, c: [u8; 3]) {
-    for y in y0..y0 + h {
-        for x in x0..x0 + w {
-            put(img, x, y, c);
-        }
-    }
-}
-
 fn draw_legend(img: &mut RgbImage, layers: &[MapLayer]) {
-    const PX: i64 = 2; // font pixel size
-    const ROW: i64 = 7 * PX;
-    let entries: Vec<(&str, [u8; 3])> =
-        layers.iter().filter_map(|l| l.label.as_deref().map(|s| (s, l.colour))).collect();
-    if entries.is_empty() {
-        return;
-    }
-    let longest = entries.iter().map(|(s, _)| s.chars().count() as i64).max().unwrap_or(0);
-    let (w, h) = (4 * PX + 6 * PX + longest * 4 * PX, entries.len() as i64 * ROW + 2 * PX);
-    fill(img, 2, 2, w, h, [255, 255, 255]);
-    for (i, (text, colour)) in entries.iter().enumerate() {
-        let y = 2 + PX + i as i64 * ROW;
-        fill(img, 2 + PX, y + PX, 6 * PX, 4 * PX, *colour);
-        for (k, ch) in text.chars().enumerate() {
-            let x = 2 + 9 * PX + k as i64 * 4 * PX;
-            for (row, bits) in glyph(ch).iter().enumerate() {
-                for col in 0..3 {
-                    if bits & (4 >> col) != 0 {
-                        fill(img, x + col * PX, y + row as i64 * PX, PX, PX, [0, 0, 0]);
-                    }
-                }
-            }
-        }
-    }
+    let entries: Vec<(&str, Rgb<u8>)> =
+        layers.iter().filter_map(|l| l.label.as_deref().map(|s| (s, Rgb(l.colour)))).collect();
+    legend(img, &entries, (3, 3), &LegendStyle::default());
 }
 
 /// The top-down picture of a frame's semantic map, goal and reference path (2 px per cell).
@@ -322,18 +214,23 @@ mod tests {
         };
         let img = render_map_layers(&map, &[left.clone(), right.clone()], Some(Point2::new(18.0, 0.0)), 2);
         assert_eq!((img.width(), img.height()), (80, 160));
-        // robot frame (10, 2) → column (h - y/res)*scale = (40 - 28)*2 = 24, row (80 - 40)*2 = 80
+        // robot frame (10, 2) → column (h - y/res)*scale - 0.5 = (40 - 28)*2 - 0.5 = 23.5, row
+        // (80 - 40)*2 - 0.5 = 79.5 (pixel centres at integers)
         assert_eq!(img.get_pixel(24, 80).0, a);
         assert_eq!(img.get_pixel(80 - 24, 80).0, b);
         assert!(count(&img, a) > 50 && count(&img, b) > 50);
-        // the goal (18, 0): row (80 - 72)*2 = 16, centre column 40
+        // the goal (18, 0): row (80 - 72)*2 - 0.5 = 15.5, centre column 39.5
         assert_eq!(img.get_pixel(40, 16).0, [230, 20, 20]);
-        // swapping the order puts the other colour on the shared start
-        let near_start = |img: &RgbImage| img.get_pixel(40, 150).0;
+        // Near the shared start (39.5, 159.5; the robot covers it) the lines are 4 px apart: pixel
+        // 39 is in a's core and b's outline, pixel 40 in b's core and a's outline. The later
+        // layer wins both.
+        let (p, q) = ((39, 150), (40, 150));
         let ab = render_map_layers(&map, &[left.clone(), right.clone()], None, 2);
         let ba = render_map_layers(&map, &[right, left], None, 2);
-        assert_eq!(near_start(&ab), b);
-        assert_eq!(near_start(&ba), a);
+        assert_eq!(ab.get_pixel(q.0, q.1).0, b);
+        assert_ne!(ab.get_pixel(p.0, p.1).0, a, "b's outline over a");
+        assert_eq!(ba.get_pixel(p.0, p.1).0, a);
+        assert_ne!(ba.get_pixel(q.0, q.1).0, b, "a's outline over b");
         // only the labelled layer has a legend: black glyph pixels on the white box
         assert!(count(&ab, [0, 0, 0]) > 10);
         assert!(count(&ab, [255, 255, 255]) > 100);
