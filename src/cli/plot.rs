@@ -2,13 +2,14 @@
 
 use std::path::Path;
 
-use ab_glyph::{Font, FontRef, PxScale, ScaleFont};
 use anyhow::Context;
 use image::{Rgb, RgbImage};
+use vltgs_core::Point2;
 use vltgs_cvae::train::LossReport;
+use vltgs_draw::{Anchor, LegendStyle, Stroke, disc, legend, polyline, text};
 
 const PANEL: (u32, u32) = (420, 260);
-const MARGIN: f32 = 48.0;
+const MARGIN: f64 = 48.0;
 
 struct Series {
     name: &'static str,
@@ -19,7 +20,6 @@ struct Series {
 /// Four panels over the epochs: the weighted total (log10), coverage and end distances (m), the
 /// traversability penalty (log10) and the two KL terms.
 pub fn loss_curves(history: &[(usize, LossReport)], out: &Path) -> anyhow::Result<()> {
-    let font = FontRef::try_from_slice(vltgs_overlay::FONT_BYTES).context("loading the embedded font")?;
     let col = |f: fn(&LossReport) -> f64| history.iter().map(|(_, r)| f(r)).collect::<Vec<f64>>();
     let log = |v: Vec<f64>| v.into_iter().map(|x| x.max(1e-12).log10()).collect::<Vec<f64>>();
     let panels = [
@@ -59,18 +59,18 @@ pub fn loss_curves(history: &[(usize, LossReport)], out: &Path) -> anyhow::Resul
     let epochs: Vec<f64> = history.iter().map(|(e, _)| *e as f64).collect();
     for (i, (title, series)) in panels.iter().enumerate() {
         let (ox, oy) = ((i as u32 % 2) * PANEL.0, (i as u32 / 2) * PANEL.1);
-        draw_panel(&mut img, &font, (ox as f32, oy as f32), title, &epochs, series);
+        draw_panel(&mut img, (f64::from(ox), f64::from(oy)), title, &epochs, series);
     }
     img.save(out).with_context(|| format!("writing {}", out.display()))
 }
 
-fn draw_panel(img: &mut RgbImage, font: &FontRef<'_>, (ox, oy): (f32, f32), title: &str, x: &[f64], series: &[Series]) {
+fn draw_panel(img: &mut RgbImage, (ox, oy): (f64, f64), title: &str, x: &[f64], series: &[Series]) {
     let black = Rgb([0, 0, 0]);
-    let (w, h) = (PANEL.0 as f32, PANEL.1 as f32);
+    let at = |x: f64, y: f64| Point2::new(x, y);
+    let (w, h) = (f64::from(PANEL.0), f64::from(PANEL.1));
     let (x0, x1, y0, y1) = (ox + MARGIN, ox + w - 12.0, oy + h - 30.0, oy + 28.0);
-    draw_text_mut(img, black, (ox + MARGIN) as i32, (oy + 6.0) as i32, PxScale::from(15.0), font, title);
-    draw_line_segment_mut(img, (x0, y0), (x1, y0), black);
-    draw_line_segment_mut(img, (x0, y0), (x0, y1), black);
+    text(img, title, 15.0, at(ox + MARGIN, oy + 6.0), Anchor::TopLeft, black);
+    polyline(img, &[at(x0, y1), at(x0, y0), at(x1, y0)], &Stroke::solid(black, 1.0));
     let all: Vec<f64> = series.iter().flat_map(|s| s.values.iter().copied()).filter(|v| v.is_finite()).collect();
     if x.is_empty() || all.is_empty() {
         return;
@@ -78,65 +78,27 @@ fn draw_panel(img: &mut RgbImage, font: &FontRef<'_>, (ox, oy): (f32, f32), titl
     let (lo, hi) = all.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
     let (lo, hi) = if hi - lo < 1e-9 { (lo - 0.5, hi + 0.5) } else { (lo, hi) };
     let (xmin, xmax) = (x[0], x[x.len() - 1].max(x[0] + 1.0));
-    let px = |e: f64| x0 + ((e - xmin) / (xmax - xmin)) as f32 * (x1 - x0);
-    let py = |v: f64| y0 - ((v - lo) / (hi - lo)) as f32 * (y0 - y1);
-    let small = PxScale::from(12.0);
-    draw_text_mut(img, black, (ox + 2.0) as i32, (y1 - 6.0) as i32, small, font, &format!("{hi:.3}"));
-    draw_text_mut(img, black, (ox + 2.0) as i32, (y0 - 8.0) as i32, small, font, &format!("{lo:.3}"));
-    draw_text_mut(img, black, x0 as i32, (y0 + 6.0) as i32, small, font, &format!("epoch {xmin:.0}"));
-    draw_text_mut(img, black, (x1 - 40.0) as i32, (y0 + 6.0) as i32, small, font, &format!("{xmax:.0}"));
-    for (k, s) in series.iter().enumerate() {
+    let px = |e: f64| x0 + (e - xmin) / (xmax - xmin) * (x1 - x0);
+    let py = |v: f64| y0 - (v - lo) / (hi - lo) * (y0 - y1);
+    let small = 12.0;
+    text(img, &format!("{hi:.3}"), small, at(ox + 2.0, y1 - 6.0), Anchor::TopLeft, black);
+    text(img, &format!("{lo:.3}"), small, at(ox + 2.0, y0 - 8.0), Anchor::TopLeft, black);
+    text(img, &format!("epoch {xmin:.0}"), small, at(x0, y0 + 6.0), Anchor::TopLeft, black);
+    text(img, &format!("{xmax:.0}"), small, at(x1 - 40.0, y0 + 6.0), Anchor::TopLeft, black);
+    for s in series {
         let c = Rgb(s.colour);
-        for i in 1..s.values.len().min(x.len()) {
-            let (a, b) = (s.values[i - 1], s.values[i]);
-            if a.is_finite() && b.is_finite() {
-                for d in [-0.5f32, 0.0, 0.5] {
-                    draw_line_segment_mut(img, (px(x[i - 1]), py(a) + d), (px(x[i]), py(b) + d), c);
-                }
+        // A non-finite value breaks the curve: each finite run is one polyline.
+        let points = x.iter().zip(&s.values).map(|(&e, &v)| v.is_finite().then(|| at(px(e), py(v))));
+        let mut run: Vec<Point2> = Vec::new();
+        for p in points.chain(std::iter::once(None)) {
+            match p {
+                Some(p) => run.push(p),
+                None if run.len() == 1 => disc(img, run.remove(0), 2.5, c),
+                None => polyline(img, &std::mem::take(&mut run), &Stroke::solid(c, 2.0)),
             }
         }
-        if s.values.len() == 1 {
-            let (cx, cy) = (px(x[0]), py(s.values[0]));
-            draw_line_segment_mut(img, (cx - 3.0, cy), (cx + 3.0, cy), c);
-        }
-        let ly = y1 + 4.0 + 14.0 * k as f32;
-        draw_line_segment_mut(img, (x1 - 150.0, ly + 6.0), (x1 - 132.0, ly + 6.0), c);
-        draw_text_mut(img, c, (x1 - 128.0) as i32, ly as i32, small, font, s.name);
     }
-}
-
-/// A 1-px line (DDA), clipped to the image.
-fn draw_line_segment_mut(img: &mut RgbImage, (ax, ay): (f32, f32), (bx, by): (f32, f32), c: Rgb<u8>) {
-    let steps = (bx - ax).abs().max((by - ay).abs()).ceil().max(1.0) as usize;
-    for i in 0..=steps {
-        let t = i as f32 / steps as f32;
-        let (x, y) = ((ax + (bx - ax) * t).round(), (ay + (by - ay) * t).round());
-        if x >= 0.0 && y >= 0.0 && (x as u32) < img.width() && (y as u32) < img.height() {
-            img.put_pixel(x as u32, y as u32, c);
-        }
-    }
-}
-
-/// Anti-aliased text with its top-left corner at `(x, y)`.
-fn draw_text_mut(img: &mut RgbImage, c: Rgb<u8>, x: i32, y: i32, scale: PxScale, font: &FontRef<'_>, text: &str) {
-    let scaled = font.as_scaled(scale);
-    let mut caret = x as f32;
-    let baseline = y as f32 + scaled.ascent();
-    for ch in text.chars() {
-        let id = scaled.glyph_id(ch);
-        let glyph = id.with_scale_and_position(scale, ab_glyph::point(caret, baseline));
-        caret += scaled.h_advance(id);
-        if let Some(outline) = font.outline_glyph(glyph) {
-            let b = outline.px_bounds();
-            outline.draw(|gx, gy, cov| {
-                let (px, py) = (b.min.x as i32 + gx as i32, b.min.y as i32 + gy as i32);
-                if px >= 0 && py >= 0 && (px as u32) < img.width() && (py as u32) < img.height() {
-                    let p = img.get_pixel_mut(px as u32, py as u32);
-                    for k in 0..3 {
-                        p.0[k] = (f32::from(p.0[k]) * (1.0 - cov) + f32::from(c.0[k]) * cov) as u8;
-                    }
-                }
-            });
-        }
-    }
+    let entries: Vec<(&str, Rgb<u8>)> = series.iter().map(|s| (s.name, Rgb(s.colour))).collect();
+    let style = LegendStyle { background: None, border: None, ..LegendStyle::default() };
+    legend(img, &entries, ((x1 - 150.0) as i64, (y1 + 2.0) as i64), &style);
 }

@@ -3,6 +3,7 @@
 
 use image::{Rgb, RgbImage};
 use vltgs_core::{GridMap, Path2, Point2, Pose2};
+use vltgs_draw::{Stroke, polyline};
 use vltgs_overlay::GroundProjection;
 use vltgs_sim::{MapLayer, render_map_layers};
 
@@ -26,38 +27,6 @@ pub fn method_colour(name: &str, index: usize) -> [u8; 3] {
 
 /// The reference path's colour.
 pub const REFERENCE_COLOUR: [u8; 3] = [255, 220, 0];
-
-fn stamp(img: &mut RgbImage, x: f64, y: f64, r: f64, c: [u8; 3]) {
-    let n = r.ceil() as i64;
-    for dy in -n..=n {
-        for dx in -n..=n {
-            if ((dx * dx + dy * dy) as f64) <= r * r {
-                let (px, py) = (x.round() as i64 + dx, y.round() as i64 + dy);
-                if px >= 0 && py >= 0 && (px as u32) < img.width() && (py as u32) < img.height() {
-                    img.put_pixel(px as u32, py as u32, Rgb(c));
-                }
-            }
-        }
-    }
-}
-
-fn polyline(img: &mut RgbImage, pts: &[nalgebra::Point2<f64>], r: f64, c: [u8; 3]) {
-    for w in pts.windows(2) {
-        let steps = ((w[1] - w[0]).norm() / 0.7).ceil().max(1.0) as usize;
-        for i in 0..=steps {
-            let p = w[0] + (w[1] - w[0]) * (i as f64 / steps as f64);
-            stamp(img, p.x, p.y, r, c);
-        }
-    }
-}
-
-fn paste(canvas: &mut RgbImage, img: &RgbImage, x0: u32) {
-    for (x, y, p) in img.enumerate_pixels() {
-        if x0 + x < canvas.width() && y < canvas.height() {
-            canvas.put_pixel(x0 + x, y, *p);
-        }
-    }
-}
 
 /// The part of a robot-frame map from 3 m behind to 27 m ahead and 15 m to either side (where
 /// the paths are), for an axis-aligned map; other maps are returned whole.
@@ -89,7 +58,7 @@ pub fn render_figure(data: &FigureData) -> Result<RgbImage, EvalError> {
         f.reference_path.with_start(Point2::origin()).into_points(),
         REFERENCE_COLOUR,
         5.0,
-        "REFERENCE",
+        "reference",
     )];
     let chosen: Vec<(usize, &String, &Path2)> =
         data.chosen.iter().enumerate().filter_map(|(i, (n, p))| p.as_ref().map(|p| (i, n, p))).collect();
@@ -98,7 +67,7 @@ pub fn render_figure(data: &FigureData) -> Result<RgbImage, EvalError> {
             path.with_start(Point2::origin()).into_points(),
             method_colour(name, i),
             3.0,
-            name.to_uppercase(),
+            name.clone(),
         ));
     }
     let top = render_map_layers(&crop_ahead(&f.semantic_map), &layers, Some(f.goal), 2);
@@ -108,9 +77,9 @@ pub fn render_figure(data: &FigureData) -> Result<RgbImage, EvalError> {
     let projection = GroundProjection::default();
     for &(i, name, path) in &chosen {
         let projected = camera.project_ground_path(path, &projection)?;
+        let stroke = Stroke::solid(Rgb(method_colour(name, i)), 6.0).outlined(Rgb([20, 20, 20]), 1.5);
         for run in &projected.runs {
-            polyline(&mut cam, run, 4.5, [20, 20, 20]);
-            polyline(&mut cam, run, 3.0, method_colour(name, i));
+            polyline(&mut cam, run, &stroke);
         }
     }
     let mut panels = vec![top, cam];
@@ -122,7 +91,7 @@ pub fn render_figure(data: &FigureData) -> Result<RgbImage, EvalError> {
     let mut canvas = RgbImage::from_pixel(width, height, Rgb([255, 255, 255]));
     let mut x = 0;
     for p in &panels {
-        paste(&mut canvas, p, x);
+        image::imageops::replace(&mut canvas, p, i64::from(x), 0);
         x += p.width() + 8;
     }
     Ok(canvas)
