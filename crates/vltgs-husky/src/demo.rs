@@ -120,15 +120,15 @@ pub fn run_scene(
 
     let mut layers: Vec<MapLayer> = Vec::new();
     for (i, c) in prepared.candidates.iter().enumerate() {
-        let label = (i == 0).then(|| "CANDIDATES".to_string());
+        let label = (i == 0).then(|| "candidates".to_string());
         layers.push(MapLayer { points: with_origin(&c.path), colour: CANDIDATE, width_px: 2.0, label });
     }
-    layers.push(MapLayer::new(with_origin(&scene.reference_path), REFERENCE, 3.0, "REFERENCE"));
+    layers.push(MapLayer::new(with_origin(&scene.reference_path), REFERENCE, 3.0, "reference"));
     if let Some((id, c)) = oracle_id.and_then(|id| prepared.candidate(id).map(|c| (id, c))) {
-        layers.push(MapLayer::new(with_origin(&c.path), ORACLE, 4.0, format!("ORACLE #{id}")));
+        layers.push(MapLayer::new(with_origin(&c.path), ORACLE, 4.0, format!("oracle #{id}")));
     }
     if let Some((id, c)) = chosen.and_then(|id| prepared.candidate(id).map(|c| (id, c))) {
-        let who = if fallback { "FALLBACK" } else { "SELECTED" };
+        let who = if fallback { "fallback" } else { "selected" };
         layers.push(MapLayer::new(with_origin(&c.path), CHOSEN, 4.0, format!("{who} #{id}")));
     }
     let top = render_map_layers(&scene.semantic_map, &layers, Some(goal), 2);
