@@ -23,7 +23,7 @@
 //! | [`cvae`] | `vltgs-cvae` | the MTG CVAE: range images, inference |
 //! | [`candidates`] | `vltgs-candidates` | pooling, Hausdorff dedup, goal ordering |
 //! | [`overlay`] | `vltgs-overlay` | camera projection, numbered overlays, encoding |
-//! | [`draw`] | `vltgs-draw` | the one drawing module: anti-aliased lines, discs, text in the embedded font, legends |
+//! | [`draw`] | `vltgs_core::draw` | the one drawing module: anti-aliased lines, discs, text in the embedded font, legends |
 //! | [`vlm`] | `vltgs-vlm` | trajectory selectors: VLM providers and offline ones |
 //! | [`dwa`] | `vltgs-dwa` | Dynamic Window Approach path tracking |
 //! | [`eval`] | `vltgs-eval` | the open-loop benchmark (Table I): methods, protocol, tables, figures |
@@ -40,8 +40,8 @@ mod readme {}
 
 pub use vltgs_candidates as candidates;
 pub use vltgs_core as core;
+pub use vltgs_core::draw;
 pub use vltgs_cvae as cvae;
-pub use vltgs_draw as draw;
 pub use vltgs_dwa as dwa;
 pub use vltgs_eval as eval;
 pub use vltgs_husky as husky;

@@ -5,8 +5,8 @@ use std::path::Path;
 use anyhow::Context;
 use image::{Rgb, RgbImage};
 use vltgs_core::Point2;
+use vltgs_core::draw::{Anchor, LegendStyle, Stroke, disc, legend, polyline, text};
 use vltgs_cvae::train::LossReport;
-use vltgs_draw::{Anchor, LegendStyle, Stroke, disc, legend, polyline, text};
 
 const PANEL: (u32, u32) = (420, 260);
 const MARGIN: f64 = 48.0;

@@ -31,6 +31,8 @@ mod pose;
 mod search;
 mod twist;
 
+#[cfg(feature = "draw")]
+pub mod draw;
 pub use cloud::{LidarPoint, PointCloud};
 pub use distance::{DistanceTransform, squared_distance_transform};
 pub use error::CoreError;

@@ -2,8 +2,8 @@
 //! camera image, and what the VLM is shown for VL-TGS (candidates numbered, the choice green).
 
 use image::{Rgb, RgbImage};
+use vltgs_core::draw::{Stroke, polyline};
 use vltgs_core::{GridMap, Path2, Point2, Pose2};
-use vltgs_draw::{Stroke, polyline};
 use vltgs_overlay::GroundProjection;
 use vltgs_sim::{MapLayer, render_map_layers};
 

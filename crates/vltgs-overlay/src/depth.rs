@@ -57,7 +57,7 @@ pub fn draw_depth_points(img: &mut RgbImage, points: &[ProjectedPoint], near: f6
     let (side, half) = (size.max(1), i64::from(size / 2));
     for p in order {
         let (cx, cy) = (p.pixel.x.round() as i64, p.pixel.y.round() as i64);
-        vltgs_draw::fill_rect(img, cx - half, cy - half, side, side, turbo((p.depth - near) / span));
+        vltgs_core::draw::fill_rect(img, cx - half, cy - half, side, side, turbo((p.depth - near) / span));
     }
 }
 

@@ -39,7 +39,7 @@
 //! - [`CameraModel::project_points`], [`draw_depth_points`]: LiDAR-on-image, to check a
 //!   calibration by eye.
 //!
-//! Lines, discs and digits are drawn by `vltgs-draw`, the workspace's one drawing module (the
+//! Lines, discs and digits are drawn by `vltgs_core::draw`, the workspace's one drawing module (the
 //! same primitives draw the simulator's maps and the benchmark figures); the label font is its
 //! embedded DejaVu Sans Bold ([`FONT_BYTES`]).
 
@@ -65,4 +65,4 @@ pub use overlay::{InViewOverlay, Label, Overlay, OverlayRenderer, draw_caption, 
 pub use project::{GroundProjection, LabelAt, ProjectedPath};
 pub use scene::synthetic_frame;
 pub use style::OverlayStyle;
-pub use vltgs_draw::FONT_BYTES;
+pub use vltgs_core::draw::FONT_BYTES;

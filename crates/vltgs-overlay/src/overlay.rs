@@ -3,7 +3,7 @@
 use image::RgbImage;
 use nalgebra::Point2;
 use vltgs_core::Path2;
-use vltgs_draw::{Anchor, Stroke, disc, ink_size, polyline, ringed_disc, text};
+use vltgs_core::draw::{Anchor, Stroke, disc, ink_size, polyline, ringed_disc, text};
 
 use crate::encode::resize_to_width;
 use crate::{CameraModel, GroundProjection, OverlayError, OverlayStyle, ProjectedPath};
@@ -150,9 +150,9 @@ pub fn draw_overlay(
 
 /// Writes `text` in a dark bar across the top of `img` (`height` pixels tall), in the overlay's
 /// font: captions for contact sheets and figures, drawn by the same code as the labels
-/// ([`vltgs_draw::caption`]).
+/// ([`vltgs_core::draw::caption`]).
 pub fn draw_caption(img: &mut RgbImage, text: &str, height: u32) {
-    vltgs_draw::caption(img, text, height);
+    vltgs_core::draw::caption(img, text, height);
 }
 
 /// Renders overlays at the size sent to the VLM: the frame is downscaled to at most

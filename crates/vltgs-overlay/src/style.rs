@@ -23,7 +23,7 @@ pub struct OverlayStyle {
     pub outline_width: f32,
     /// Colour of that band.
     pub outline_color: Rgb<u8>,
-    /// Size of the label digits, pixels (the font's line height, as `vltgs_draw::text` takes it).
+    /// Size of the label digits, pixels (the font's line height, as `vltgs_core::draw::text` takes it).
     pub font_size: f32,
     /// Fill of the label disc.
     pub label_fill: Rgb<u8>,

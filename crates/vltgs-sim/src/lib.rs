@@ -41,7 +41,7 @@
 //!
 //! Frames are REP-103 (robot: x forward, y left, z up), units metres, seconds, radians. The crate
 //! does no I/O: [`render_frame`], [`render_map_layers`] (several paths and a legend) and
-//! [`render_range_image`] give images for a caller to save, drawn with `vltgs-draw` (the
+//! [`render_range_image`] give images for a caller to save, drawn with `vltgs_core::draw` (the
 //! workspace's one drawing module: anti-aliased lines, markers and text in its embedded font).
 
 mod camera;

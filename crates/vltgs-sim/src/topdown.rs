@@ -1,11 +1,11 @@
 //! Pictures for people: a top-down view of a frame and a LiDAR range image, drawn with
-//! `vltgs-draw` (the workspace's one drawing module).
+//! `vltgs_core::draw` (the workspace's one drawing module).
 
 use crate::frame::Frame;
 use crate::lidar::LidarScan;
 use image::{Rgb, RgbImage};
+use vltgs_core::draw::{LegendStyle, Stroke, fill_polygon, legend, polyline, ringed_disc};
 use vltgs_core::{GridMap, Point2, SemanticClass};
-use vltgs_draw::{LegendStyle, Stroke, fill_polygon, legend, polyline, ringed_disc};
 
 /// The display colour of a class (sRGB).
 pub fn class_colour(class: SemanticClass) -> [u8; 3] {
@@ -22,7 +22,7 @@ pub fn class_colour(class: SemanticClass) -> [u8; 3] {
     }
 }
 
-/// A pixel position (pixel centres at integers, `vltgs-draw`'s convention).
+/// A pixel position (pixel centres at integers, `vltgs_core::draw`'s convention).
 type Px = Point2;
 
 /// Outline of paths, the robot and markers: keeps them visible on any class.

@@ -4,11 +4,11 @@ use ab_glyph::{Font, FontRef, Glyph, PxScale, ScaleFont};
 use image::{Rgb, RgbImage};
 use nalgebra::Point2;
 
-use crate::{blend, fill_rect};
+use super::{blend, fill_rect};
 
 /// DejaVu Sans Bold (Bitstream Vera licence, `assets/DejaVu-LICENSE.txt`), embedded so that
 /// nothing is loaded at run time.
-pub const FONT_BYTES: &[u8] = include_bytes!("../assets/DejaVuSans-Bold.ttf");
+pub const FONT_BYTES: &[u8] = include_bytes!("../../assets/DejaVuSans-Bold.ttf");
 
 /// The embedded font, parsed (cheap: parsing reads the table directory only).
 pub fn font() -> FontRef<'static> {

@@ -1,11 +1,11 @@
-//! The one drawing module of vltgs: every picture the workspace makes (the numbered overlays a
+//! The one drawing module of vltgs (feature `draw`): every picture the workspace makes (the numbered overlays a
 //! VLM chooses from, the simulator's top-down maps, the benchmark figures, the training plots)
 //! is drawn with these primitives, so they look alike and each primitive exists once.
 //!
 //! ```
 //! use image::{Rgb, RgbImage};
 //! use nalgebra::Point2;
-//! use vltgs_draw::{Anchor, LegendStyle, Stroke, disc, legend, polyline, text};
+//! use vltgs_core::draw::{Anchor, LegendStyle, Stroke, disc, legend, polyline, text};
 //!
 //! let mut img = RgbImage::from_pixel(200, 100, Rgb([255, 255, 255]));
 //! let red = Rgb([230, 20, 20]);
@@ -32,9 +32,9 @@
 //! falls inside, and nothing panics. Colours blend over what is there by coverage; there is no
 //! alpha channel. Nothing here does I/O.
 //!
-//! The font is DejaVu Sans Bold, embedded; its licence is in `assets/DejaVu-LICENSE.txt`.
+//! The font is DejaVu Sans Bold, embedded; its licence is in `crates/vltgs-core/assets/DejaVu-LICENSE.txt`.
 
-// `!(x > 0.0)` is how this crate rejects NaN along with the out-of-range values; keep it.
+// `!(x > 0.0)` is how this module rejects NaN along with the out-of-range values; keep it.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod legend;

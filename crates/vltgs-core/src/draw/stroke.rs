@@ -7,7 +7,7 @@
 use image::{Rgb, RgbImage};
 use nalgebra::Point2;
 
-use crate::blend;
+use super::blend;
 
 #[derive(Clone, Copy)]
 struct Seg {

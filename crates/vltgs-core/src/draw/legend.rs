@@ -3,7 +3,7 @@
 use image::{Rgb, RgbImage};
 use nalgebra::Point2;
 
-use crate::{Anchor, fill_rect, text, text_size};
+use super::{Anchor, fill_rect, text, text_size};
 
 /// How a legend looks. Sizes are pixels.
 #[derive(Debug, Clone, PartialEq)]
