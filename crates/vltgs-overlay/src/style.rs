@@ -1,13 +1,9 @@
-//! How overlays look: colours, widths and the label font.
+//! How overlays look: colours, widths and label sizes.
 
 use image::Rgb;
 
 use crate::OverlayError;
 use crate::error::positive;
-
-/// DejaVu Sans Bold (Bitstream Vera licence, `assets/DejaVu-LICENSE.txt`), embedded so that
-/// nothing is loaded at run time.
-pub const FONT_BYTES: &[u8] = include_bytes!("../assets/DejaVuSans-Bold.ttf");
 
 /// The look of an overlay. Sizes are pixels of the image the overlay is drawn on; the default
 /// suits images about 1024 px wide (see [`OverlayStyle::scaled`] for others).
@@ -27,7 +23,7 @@ pub struct OverlayStyle {
     pub outline_width: f32,
     /// Colour of that band.
     pub outline_color: Rgb<u8>,
-    /// Height of the label digits' em square, pixels.
+    /// Size of the label digits, pixels (the font's line height, as `vltgs_core::draw::text` takes it).
     pub font_size: f32,
     /// Fill of the label disc.
     pub label_fill: Rgb<u8>,
