@@ -47,10 +47,10 @@ pub struct BenchNavArgs {
     /// Pool with the simulator's exact poses instead of the default noisy wheel/IMU odometry.
     #[arg(long)]
     exact_odometry: bool,
-    /// Score the CVAE's paths as the network gives them, without the live loop's LiDAR
-    /// clearance step.
+    /// Run the LiDAR clearance step on every CVAE generation (the profile's
+    /// `candidates.lidar_clearance`; off by default, as in the live loop).
     #[arg(long)]
-    no_clearance: bool,
+    clearance: bool,
     /// PIVOT's selection rounds (1: the paper's ablation without iterative refit; 3: PIVOT's refit).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=10))]
     pivot_rounds: u32,
@@ -154,7 +154,7 @@ pub fn run(args: &BenchNavArgs) -> Result<()> {
         vlm_model,
         figure_frame: args.figure_frame,
         world: WorldConfig::default(),
-        clearance: (!args.no_clearance).then(ClearanceConfig::default),
+        clearance: args.clearance.then(ClearanceConfig::default),
     };
     std::fs::create_dir_all(&args.out).with_context(|| format!("cannot create {}", args.out.display()))?;
     let total = config.protocol.scenarios.len() * config.protocol.scenes * config.protocol.frames;
@@ -172,7 +172,7 @@ pub fn run(args: &BenchNavArgs) -> Result<()> {
     json["weights"] = serde_json::json!(weights);
     json["cvae_parameters"] = serde_json::json!(cvae.parameter_count());
     json["pivot_rounds"] = serde_json::json!(args.pivot_rounds);
-    json["lidar_clearance"] = serde_json::json!(!args.no_clearance);
+    json["lidar_clearance"] = serde_json::json!(args.clearance);
     json["vlm"] = serde_json::json!(vlm.as_ref().map(|v| v.selector.name()));
     json["wall_s"] = serde_json::json!((wall_s * 10.0).round() / 10.0);
     json["threads"] = serde_json::json!(rayon::current_num_threads());

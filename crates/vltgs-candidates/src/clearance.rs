@@ -33,13 +33,13 @@ use crate::CandidateError;
 /// How far paths are kept from obstacles.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ClearanceConfig {
-    /// Waypoints nearer than this to an obstacle are pushed away, metres. Default 0.5: the
-    /// Husky's half width (0.34 m) plus the distance field's error (0.1 m cells).
+    /// Waypoints nearer than this to an obstacle are pushed away, metres. Default 0.7: about
+    /// twice the Husky's half width (tuned on training scenes: 0.5 m cut more paths short).
     pub target_m: f64,
     /// A path point nearer than this after the pushes ends the path there, metres. Default
     /// 0.34, the Husky's half width.
     pub contact_m: f64,
-    /// Push iterations. Default 25.
+    /// Push iterations. Default 80.
     pub iterations: usize,
     /// Share of the missing clearance made up per iteration, (0, 1]. Default 0.5.
     pub step: f64,
@@ -47,7 +47,7 @@ pub struct ClearanceConfig {
     /// push along the path so that it bends instead of kinking. Default 0.5.
     pub smoothing: f64,
     /// No waypoint moves farther than this from where the network put it, metres: a path
-    /// that would need more is cut instead. Default 1.5.
+    /// that would need more is cut instead. Default 3.0.
     pub max_shift_m: f64,
     /// Spacing of the contact probes along a path, and the step of the gradient's central
     /// differences, metres. Default 0.1.
@@ -61,12 +61,12 @@ pub struct ClearanceConfig {
 impl Default for ClearanceConfig {
     fn default() -> Self {
         ClearanceConfig {
-            target_m: 0.5,
+            target_m: 0.7,
             contact_m: 0.34,
-            iterations: 25,
+            iterations: 80,
             step: 0.5,
             smoothing: 0.5,
-            max_shift_m: 1.5,
+            max_shift_m: 3.0,
             probe_m: 0.1,
             min_length_m: 1.0,
         }

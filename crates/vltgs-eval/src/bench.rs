@@ -114,8 +114,9 @@ pub struct BenchConfig {
     pub figure_frame: usize,
     /// The simulator's settings.
     pub world: WorldConfig,
-    /// The LiDAR clearance step run on every CVAE generation, as the live loop runs it
-    /// (`Some(ClearanceConfig::default())`); `None` scores the network's paths as they come.
+    /// The LiDAR clearance step run on every CVAE generation (`bench-nav --clearance`, the
+    /// profile's `candidates.lidar_clearance`); `None` (the default of both) scores the
+    /// network's paths as they come.
     pub clearance: Option<ClearanceConfig>,
 }
 

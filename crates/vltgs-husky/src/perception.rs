@@ -256,9 +256,10 @@ impl Perception {
         .with_clearance(profile.clearance_config(), profile)
     }
 
-    /// Runs the LiDAR clearance step `config` on each generation (the profile's
-    /// `candidates.lidar_clearance` settings by default; `None` pools the network's paths as
-    /// they come), with the obstacle rule of the profile's DWA (height band, mount).
+    /// Runs the LiDAR clearance step `config` on each generation (`Perception::new` takes the
+    /// profile's `candidates.lidar_clearance` settings, off by default; `None` pools the
+    /// network's paths as they come), with the obstacle rule of the profile's DWA (height
+    /// band, mount).
     pub fn with_clearance(mut self, config: Option<ClearanceConfig>, profile: &Profile) -> Result<Self, HuskyError> {
         self.clearance = match config {
             None => None,

@@ -264,7 +264,7 @@ fn frame_record(
     spec: &SetSpec,
 ) -> Result<Option<MadeFrame>, EvalError> {
     let obs = frame.observation();
-    let outputs = CvaeOutputs::of(&obs, cvae, Some(&vltgs_candidates::ClearanceConfig::default()))?;
+    let outputs = CvaeOutputs::of(&obs, cvae, None)?;
     // VL-TGS's pooling uses no randomness; the rng only satisfies the trait.
     let mut rng = <ChaCha8Rng as rand::SeedableRng>::seed_from_u64(seed);
     let set = CvaePooled::default().propose(&obs, &outputs, &mut rng)?;

@@ -145,7 +145,9 @@ pub struct CandidateProfile {
     /// cycles are far apart).
     pub pool_period_s: f64,
     /// Keep each generation off the obstacles of the newest LiDAR scan
-    /// ([`vltgs_candidates::keep_clear`] on the DWA's obstacle rule) before it is pooled.
+    /// ([`vltgs_candidates::keep_clear`] on the DWA's obstacle rule) before it is pooled. Off
+    /// by default: it halves the obstacle contact of single frames but made the closed loop
+    /// worse (docs/TRAINING.md, "The LiDAR clearance step").
     pub lidar_clearance: bool,
     /// The clearance step pushes waypoints nearer than this to an obstacle away, metres.
     pub clearance_target_m: f64,
@@ -271,7 +273,7 @@ impl Default for CandidateProfile {
             dedup_threshold_m: vltgs_candidates::DEFAULT_DEDUP_THRESHOLD_M,
             max_count: ShortlistConfig::default().max_count.unwrap_or(0),
             pool_period_s: 0.0,
-            lidar_clearance: true,
+            lidar_clearance: false,
             clearance_target_m: ClearanceConfig::default().target_m,
             clearance_contact_m: ClearanceConfig::default().contact_m,
         }
