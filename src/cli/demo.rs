@@ -8,7 +8,7 @@ use anyhow::{Context, Result};
 use vltgs_cvae::Generator;
 use vltgs_husky::demo::{run_scene, summary_table};
 use vltgs_husky::scene::{SCENARIOS, Scene};
-use vltgs_husky::{Perception, Profile, SelectorProfile, build_selector};
+use vltgs_husky::{Perception, Profile, SelectorProfile, SelectorProvider, build_selector};
 use vltgs_vlm::PromptTemplate;
 
 /// Flags that swap the profile's selector for a real VLM.
@@ -22,7 +22,7 @@ pub struct VlmArgs {
     pub vlm_model: Option<String>,
     /// API protocol: openai (vLLM, llama.cpp, LM Studio too), ollama, anthropic, gemini.
     #[arg(long, default_value = "openai")]
-    pub vlm_provider: String,
+    pub vlm_provider: SelectorProvider,
     /// Environment variable with the VLM's API key ("" for none; default: the provider's usual
     /// variable, for its public endpoint only).
     #[arg(long, requires = "vlm_model")]
@@ -34,7 +34,7 @@ impl VlmArgs {
     pub fn apply(&self, profile: &mut Profile) -> Result<()> {
         if let Some(model) = &self.vlm_model {
             profile.selector = SelectorProfile {
-                provider: self.vlm_provider.clone(),
+                provider: self.vlm_provider,
                 model: model.clone(),
                 base_url: self.vlm_base_url.clone().unwrap_or_default(),
                 api_key_env: self.vlm_api_key_env.clone(),
@@ -87,7 +87,7 @@ pub fn run(args: &DemoArgs) -> Result<()> {
     let scenes =
         args.scenes.clone().unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/scenes")));
     std::fs::create_dir_all(&args.out).with_context(|| format!("cannot create {}", args.out.display()))?;
-    let offline = profile.selector.provider == "heuristic";
+    let offline = profile.selector.provider.is_offline();
     println!(
         "selector: {}{}",
         selector.name(),

@@ -94,8 +94,8 @@ pub use control::{Choice, ChoiceSource, Controller, Outcome, resolve};
 pub use error::HuskyError;
 pub use perception::{Goal, GoalResolver, Offer, Perception, Prepared, SensorFrame, TrajectoryGenerator};
 pub use profile::{
-    CameraProfile, CandidateProfile, DwaProfile, LidarModel, LidarProfile, Profile, SelectorProfile, TopicProfile,
-    WatchdogProfile,
+    CameraProfile, CandidateProfile, DwaProfile, LidarModel, LidarProfile, Profile, SelectorProfile, SelectorProvider,
+    TopicProfile, WatchdogProfile,
 };
 pub use robot::{ReplayRobot, Robot, Sensed};
 pub use runner::{

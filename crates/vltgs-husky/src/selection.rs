@@ -1,8 +1,8 @@
 //! Building the selector a profile names.
 
-use vltgs_vlm::{Heuristic, HttpOptions, HttpSelector, ProviderConfig, ProviderKind, Selector};
+use vltgs_vlm::{Heuristic, HttpOptions, HttpSelector, ProviderConfig, Selector};
 
-use crate::{HuskyError, SelectorProfile};
+use crate::{HuskyError, SelectorProfile, SelectorProvider};
 
 /// The selector of a profile: [`Heuristic`] for `heuristic`, else an [`HttpSelector`] for the
 /// provider, model and base URL, reading answers by the strict rules. The API key comes from
@@ -10,14 +10,10 @@ use crate::{HuskyError, SelectorProfile};
 /// (`OPENAI_API_KEY`...) only when the base URL is the provider's public endpoint
 /// ([`vltgs_vlm::api_key_for`]): a self-hosted server never gets a cloud key by accident.
 pub fn build_selector(profile: &SelectorProfile) -> Result<Box<dyn Selector>, HuskyError> {
-    if profile.provider == "heuristic" {
-        return Ok(Box::new(Heuristic));
-    }
-    let kind: ProviderKind = profile.provider.parse().map_err(|_| HuskyError::ProfileValue {
-        key: "selector.provider",
-        value: format!("{:?}", profile.provider),
-        expected: "heuristic, openai, ollama, anthropic or gemini",
-    })?;
+    let kind = match profile.provider {
+        SelectorProvider::Heuristic => return Ok(Box::new(Heuristic)),
+        SelectorProvider::Vlm(kind) => kind,
+    };
     if profile.model.trim().is_empty() {
         return Err(HuskyError::ProfileValue {
             key: "selector.model",

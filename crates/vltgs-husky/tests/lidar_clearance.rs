@@ -28,8 +28,9 @@ impl TrajectoryGenerator for TwoPaths {
 /// LiDAR frame of the default Husky mount (level, `lidar.xyz` above the base origin).
 fn wall_scan(profile: &Profile) -> PointCloud {
     let [x0, y0, z0] = profile.lidar.xyz;
-    let points =
-        (-40..=40).map(|k| LidarPoint::xyz((5.0 - x0) as f32, (k as f64 * 0.05 - y0) as f32, (0.5 - z0) as f32)).collect();
+    let points = (-40..=40)
+        .map(|k| LidarPoint::xyz((5.0 - x0) as f32, (k as f64 * 0.05 - y0) as f32, (0.5 - z0) as f32))
+        .collect();
     PointCloud::new(points)
 }
 
@@ -49,7 +50,9 @@ fn min_distance(path: &Path2, obstacles: &PointCloud, profile: &Profile) -> f64 
     let [x0, y0, _] = profile.lidar.xyz;
     path.points()
         .iter()
-        .flat_map(|p| obstacles.points().iter().map(move |o| (p - Point2::new(o.x as f64 + x0, o.y as f64 + y0)).norm()))
+        .flat_map(|p| {
+            obstacles.points().iter().map(move |o| (p - Point2::new(o.x as f64 + x0, o.y as f64 + y0)).norm())
+        })
         .fold(f64::INFINITY, f64::min)
 }
 

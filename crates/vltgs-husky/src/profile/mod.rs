@@ -17,9 +17,11 @@ use vltgs_overlay::{CameraModel, Intrinsics, PlumbBob, camera_from_mount};
 use crate::HuskyError;
 
 mod lidar;
+mod provider;
 mod validate;
 
 pub use lidar::{LidarModel, LidarProfile};
+pub use provider::SelectorProvider;
 
 /// A robot profile. [`Default`] is [`Profile::husky`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -113,7 +115,7 @@ pub struct TopicProfile {
 pub struct SelectorProfile {
     /// `heuristic` (offline, shortest to goal) or a `vltgs_vlm::ProviderKind` name
     /// (`openai`, `ollama`, `anthropic`, `gemini`).
-    pub provider: String,
+    pub provider: SelectorProvider,
     /// Model name (VLM providers only).
     pub model: String,
     /// Base URL (empty: the provider's public endpoint).
@@ -254,7 +256,7 @@ impl Default for TopicProfile {
 impl Default for SelectorProfile {
     fn default() -> Self {
         SelectorProfile {
-            provider: "heuristic".into(),
+            provider: SelectorProvider::Heuristic,
             model: String::new(),
             base_url: String::new(),
             api_key_env: None,

@@ -51,13 +51,6 @@ impl Profile {
             s.max_answer_age_s > 0.0 && s.max_answer_age_s <= 600.0,
             "0 < s <= 600",
         )?;
-        if s.provider != "heuristic" && s.provider.parse::<vltgs_vlm::ProviderKind>().is_err() {
-            return Err(HuskyError::ProfileValue {
-                key: "selector.provider",
-                value: format!("{:?}", s.provider),
-                expected: "heuristic, openai, ollama, anthropic or gemini",
-            });
-        }
         let k = &self.candidates;
         check("candidates.generations", k.generations as f64, (1..=16).contains(&k.generations), "1..=16")?;
         check("candidates.max_age_s", k.max_age_s, k.max_age_s > 0.0 && k.max_age_s <= 600.0, "0 < s <= 600")?;
