@@ -27,7 +27,7 @@ fn sensors(c: &mut Criterion) {
         let mut no_shadow = w.config().camera;
         no_shadow.shadows = false;
         g.bench_function(format!("render_640x480_noshadow_1core_{name}"), |b| {
-            pool.install(|| b.iter(|| black_box(w.render_with(&pose, &no_shadow))))
+            pool.install(|| b.iter(|| black_box(no_shadow.render(w, &pose))))
         });
     }
     let v = campus.approach_velocities();

@@ -31,7 +31,7 @@ fn main() -> anyhow::Result<()> {
         pool.install(|| {
             let scan = time(20, || w.scan(&pose, &Twist2::new(0.8, 0.1), 0.0));
             let render = time(5, || w.render(&pose));
-            let flat = time(5, || w.render_with(&pose, &no_shadow));
+            let flat = time(5, || no_shadow.render(&w, &pose));
             let fmt = |(wall, cpu): (f64, Option<f64>)| match cpu {
                 Some(c) => format!("{wall:6.1} ms wall, {c:6.1} ms on CPU"),
                 None => format!("{wall:6.1} ms wall"),

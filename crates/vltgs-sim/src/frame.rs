@@ -1,4 +1,6 @@
-//! [`Frame`]: everything the robot senses at one instant, plus the ground truth for it.
+//! [`Frame`]: everything the robot senses at one instant, plus the ground truth for it. This is
+//! where the world and its sensors meet: the world's configured [`Vlp16`] and [`Camera`] measure
+//! it, [`World::semantic_map`], [`World::geometric_map`] and [`crate::reference`] give the truth.
 
 use crate::camera::Camera;
 use crate::error::SimError;
@@ -84,6 +86,17 @@ pub struct Frame {
 }
 
 impl World {
+    /// One revolution of the world's LiDAR (`config().lidar`); see [`Vlp16::scan`].
+    pub fn scan(&self, world_from_base: &Pose2, twist: &Twist2, stamp: f64) -> LidarScan {
+        self.config.lidar.scan(self, world_from_base, twist, stamp)
+    }
+
+    /// The image of the world's camera (`config().camera`); see [`Camera::render`], which takes
+    /// any other camera.
+    pub fn render(&self, world_from_base: &Pose2) -> RgbImage {
+        self.config.camera.render(self, world_from_base)
+    }
+
     /// A plausible recent motion for a robot arriving at the start pose: about 0.8 m/s with
     /// small seeded variations, [`VELOCITY_HISTORY`] samples, oldest first.
     pub fn approach_velocities(&self) -> Vec<Twist2> {
@@ -138,10 +151,10 @@ impl World {
             .map(|j| {
                 let k = n - SCANS_PER_FRAME + j;
                 let t = stamp - (n - 1 - k) as f64 * dt;
-                self.scan(&poses[k], &velocities[k], t)
+                self.config.lidar.scan(self, &poses[k], &velocities[k], t)
             })
             .collect();
-        let image = if opts.image { self.render(&world_from_base) } else { RgbImage::new(0, 0) };
+        let image = if opts.image { self.config.camera.render(self, &world_from_base) } else { RgbImage::new(0, 0) };
         let semantic_map = self.semantic_map(&world_from_base, &opts.map)?;
         let geometric_map = self.geometric_map(&world_from_base, &opts.map)?;
         let base_from_world = world_from_base.inverse();

@@ -34,7 +34,9 @@
 //!   mixed campus; parameters drawn from the seed, or set by hand (`*Params::build`).
 //! - **Sensors**: [`Vlp16`] (16 rings -15..+15°, 1800 columns, 100 m, σ = 2 cm, dropouts,
 //!   per-point ring and time, sweep motion), [`Camera`] (pinhole, D435i defaults, sun shading
-//!   with shadows), odometry at 10 Hz ([`Odometry`]).
+//!   with shadows), odometry at 10 Hz ([`Odometry`]). The world holds data only; a sensor takes
+//!   it: [`Vlp16::scan`]`(&world, ..)`, [`Camera::render`]`(&world, ..)`. [`World::scan`],
+//!   [`World::render`] and [`World::frame`] use the sensors in [`WorldConfig`].
 //! - **Ground truth** ([`Frame`]): semantic and geometric [`vltgs_core::GridMap`]s in the robot
 //!   frame, the goal in the robot frame and as a [`vltgs_core::GeoFix`], and a human-like
 //!   reference path ([`reference`](mod@reference) documents its cost model).
@@ -46,14 +48,18 @@
 
 mod camera;
 mod clutter;
+mod config;
 mod error;
 mod frame;
 mod layout;
 mod lidar;
 mod raster;
 pub mod reference;
+mod render;
+mod scan;
 mod scenarios;
 mod scene;
+mod shadow;
 mod texture;
 mod topdown;
 mod truth;
@@ -61,6 +67,7 @@ mod world;
 
 pub use camera::{Camera, Pinhole};
 pub use clutter::{ClutterSpec, scatter_clutter};
+pub use config::WorldConfig;
 pub use error::SimError;
 pub use frame::{Frame, FrameOptions, ODOMETRY_HZ, Odometry, SCANS_PER_FRAME, VELOCITY_HISTORY};
 pub use layout::{Building, Layout, Obstacle, ObstacleKind, Patch, Rect, offset_polyline};
@@ -73,4 +80,4 @@ pub use scenarios::{
 pub use texture::Material;
 pub use topdown::{MapLayer, class_colour, render_frame, render_map, render_map_layers, render_range_image};
 pub use truth::MapSpec;
-pub use world::{ScenarioKind, World, WorldConfig};
+pub use world::{ScenarioKind, World};

@@ -1,13 +1,15 @@
-//! [`World`]: a layout turned into a ground raster and a ray-castable scene, with a start pose and
-//! a goal, that can be sensed from any robot pose.
+//! [`World`]: a layout turned into a ground raster, a ray-castable scene and the sunlight on it,
+//! with a start pose and a goal. It holds data only: the sensors that measure it
+//! ([`crate::Vlp16::scan`], [`crate::Camera::render`]) take a `&World`, and [`crate::Frame`]
+//! puts their measurements and the ground truth together.
 
-use crate::camera::Camera;
+use crate::config::WorldConfig;
 use crate::error::{SimError, in_range, positive};
 use crate::layout::Layout;
-use crate::lidar::Vlp16;
 use crate::raster::Raster;
 use crate::reference::PlanGrid;
 use crate::scene::Scene;
+use crate::shadow::ShadowMap;
 use vltgs_core::{ClassTable, GeoFix, LocalTangentPlane, Point2, Pose2, SemanticClass};
 
 /// The scenario a world was generated for.
@@ -74,45 +76,6 @@ impl std::str::FromStr for ScenarioKind {
     }
 }
 
-/// Settings shared by every world.
-#[derive(Debug, Clone, PartialEq)]
-pub struct WorldConfig {
-    /// Cell size of the ground raster (classes, heights, colours), metres; ≤ 0.1 m.
-    pub resolution: f64,
-    /// Cell size of the reference-path planner's grid, metres.
-    pub plan_resolution: f64,
-    /// Where the world frame's origin is on Earth; the world frame is ENU (x east, y north).
-    pub geo_origin: GeoFix,
-    /// The sensors on the robot.
-    pub lidar: Vlp16,
-    /// The colour camera on the robot.
-    pub camera: Camera,
-}
-
-impl Default for WorldConfig {
-    fn default() -> Self {
-        WorldConfig {
-            resolution: 0.05,
-            plan_resolution: 0.2,
-            // a campus lawn in College Park, MD (the authors' university), sea level
-            geo_origin: GeoFix { latitude_deg: 38.9869, longitude_deg: -76.9426, altitude_m: 0.0 },
-            lidar: Vlp16::default(),
-            camera: Camera::default(),
-        }
-    }
-}
-
-impl WorldConfig {
-    /// Checks every number.
-    pub fn validate(&self) -> Result<(), SimError> {
-        in_range("ground raster resolution (m)", "in (0, 0.1] m", self.resolution, 1e-3, 0.1)?;
-        in_range("planner resolution (m)", "in [resolution, 1] m", self.plan_resolution, self.resolution, 1.0)?;
-        self.lidar.validate()?;
-        self.camera.validate()?;
-        Ok(())
-    }
-}
-
 /// A simulated world: ground truth, geometry, a start pose and a goal.
 #[derive(Debug, Clone)]
 pub struct World {
@@ -128,8 +91,8 @@ pub struct World {
     pub(crate) ltp: LocalTangentPlane,
     /// Unit vector towards the sun, world frame.
     pub(crate) sun: [f32; 3],
-    /// Sunlit fraction of the ground, [`SHADOW_RES`] cells over the layout, row-major.
-    pub(crate) shadow: crate::camera::ShadowMap,
+    /// Which ground is in the sun.
+    pub(crate) shadow: ShadowMap,
 }
 
 impl World {
@@ -153,7 +116,7 @@ impl World {
         let az = crate::texture::grain(seed as f64, 1.0, 1.0, 3) as f64 * std::f64::consts::TAU;
         let el = (35.0 + 25.0 * crate::texture::grain(seed as f64, 2.0, 1.0, 5) as f64).to_radians();
         let sun = [(el.cos() * az.cos()) as f32, (el.cos() * az.sin()) as f32, el.sin() as f32];
-        let shadow = crate::camera::ShadowMap::build(&scene, &raster, sun);
+        let shadow = ShadowMap::build(&scene, &raster, sun);
         let mut w = World { kind, seed, layout, raster, scene, plan, config, start, goal, ltp, sun, shadow };
         w.check_point("start", &start.translation())?;
         w.set_goal(goal)?;
@@ -198,7 +161,7 @@ impl World {
         &self.layout
     }
 
-    /// Its settings (sensors included).
+    /// Its settings (the sensors it is sensed with included: [`crate::Frame`] uses them).
     pub fn config(&self) -> &WorldConfig {
         &self.config
     }
@@ -248,6 +211,15 @@ impl World {
     /// above [`crate::STEP_THRESHOLD`], no object).
     pub fn is_geometrically_traversable(&self, p: &Point2) -> bool {
         self.raster.index(p).is_none_or(|i| !self.raster.geo_blocked[i])
+    }
+
+    /// Height of the ground the robot stands on at a world point, metres: the raster's height
+    /// where no object is, else 0 (a robot inside an object is a collision, not a climb).
+    pub(crate) fn base_height(&self, p: &Point2) -> f64 {
+        match self.raster.index(p) {
+            Some(i) if !self.raster.object[i] => self.raster.height[i] as f64,
+            _ => 0.0,
+        }
     }
 
     /// Number of parry primitives in the scene.

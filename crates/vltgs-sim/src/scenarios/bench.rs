@@ -2,10 +2,11 @@
 
 use super::parts::{self, CURB_WIDTH, Street};
 use super::require_crossing;
+use crate::config::WorldConfig;
 use crate::error::{SimError, in_range, positive};
 use crate::layout::{Layout, Rect};
 use crate::texture::Material;
-use crate::world::{ScenarioKind, World, WorldConfig};
+use crate::world::{ScenarioKind, World};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use vltgs_core::{Point2, Pose2, SemanticClass as C};

@@ -12,8 +12,9 @@ mod parts;
 pub use bench::{CornerParams, CrosswalkParams, CurbParams, FlowerBedParams};
 pub use campus::CampusParams;
 
+use crate::config::WorldConfig;
 use crate::error::SimError;
-use crate::world::{ScenarioKind, World, WorldConfig};
+use crate::world::{ScenarioKind, World};
 use vltgs_core::{Point2, SemanticClass};
 
 /// The seed split, the one place it is set: scene seeds below this are the benchmark's and the
