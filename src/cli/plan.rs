@@ -6,14 +6,14 @@ use std::time::Duration;
 
 use anyhow::{Context, Result, bail};
 use vltgs_core::{GeoFix, Point2};
-use vltgs_cvae::{Generator, RangeImage};
+use vltgs_cvae::Generator;
 use vltgs_husky::extrinsics::Extrinsics;
 use vltgs_husky::log::DecisionLog;
+use vltgs_husky::plan::{PlanInput, check_lidar_fits, recorded_goal};
 use vltgs_husky::{
     Controller, Goal, GoalResolver, LoopConfig, Perception, ReplayRobot, ThreadedSink, build_selector, run_realtime,
 };
-use vltgs_io::msg::NavSatFix;
-use vltgs_io::{Recording, STILL_ODOMETRY_TOPIC};
+use vltgs_io::Recording;
 use vltgs_vlm::PromptTemplate;
 
 use super::demo::{VlmArgs, load_profile};
@@ -49,11 +49,6 @@ pub struct PlanArgs {
     vlm: VlmArgs,
 }
 
-fn channel_list(rec: &Recording) -> Result<String> {
-    let list: Vec<String> = rec.channels()?.iter().map(|c| format!("{} ({})", c.topic, c.schema_name)).collect();
-    Ok(if list.is_empty() { "no channel".into() } else { list.join(", ") })
-}
-
 /// `X,Y` as two finite numbers (for `--goal` and `--goal-gps`).
 pub fn parse_pair(s: &str) -> Result<(f64, f64), String> {
     let parts: Vec<&str> = s.split(',').map(str::trim).collect();
@@ -70,29 +65,10 @@ pub fn parse_pair(s: &str) -> Result<(f64, f64), String> {
 pub fn run(args: &PlanArgs) -> Result<()> {
     let mut profile = load_profile(args.profile.as_ref())?;
     args.vlm.apply(&mut profile)?;
-    let mut rec = Recording::open(&args.bag).with_context(|| format!("cannot open {}", args.bag.display()))?;
-    let mut topics = profile.topic_map();
-    let mut resolved = topics.resolve(&rec.channels()?).with_context(|| format!("{}: no LiDAR", args.bag.display()))?;
-    if args.assume_still {
-        if let Some(odometry) = &resolved.odometry {
-            bail!("--assume-still: the recording has odometry ({odometry}); leave the option out");
-        }
-        rec = rec.with_still_odometry(50.0)?;
-        topics.odometry = STILL_ODOMETRY_TOPIC.into();
-        resolved = topics.resolve(&rec.channels()?)?;
-    }
-    // the generator needs each frame's last 10 body velocities: say so before the loop fails on
-    // the first frame
-    let Some(odometry) = &resolved.odometry else {
-        bail!(
-            "{}: no odometry channel (nav_msgs/msg/Odometry, the profile names {}): the trajectory generator \
-             needs the last 10 body velocities of each LiDAR frame; the recording has {}. \
-             --assume-still takes the robot as standing still",
-            args.bag.display(),
-            topics.odometry,
-            channel_list(&rec)?
-        );
-    };
+    let name = args.bag.display().to_string();
+    let rec = Recording::open(&args.bag).with_context(|| format!("cannot open {name}"))?;
+    let PlanInput { recording: rec, topics, resolved, odometry } =
+        PlanInput::open(rec, profile.topic_map(), args.assume_still, &name)?;
     println!(
         "{} ({}): LiDAR {}, odometry {odometry}, camera {}, GPS {}",
         args.bag.display(),
@@ -107,34 +83,18 @@ pub fn run(args: &PlanArgs) -> Result<()> {
     let goal = match (args.goal, args.goal_gps) {
         (Some((x, y)), _) => Goal::Odom(Point2::new(x, y)),
         (None, Some((lat, lon))) => Goal::Gps(GeoFix::new(lat, lon, 0.0).context("--goal-gps")?),
-        (None, None) => {
-            let fixes = rec.read_topic::<NavSatFix>(vltgs_io::sim::GOAL_FIX_TOPIC).unwrap_or_default();
-            match fixes.first().map(|(_, m)| m.to_geo_fix()).transpose()?.flatten() {
-                Some(fix) => Goal::Gps(fix),
-                None => bail!("no --goal or --goal-gps, and the recording has no {}", vltgs_io::sim::GOAL_FIX_TOPIC),
-            }
-        }
+        (None, None) => match recorded_goal(&rec)? {
+            Some(fix) => Goal::Gps(fix),
+            None => bail!("no --goal or --goal-gps, and the recording has no {}", vltgs_io::sim::GOAL_FIX_TOPIC),
+        },
     };
-    let replay = ReplayRobot::from_recording(&rec, &topics, &args.bag.display().to_string())?.with_linger(0.5);
+    let replay = ReplayRobot::from_recording(&rec, &topics, &name)?.with_linger(0.5);
     let frames = replay.frames().len();
     let generator =
         profile.apply_lidar(Generator::embedded().context("cannot load the embedded trajectory generator")?)?;
     println!("{}", profile.lidar.describe(generator.range_image_config()));
     let generator = Arc::new(generator);
-    // the loop logs a frame it cannot use and goes on: a LiDAR the network's range image cannot
-    // take (e.g. 32 rings for its 16 rows) would end in no decision at all, so check one first
-    if let Some(first) = replay.frames().first() {
-        let scans: Vec<_> = first.scans.iter().map(|s| s.as_ref().clone()).collect();
-        RangeImage::from_scans(&scans, generator.range_image_config()).with_context(|| {
-            format!(
-                "{}: the LiDAR frame at {:.3} s does not fit the generator's range image (profile LiDAR {}; \
-                 another sensor than a VLP-16 must be named in the profile's [lidar] model)",
-                args.bag.display(),
-                first.stamp_s,
-                profile.lidar.model.name()
-            )
-        })?;
-    }
+    check_lidar_fits(&replay, generator.range_image_config(), profile.lidar.model.name(), &name)?;
     let span = replay.frames().last().map_or(0.0, |f| f.stamp_s);
     std::fs::create_dir_all(&args.out).with_context(|| format!("cannot create {}", args.out.display()))?;
     let log_path = args.out.join("decisions.mcap");
