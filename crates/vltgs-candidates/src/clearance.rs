@@ -183,7 +183,7 @@ fn push_off(points: &[Point2], distance: &impl Fn(Point2) -> f64, c: &ClearanceC
         for i in 0..n {
             let p = points[i] + shift[i];
             let d = distance(p);
-            if !(d < c.target_m) {
+            if d.is_nan() || d >= c.target_m {
                 continue;
             }
             let g = gradient(p, distance, c.probe_m);

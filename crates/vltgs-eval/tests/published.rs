@@ -84,3 +84,12 @@ fn the_published_heuristic_and_oracle_tables_rerun_to_the_same_numbers() {
     check("bench-nav-heuristic", SelectorKind::Heuristic);
     check("bench-nav-oracle", SelectorKind::Oracle);
 }
+
+#[test]
+fn the_published_tables_with_the_lidar_clearance_step_rerun_to_the_same_numbers() {
+    for run in ["bench-nav-heuristic-clearance", "bench-nav-oracle-clearance"] {
+        assert_eq!(published(run)["lidar_clearance"], true, "{run} was run with --clearance");
+    }
+    check("bench-nav-heuristic-clearance", SelectorKind::Heuristic);
+    check("bench-nav-oracle-clearance", SelectorKind::Oracle);
+}

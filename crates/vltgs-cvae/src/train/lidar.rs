@@ -35,7 +35,7 @@ pub fn frame_obstacles(samples: &[TrainingSample]) -> Result<Vec<Vec<Point2>>, C
     for (i, s) in samples.iter().enumerate() {
         scenes.entry(s.source.seed).or_default().push(i);
     }
-    let per_scene: Vec<Result<Vec<(usize, Vec<Point2>)>, CvaeError>> =
+    let per_scene: Vec<Result<SceneObstacles, CvaeError>> =
         scenes.into_par_iter().map(|(seed, frames)| scene_obstacles(seed, &frames, samples)).collect();
     let mut out = vec![Vec::new(); samples.len()];
     for scene in per_scene {
@@ -46,11 +46,10 @@ pub fn frame_obstacles(samples: &[TrainingSample]) -> Result<Vec<Vec<Point2>>, C
     Ok(out)
 }
 
-fn scene_obstacles(
-    seed: u64,
-    frames: &[usize],
-    samples: &[TrainingSample],
-) -> Result<Vec<(usize, Vec<Point2>)>, CvaeError> {
+/// `(frame index, obstacle points)` of one scene's frames.
+type SceneObstacles = Vec<(usize, Vec<Point2>)>;
+
+fn scene_obstacles(seed: u64, frames: &[usize], samples: &[TrainingSample]) -> Result<SceneObstacles, CvaeError> {
     let mut tried = Vec::new();
     for spec in [DatasetSpec::default(), DatasetSpec::open_scenes()] {
         let (world, _) = scene_world(seed, &spec)?;
