@@ -65,6 +65,12 @@
 //! order, newest generation first. Every kept pair is more than `d_t` apart and, without a cap,
 //! every dropped path is within `d_t` of a kept one that ends at least as close to the goal.
 //!
+//! # Keeping clear of what the LiDAR shows
+//! [`keep_clear`] pushes a generation's waypoints off obstacles along a distance field the caller
+//! gives (e.g. `vltgs_dwa::ObstacleField::interpolated_distance_at` on the newest scan) and cuts
+//! a path where it still comes within the robot's half width of one. It is measured in
+//! docs/TRAINING.md ("The LiDAR clearance step") and off by default in the live loop.
+//!
 //! # Cost
 //! A bounding-box lower bound of the Hausdorff distance settles most distinct pairs in O(1); the
 //! rest go to `vltgs_metrics::hausdorff_exceeds` (early exit). The paper case (2 × 5 paths of 16

@@ -97,6 +97,14 @@ pub struct LidarFilter {
     pub mount_roll_pitch: [f64; 2],
 }
 
+impl LidarFilter {
+    /// This filter for a sensor at `robot_from_lidar` in the plane, `height_m` above the
+    /// ground, tilted by `roll_pitch` (see [`LidarFilter::mount_roll_pitch`]).
+    pub fn mounted(self, robot_from_lidar: Pose2, height_m: f64, roll_pitch: [f64; 2]) -> Self {
+        LidarFilter { robot_from_lidar, lidar_height: height_m, mount_roll_pitch: roll_pitch, ..self }
+    }
+}
+
 /// Weights of the built-in critics (dimensionless; each critic's cost is about 0..1, see
 /// [`crate::critics`]). A weight of 0 keeps the critic's breakdown but not its influence.
 #[derive(Debug, Clone, Copy, PartialEq)]

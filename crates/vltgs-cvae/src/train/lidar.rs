@@ -99,11 +99,8 @@ fn frame_points(
     }
     let lidar = &frame.lidar;
     let config = DwaConfig::husky();
-    let mut filter = config.lidar;
-    filter.robot_from_lidar = lidar.base_from_lidar();
-    filter.lidar_height = lidar.base_from_lidar_xyz[2];
     let [pitch, roll] = lidar.base_from_lidar_pitch_roll;
-    filter.mount_roll_pitch = [roll, pitch];
+    let filter = config.lidar.mounted(lidar.base_from_lidar(), lidar.base_from_lidar_xyz[2], [roll, pitch]);
     let mut field = obstacle_field()?;
     if let Some(scan) = frame.scans.last() {
         field.rebuild_from_cloud(&scan.cloud, &filter, &config.footprint);

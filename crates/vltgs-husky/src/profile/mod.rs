@@ -342,9 +342,8 @@ impl Profile {
         c.safety_margin = d.safety_margin;
         c.horizon = d.horizon_s;
         c.control_period = 1.0 / d.rate_hz;
-        c.lidar.robot_from_lidar = self.base_from_lidar();
-        c.lidar.lidar_height = self.lidar.xyz[2];
-        c.lidar.mount_roll_pitch = [self.lidar.roll_deg.to_radians(), self.lidar.pitch_deg.to_radians()];
+        let roll_pitch = [self.lidar.roll_deg.to_radians(), self.lidar.pitch_deg.to_radians()];
+        c.lidar = c.lidar.mounted(self.base_from_lidar(), self.lidar.xyz[2], roll_pitch);
         c
     }
 
