@@ -139,16 +139,16 @@ pub fn keep_clear(
     for (index, path) in paths.iter().enumerate() {
         let (pushed, moved) = push_off(path.points(), &distance, config);
         out.moved += usize::from(moved);
-        let clear = clear_length(&pushed, &distance, config);
-        let total = polyline_length(&pushed);
-        let result = if clear >= total {
+        let pushed =
+            Path2::new(pushed).map_err(|_| CandidateError::NonFinite { what: "cleared waypoint", value: f64::NAN })?;
+        let clear = clear_length(pushed.points(), &distance, config);
+        let total = pushed.with_start(Point2::origin()).length();
+        let path = if clear >= total {
             pushed
         } else {
             out.cut += 1;
             cut(&pushed, clear, path.len())
         };
-        let path =
-            Path2::new(result).map_err(|_| CandidateError::NonFinite { what: "cleared waypoint", value: f64::NAN })?;
         if clear < total && clear < config.min_length_m {
             short.push((index, path));
         } else {
@@ -226,16 +226,6 @@ fn gradient(p: Point2, distance: &impl Fn(Point2) -> f64, h: f64) -> Vector2 {
     Vector2::new(dx, dy) / (2.0 * h)
 }
 
-fn polyline_length(points: &[Point2]) -> f64 {
-    let mut from = Point2::origin();
-    let mut total = 0.0;
-    for &p in points {
-        total += (p - from).norm();
-        from = p;
-    }
-    total
-}
-
 /// Arc length from the origin to the first probe nearer than `contact_m` (the probe before
 /// it), or the whole length when there is none.
 fn clear_length(points: &[Point2], distance: &impl Fn(Point2) -> f64, c: &ClearanceConfig) -> f64 {
@@ -257,23 +247,14 @@ fn clear_length(points: &[Point2], distance: &impl Fn(Point2) -> f64, c: &Cleara
     f64::INFINITY
 }
 
-/// The first `length` metres of the polyline from the origin, as `n` evenly spaced waypoints
-/// (origin excluded).
-fn cut(points: &[Point2], length: f64, n: usize) -> Vec<Point2> {
-    let mut all = vec![Point2::origin()];
-    all.extend_from_slice(points);
-    let at = |s: f64| {
-        let mut acc = 0.0;
-        for w in all.windows(2) {
-            let l = (w[1] - w[0]).norm();
-            if acc + l >= s && l > 0.0 {
-                return w[0] + (w[1] - w[0]) * ((s - acc) / l).clamp(0.0, 1.0);
-            }
-            acc += l;
-        }
-        *all.last().expect("origin")
-    };
-    (1..=n).map(|k| at(length * k as f64 / n as f64)).collect()
+/// The first `length` metres of the path from the robot's origin, as `n` evenly spaced
+/// waypoints (origin excluded).
+fn cut(path: &Path2, length: f64, n: usize) -> Path2 {
+    // Cannot fail: the path starts at the origin (non-empty), `length` is a finite arc length
+    // below the path's and `n + 1 >= 2`.
+    let prefix = vltgs_metrics::truncate(&path.with_start(Point2::origin()), length).expect("finite length");
+    let even = vltgs_metrics::resample(&prefix, n + 1).expect("at least two points");
+    Path2::new(even.points()[1..].to_vec()).expect("resampled points are finite")
 }
 
 #[cfg(test)]

@@ -92,10 +92,13 @@ fn frame_points(
     let frame = world.frame(sample.source.world_from_base, &sample.velocities, 0.0, &opts).map_err(sim)?;
     let clouds: Vec<_> = frame.scans.iter().map(|s| s.cloud.clone()).collect();
     let image = RangeImage::from_scans(&clouds, &RangeImageConfig::vlp16())?;
+    if image.data().len() != sample.image.data().len() {
+        return Ok(Err(1.0));
+    }
     let differ = image.data().iter().zip(sample.image.data()).filter(|(a, b)| (*a - *b).abs() > 0.02).count();
     let share = differ as f64 / image.data().len().max(1) as f64;
-    if image.data().len() != sample.image.data().len() || share > 0.01 {
-        return Ok(Err(if image.data().len() != sample.image.data().len() { 1.0 } else { share }));
+    if share > 0.01 {
+        return Ok(Err(share));
     }
     let lidar = &frame.lidar;
     let config = DwaConfig::husky();

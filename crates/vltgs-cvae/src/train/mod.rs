@@ -32,6 +32,7 @@ mod eval;
 mod field;
 mod lidar;
 mod loss;
+mod report;
 mod run;
 mod sample;
 mod trainer;
@@ -46,8 +47,7 @@ pub use loss::{
     DIVERSITY_SCALE_M, LossWeights, Matching, TRAVERSABILITY_FAR_M, TRAVERSABILITY_KNEE_M, WaypointTerms,
     average_hausdorff, match_paths, traversability_penalty, waypoint_losses, waypoint_losses_with,
 };
-pub use run::{
-    EvalRow, LOSS_COLUMNS, LossHistory, RunFiles, StepProgress, TrainOverrides, eval_markdown, evaluate_with_baselines,
-};
+pub use report::{EvalRow, eval_markdown, evaluate_with_baselines};
+pub use run::{LOSS_COLUMNS, LossHistory, RunFiles, StepProgress, TrainOverrides};
 pub use sample::{SHARD_MAGIC, SampleSource, TrainingSample, decode_shard, encode_shard};
 pub use trainer::{Checkpoint, LossReport, TrainConfig, TrainState, Trainer};
