@@ -8,7 +8,6 @@ use std::path::Path;
 use std::time::Duration;
 
 use serde::{Deserialize, Serialize};
-use vltgs_candidates::{BufferConfig, ClearanceConfig, DedupConfig, ShortlistConfig};
 use vltgs_core::Pose2;
 use vltgs_dwa::{DwaConfig, Footprint};
 use vltgs_io::TopicMap;
@@ -16,10 +15,12 @@ use vltgs_overlay::{CameraModel, Intrinsics, PlumbBob, camera_from_mount};
 
 use crate::HuskyError;
 
+mod candidates;
 mod lidar;
 mod provider;
 mod validate;
 
+pub use candidates::CandidateProfile;
 pub use lidar::{LidarModel, LidarProfile};
 pub use provider::SelectorProvider;
 
@@ -130,34 +131,6 @@ pub struct SelectorProfile {
     pub max_answer_age_s: f64,
 }
 
-/// Algorithm 1's pooling and de-duplication.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct CandidateProfile {
-    /// Generations pooled (the paper's t).
-    pub generations: usize,
-    /// Generations older than this are dropped, seconds.
-    pub max_age_s: f64,
-    /// Hausdorff de-duplication threshold (the paper's d_t), metres.
-    pub dedup_threshold_m: f64,
-    /// At most this many numbered candidates are drawn (0: no cap).
-    pub max_count: usize,
-    /// A generation enters the pool when a selection cycle starts (Algorithm 1: `0`), and also
-    /// whenever this long has passed since the last one, seconds (for a slow selector whose
-    /// cycles are far apart).
-    pub pool_period_s: f64,
-    /// Keep each generation off the obstacles of the newest LiDAR scan
-    /// ([`vltgs_candidates::keep_clear`] on the DWA's obstacle rule) before it is pooled. Off
-    /// by default: it halves the obstacle contact of single frames but made the closed loop
-    /// worse (docs/TRAINING.md, "The LiDAR clearance step").
-    pub lidar_clearance: bool,
-    /// The clearance step pushes waypoints nearer than this to an obstacle away, metres.
-    pub clearance_target_m: f64,
-    /// The clearance step cuts a path where it still comes nearer than this, metres (the
-    /// Husky's half width).
-    pub clearance_contact_m: f64,
-}
-
 /// The loop's watchdogs: the age each input may reach before the robot brakes (odometry,
 /// LiDAR, GPS) or the selector is no longer asked (camera), and how long a fault may last
 /// before the run ends. Ages are measured from the arrival of the newest *valid* message.
@@ -266,22 +239,6 @@ impl Default for SelectorProfile {
     }
 }
 
-impl Default for CandidateProfile {
-    fn default() -> Self {
-        let b = BufferConfig::default();
-        CandidateProfile {
-            generations: b.generations,
-            max_age_s: b.max_age_s,
-            dedup_threshold_m: vltgs_candidates::DEFAULT_DEDUP_THRESHOLD_M,
-            max_count: ShortlistConfig::default().max_count.unwrap_or(0),
-            pool_period_s: 0.0,
-            lidar_clearance: false,
-            clearance_target_m: ClearanceConfig::default().target_m,
-            clearance_contact_m: ClearanceConfig::default().contact_m,
-        }
-    }
-}
-
 impl Profile {
     /// A Clearpath Husky A200 with a Velodyne VLP-16 on top and a RealSense D435i at the front,
     /// as vltgs-sim models it; DWA limits of [`DwaConfig::husky`] at 20 Hz; the Husky topics of
@@ -347,17 +304,6 @@ impl Profile {
         c
     }
 
-    /// The LiDAR clearance step of each generation, `None` when `candidates.lidar_clearance`
-    /// is off.
-    pub fn clearance_config(&self) -> Option<ClearanceConfig> {
-        let k = &self.candidates;
-        k.lidar_clearance.then(|| ClearanceConfig {
-            target_m: k.clearance_target_m,
-            contact_m: k.clearance_contact_m,
-            ..ClearanceConfig::default()
-        })
-    }
-
     /// `base_from_lidar` in the plane.
     pub fn base_from_lidar(&self) -> Pose2 {
         Pose2::new(self.lidar.xyz[0], self.lidar.xyz[1], self.lidar.yaw_deg.to_radians())
@@ -386,23 +332,6 @@ impl Profile {
             odometry: t.odometry.clone(),
             gps: t.gps.clone(),
             command: t.command.clone(),
-        }
-    }
-
-    /// Pooling configuration.
-    pub fn buffer_config(&self) -> BufferConfig {
-        BufferConfig {
-            generations: self.candidates.generations,
-            max_age_s: self.candidates.max_age_s,
-            ..BufferConfig::default()
-        }
-    }
-
-    /// Dedup / order / numbering configuration.
-    pub fn shortlist_config(&self) -> ShortlistConfig {
-        ShortlistConfig {
-            dedup: DedupConfig::with_threshold(self.candidates.dedup_threshold_m),
-            max_count: (self.candidates.max_count > 0).then_some(self.candidates.max_count),
         }
     }
 }
