@@ -59,7 +59,7 @@ fn main() -> Result<()> {
             .collect();
         // The camera shows only the candidates in view, numbered 0.. without gaps (as the
         // selector sees them); the map names each candidate with the number it got there.
-        let renderer = OverlayRenderer::new(vltgs::eval::camera_model(&frame.camera)?);
+        let renderer = OverlayRenderer::new(frame.camera.model);
         let drawn = renderer.render_in_view(&frame.image, &candidates, None)?;
         layers.extend(candidates.iter().enumerate().map(|(i, p)| {
             let label = match drawn.shown.iter().position(|&k| k == i) {

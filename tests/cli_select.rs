@@ -320,7 +320,7 @@ fn the_numbers_drawn_are_the_ids_select_offers() {
         path(&[(-2.0, -0.5), (-6.0, -1.0)]),
         path(&[(2.0, -0.5), (6.0, -2.0)]),
     ];
-    let renderer = OverlayRenderer::new(CameraModel::realsense_d435i_on_husky())
+    let renderer = OverlayRenderer::new(CameraModel::d435i_on_husky())
         .with_projection(GroundProjection { include_origin: false, ..GroundProjection::default() })
         .unwrap();
     let frame = image::RgbImage::from_pixel(1280, 720, image::Rgb([100, 100, 100]));

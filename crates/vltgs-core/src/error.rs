@@ -34,6 +34,14 @@ pub enum CoreError {
         /// Length of the buffer given.
         got: usize,
     },
+    /// A `CameraInfo` distortion model the camera model does not implement.
+    #[error("distortion model {model:?} with {coefficients} coefficients is not supported (plumb_bob with 5, or none)")]
+    UnsupportedDistortion {
+        /// The `distortion_model` string.
+        model: String,
+        /// Number of coefficients in `D`.
+        coefficients: usize,
+    },
     /// A class table named the same class id twice.
     #[error("class id {0} appears twice in the class table")]
     DuplicateClass(u8),

@@ -21,6 +21,7 @@
 //! coordinates expressed in `source` into `target`; waypoints exclude the robot's own origin
 //! unless a function says otherwise. Nothing here does I/O.
 
+pub mod camera;
 mod cloud;
 mod distance;
 mod error;
@@ -33,6 +34,7 @@ mod twist;
 
 #[cfg(feature = "draw")]
 pub mod draw;
+pub use camera::{CameraInfo, CameraModel, Intrinsics, PlumbBob};
 pub use cloud::{LidarPoint, PointCloud};
 pub use distance::{DistanceTransform, squared_distance_transform};
 pub use error::CoreError;

@@ -63,7 +63,7 @@ impl ConvoiCells {
     /// The marks the LiDAR shows obstacle-free, nearest ring first.
     pub fn marks(&self, obs: &Observation<'_>, rng: &mut ChaCha8Rng) -> Result<Vec<Point2>, EvalError> {
         let field = lidar_obstacles(obs)?;
-        let half = 0.5 * obs.camera.intrinsics.hfov() * 0.85;
+        let half = 0.5 * obs.camera.model.intrinsics().hfov() * 0.85;
         let n = self.per_ring.max(1);
         let spacing = if n > 1 { 2.0 * half / (n - 1) as f64 } else { 0.0 };
         let mut marks = Vec::new();

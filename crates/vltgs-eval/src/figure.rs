@@ -4,12 +4,12 @@
 use image::{Rgb, RgbImage};
 use vltgs_core::draw::{Stroke, polyline};
 use vltgs_core::{GridMap, Path2, Point2, Pose2};
-use vltgs_overlay::GroundProjection;
+use vltgs_overlay::{GroundProjection, OverlayCamera};
 use vltgs_sim::{MapLayer, render_map_layers};
 
 use crate::EvalError;
 use crate::bench::FigureData;
-use crate::select::{annotated_image, camera_model};
+use crate::select::annotated_image;
 
 /// The colour of a method in figures (the paper's: MTG green, PIVOT cyan, CoNVOI purple, VL-TGS
 /// red; the human path yellow).
@@ -72,7 +72,7 @@ pub fn render_figure(data: &FigureData) -> Result<RgbImage, EvalError> {
     }
     let top = render_map_layers(&crop_ahead(&f.semantic_map), &layers, Some(f.goal), 2);
 
-    let camera = camera_model(&f.camera)?;
+    let camera = f.camera.model;
     let mut cam = f.image.clone();
     let projection = GroundProjection::default();
     for &(i, name, path) in &chosen {

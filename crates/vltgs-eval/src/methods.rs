@@ -234,7 +234,7 @@ impl Default for RandomStraight {
 impl RandomStraight {
     fn half_fov(obs: &Observation<'_>) -> f64 {
         // a little inside the image edge, so that every line is visible to a VLM
-        0.5 * obs.camera.intrinsics.hfov() * 0.9
+        0.5 * obs.camera.model.intrinsics().hfov() * 0.9
     }
 
     fn line(&self, range: f64, bearing: f64) -> Result<Path2, EvalError> {

@@ -6,9 +6,7 @@ use std::time::Duration;
 use image::RgbImage;
 use serde::{Deserialize, Serialize};
 use vltgs_core::{GridMap, Path2, Point2};
-use vltgs_overlay::{
-    CameraModel, GroundProjection, Intrinsics, OverlayRenderer, PlumbBob, camera_from_mount, encode_jpeg,
-};
+use vltgs_overlay::{GroundProjection, OverlayRenderer, encode_jpeg};
 use vltgs_vlm::{Candidate, Heuristic, ImageData, PromptTemplate, SelectionQuery, Selector};
 
 use crate::methods::{CandidateSet, goal_distance, join_marks};
@@ -94,14 +92,6 @@ impl std::fmt::Debug for VlmSetup {
     }
 }
 
-/// The overlay camera for a simulator camera (pinhole, no distortion, same mount).
-pub fn camera_model(camera: &vltgs_sim::Camera) -> Result<CameraModel, EvalError> {
-    let k = &camera.intrinsics;
-    let intrinsics = Intrinsics { fx: k.fx, fy: k.fy, cx: k.cx, cy: k.cy, width: k.width, height: k.height };
-    let [x, y, z] = camera.base_from_camera_xyz;
-    Ok(CameraModel::new(intrinsics, PlumbBob::NONE, camera_from_mount(x, y, z, 0.0, camera.pitch_down, camera.yaw))?)
-}
-
 /// The candidates of `set` that the selector is offered, as indices into the set, in the order
 /// they are numbered for it: with `in_view`, the live loop's rule (only line candidates with a
 /// part in the camera's view, numbered `0..m` without gaps, as
@@ -111,7 +101,7 @@ pub fn offered(obs: &Observation<'_>, set: &CandidateSet, in_view: bool) -> Resu
     if !in_view || !set.marks.is_empty() || set.is_empty() {
         return Ok((0..set.len()).collect());
     }
-    let drawn = OverlayRenderer::new(camera_model(obs.camera)?).render(obs.image, &set.paths, None)?;
+    let drawn = OverlayRenderer::new(obs.camera.model).render(obs.image, &set.paths, None)?;
     let shown: Vec<usize> = drawn.labels.iter().filter(|l| l.center.is_some()).map(|l| l.candidate).collect();
     Ok(if shown.is_empty() { (0..set.len()).collect() } else { shown })
 }
@@ -125,7 +115,7 @@ pub fn annotated_image(
     offered: &[usize],
     selected: Option<usize>,
 ) -> Result<RgbImage, EvalError> {
-    let renderer = OverlayRenderer::new(camera_model(obs.camera)?);
+    let renderer = OverlayRenderer::new(obs.camera.model);
     if set.marks.is_empty() {
         let subset: Vec<Path2> = offered.iter().map(|&k| set.paths[k].clone()).collect();
         let selected = selected.and_then(|s| offered.iter().position(|&k| k == s));
@@ -265,16 +255,5 @@ mod tests {
         assert_eq!(mark_ids("{\"trajectory\": [7, 2, 2]}", 5), vec![2]);
         assert!(mark_ids("no idea", 5).is_empty());
         assert!(mark_ids("trajectory ] [", 5).is_empty());
-    }
-
-    #[test]
-    fn the_overlay_camera_projects_like_the_simulator() {
-        let cam = vltgs_sim::Camera::default();
-        let model = camera_model(&cam).unwrap();
-        for p in [[3.0, 0.0, 0.0], [6.0, 1.5, 0.0], [10.0, -2.0, 0.3]] {
-            let a = cam.project_base(p).unwrap();
-            let b = model.project(&nalgebra::Point3::new(p[0], p[1], p[2])).unwrap();
-            assert!((a[0] - b.x).abs() < 1.0 && (a[1] - b.y).abs() < 1.0, "{a:?} {b:?}");
-        }
     }
 }

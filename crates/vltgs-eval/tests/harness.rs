@@ -143,7 +143,7 @@ fn generators_propose_what_their_docs_say() {
     let obs = frame.observation();
     let truth = GroundTruth { semantic_map: &frame.frame.semantic_map, reference_path: &frame.frame.reference_path };
     let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(1);
-    let half = 0.5 * frame.frame.camera.intrinsics.hfov();
+    let half = 0.5 * frame.frame.camera.model.intrinsics().hfov();
 
     let pivot = RandomStraight { rounds: 3, ..RandomStraight::default() };
     let set = pivot.propose(&obs, &CvaeOutputs::default(), &mut rng).unwrap();

@@ -85,7 +85,7 @@ impl Extrinsics {
             nalgebra::Vector3::new(l.xyz[0], l.xyz[1], l.xyz[2]),
             nalgebra::Vector3::z() * l.yaw_deg.to_radians(),
         );
-        let base_from_camera = profile.camera_model()?.camera_from_robot().inverse();
+        let base_from_camera = *profile.camera_model()?.robot_from_camera();
         let source = MountSource::Profile { reason: reason.to_string() };
         Ok(Extrinsics {
             lidar: Mount { frame: LIDAR_FRAME.into(), base_from_sensor: base_from_lidar, source: source.clone() },

@@ -42,7 +42,7 @@ pub fn crop_scan(cloud: &PointCloud) -> PointCloud {
     PointCloud::new(cloud.points().iter().filter(|p| keep(p)).copied().collect())
 }
 
-/// Simulates the start frame of `kind` with `seed` (default world, 640x480 camera).
+/// Simulates the start frame of `kind` with `seed` (default world, its 640x360 camera).
 pub fn simulate_scene(kind: ScenarioKind, seed: u64) -> Result<Frame, HuskyError> {
     let world = vltgs_sim::generate(kind, seed, &WorldConfig::default())?;
     Ok(world.frame(world.start_pose(), &world.approach_velocities(), 0.0, &FrameOptions::default())?)

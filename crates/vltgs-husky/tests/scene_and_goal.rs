@@ -31,7 +31,7 @@ fn a_written_scene_reads_back_with_its_ground_truth() {
     let f = scene.replay.sense(0.0).unwrap().frame.expect("one frame");
     assert_eq!(f.scans.len(), 3);
     assert_eq!(f.velocities.len(), 10);
-    assert_eq!(f.image.as_ref().unwrap().dimensions(), (640, 480));
+    assert_eq!(f.image.as_ref().unwrap().dimensions(), (640, 360));
     // Cropped: the front 200° and everything near the sensor are all there.
     let full = &frame.scans[2].cloud;
     assert_eq!(f.scans[2].len(), crop_scan(full).len());

@@ -11,7 +11,7 @@
 
 use std::io::{Seek, Write};
 
-use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 use vltgs_sim::{Camera, Frame, ODOMETRY_HZ, Vlp16};
 
 use crate::convert::Compression;
@@ -43,13 +43,10 @@ pub fn base_from_lidar(lidar: &Vlp16) -> Isometry3<f64> {
     )
 }
 
-/// `base_from_camera` of a simulated camera: its optical frame (x right, y down, z forward).
+/// `base_from_camera` of a simulated camera: its optical frame (x right, y down, z forward), the
+/// camera model's `robot_from_camera`.
 pub fn base_from_camera(camera: &Camera) -> Isometry3<f64> {
-    let [x, y, z] = camera.base_from_camera_xyz;
-    let [cx, cy, cz] = camera.base_from_optical();
-    let m = Matrix3::new(cx[0], cy[0], cz[0], cx[1], cy[1], cz[1], cx[2], cy[2], cz[2]);
-    let r = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(m));
-    Isometry3::from_parts(Translation3::new(x, y, z), r)
+    *camera.model.robot_from_camera()
 }
 
 /// Writes one frame: its scans, odometry history (poses and velocities at [`ODOMETRY_HZ`])
@@ -87,13 +84,14 @@ pub fn write_frame<W: Write + Seek>(w: &mut RecordingWriter<W>, frame: &Frame, t
     }
     if has_image {
         let header = Header::new(t_now, CAMERA_FRAME);
-        let pin = frame.camera.intrinsics;
+        let pin = *frame.camera.model.intrinsics();
+        let d = frame.camera.model.distortion();
         let info = CameraInfo {
             header: header.clone(),
             height: pin.height,
             width: pin.width,
             distortion_model: "plumb_bob".into(),
-            d: vec![0.0; 5],
+            d: vec![d.k1, d.k2, d.p1, d.p2, d.k3],
             k: [pin.fx, 0.0, pin.cx, 0.0, pin.fy, pin.cy, 0.0, 0.0, 1.0],
             r: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
             p: [pin.fx, 0.0, pin.cx, 0.0, 0.0, pin.fy, pin.cy, 0.0, 0.0, 0.0, 1.0, 0.0],

@@ -30,7 +30,8 @@ fn crosswalk_scene_round_trips_through_mcap() {
     // the camera's optical axis (z) looks forward and down by the mount's pitch
     let base_from_camera = tf.lookup("base_link", "camera_color_optical_frame", At::Latest).unwrap();
     let axis = base_from_camera.rotation * Vector3::z();
-    assert!((axis.z + frame.camera.pitch_down.sin()).abs() < 1e-12, "{axis}");
+    assert!((axis - frame.camera.model.robot_from_camera().rotation * Vector3::z()).norm() < 1e-12, "{axis}");
+    assert!(axis.z < -0.1 && axis.x > 0.9, "{axis}");
     // odom → base_link at the frame's stamp is the frame's pose
     let odom = tf.lookup("odom", "base_link", At::Time(vltgs_io::sim::sim_stamp_ns(frame.stamp))).unwrap();
     assert!((odom.translation.vector.x - frame.world_from_base.x).abs() < 1e-9);
@@ -50,7 +51,7 @@ fn crosswalk_scene_round_trips_through_mcap() {
     assert_eq!(fix, frame.robot_fix);
 
     let info = &rec.read_topic::<CameraInfo>(CAMERA_INFO_TOPIC).unwrap()[0].1;
-    assert_eq!(info.intrinsics().0, frame.camera.intrinsics.fx);
+    assert_eq!(info.intrinsics().0, frame.camera.model.intrinsics().fx);
     let goal = rec.read_topic::<NavSatFix>(GOAL_FIX_TOPIC).unwrap()[0].1.to_geo_fix().unwrap().unwrap();
     assert_eq!(goal, frame.goal_fix);
     let path = rec.read_topic::<Path>(REFERENCE_PATH_TOPIC).unwrap()[0].1.to_path2().unwrap();
@@ -119,5 +120,8 @@ fn check_tf_independently(bytes: &[u8], frame: &vltgs_sim::Frame) {
     assert_eq!(mounts[0].2, frame.lidar.base_from_lidar_xyz.to_vec());
     assert_eq!(mounts[1].0, "base_link");
     assert_eq!(mounts[1].1, "camera_color_optical_frame");
-    assert_eq!(mounts[1].2, frame.camera.base_from_camera_xyz.to_vec());
+    assert_eq!(
+        mounts[1].2,
+        frame.camera.model.robot_from_camera().translation.vector.iter().copied().collect::<Vec<_>>()
+    );
 }

@@ -9,15 +9,15 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use vltgs_overlay::{
-    CameraModel, Chroma, GroundProjection, OverlayRenderer, OverlayStyle, draw_overlay, encode_jpeg, encode_jpeg_with,
-    encode_png, resize_to_width, synthetic_frame,
+    CameraModel, Chroma, GroundProjection, OverlayCamera, OverlayRenderer, OverlayStyle, draw_overlay, encode_jpeg,
+    encode_jpeg_with, encode_png, resize_to_width, synthetic_frame,
 };
 
 fn bench(c: &mut Criterion) {
-    let camera = CameraModel::realsense_d435i_on_husky();
+    let camera = CameraModel::d435i_on_husky();
     let frame = synthetic_frame(&camera, 0.0);
     let candidates = common::fan(10, 10.0, 0.15);
-    let renderer = OverlayRenderer::new(camera.clone());
+    let renderer = OverlayRenderer::new(camera);
     let small_cam = camera.resized(1024, 576).unwrap();
     let small = resize_to_width(&frame, 1024).unwrap();
     let drawn = renderer.render(&frame, &candidates, Some(3)).unwrap().image;

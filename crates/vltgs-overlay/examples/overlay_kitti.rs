@@ -18,7 +18,8 @@ use anyhow::{Context, Result, bail};
 use nalgebra::Isometry3;
 use vltgs_io::kitti::{ObjectCalib, read_velodyne_bin};
 use vltgs_overlay::{
-    CameraModel, GroundProjection, OverlayRenderer, draw_depth_points, encode_jpeg, encode_png, synthetic_frame,
+    CameraModel, GroundProjection, OverlayCamera, OverlayRenderer, draw_depth_points, encode_jpeg, encode_png,
+    synthetic_frame,
 };
 
 fn main() -> Result<()> {
@@ -58,15 +59,14 @@ fn main() -> Result<()> {
         }
         None => {
             println!("drawing on the procedural scene (D435i preset; KITTI absent or --synthetic)");
-            let camera = CameraModel::realsense_d435i_on_husky();
+            let camera = CameraModel::d435i_on_husky();
             (synthetic_frame(&camera, 0.0), camera, 0.0, None)
         }
     };
 
     let candidates = common::fan(10, 12.0, 0.12);
     let selected = Some(6);
-    let renderer =
-        OverlayRenderer::new(camera.clone()).with_projection(GroundProjection { ground_z, ..Default::default() })?;
+    let renderer = OverlayRenderer::new(camera).with_projection(GroundProjection { ground_z, ..Default::default() })?;
     let overlay = renderer.render(&frame, &candidates, selected)?;
     for l in &overlay.labels {
         match l.center {

@@ -17,23 +17,25 @@ pub struct ProjectedPoint {
     pub index: usize,
 }
 
-impl CameraModel {
-    /// Projects LiDAR points (sensor frame, metres) into the image; `robot_from_lidar` places the
-    /// sensor on the robot (identity when the robot frame is the LiDAR's, as for KITTI). Points
-    /// nearer than the near plane or off the image are left out.
-    pub fn project_points(&self, points: &[LidarPoint], robot_from_lidar: &Isometry3<f64>) -> Vec<ProjectedPoint> {
-        let camera_from_lidar = self.camera_from_robot() * robot_from_lidar;
-        let mut out = Vec::with_capacity(points.len() / 4);
-        for (index, p) in points.iter().enumerate() {
-            let c = camera_from_lidar * Point3::new(f64::from(p.x), f64::from(p.y), f64::from(p.z));
-            if let Some(pixel) = self.project_camera_point(&c)
-                && self.contains(&pixel)
-            {
-                out.push(ProjectedPoint { pixel, depth: c.z, index });
-            }
+/// Projects LiDAR points (sensor frame, metres) into the image; `robot_from_lidar` places the
+/// sensor on the robot (identity when the robot frame is the LiDAR's, as for KITTI). Points
+/// nearer than the near plane or off the image are left out.
+pub(crate) fn project_points(
+    cam: &CameraModel,
+    points: &[LidarPoint],
+    robot_from_lidar: &Isometry3<f64>,
+) -> Vec<ProjectedPoint> {
+    let camera_from_lidar = cam.camera_from_robot() * robot_from_lidar;
+    let mut out = Vec::with_capacity(points.len() / 4);
+    for (index, p) in points.iter().enumerate() {
+        let c = camera_from_lidar * Point3::new(f64::from(p.x), f64::from(p.y), f64::from(p.z));
+        if let Some(pixel) = cam.project_camera_point(&c)
+            && cam.contains(&pixel)
+        {
+            out.push(ProjectedPoint { pixel, depth: c.z, index });
         }
-        out
     }
+    out
 }
 
 /// A perceptual rainbow (Google's Turbo, polynomial fit) for `t` in [0, 1]: blue (near) to red (far).
@@ -64,10 +66,11 @@ pub fn draw_depth_points(img: &mut RgbImage, points: &[ProjectedPoint], near: f6
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::OverlayCamera;
 
     #[test]
     fn only_points_in_front_and_on_the_image_are_kept() {
-        let cam = CameraModel::realsense_d435i_on_husky();
+        let cam = CameraModel::d435i_on_husky();
         let pts = [
             LidarPoint::xyz(5.0, 0.0, 0.0),
             LidarPoint::xyz(-5.0, 0.0, 0.0),

@@ -14,15 +14,11 @@ pub enum OverlayError {
         /// The offending value.
         value: f64,
     },
-    /// A `CameraInfo` distortion model this crate does not implement.
-    #[error("distortion model {model:?} with {coefficients} coefficients is not supported (plumb_bob with 5, or none)")]
-    UnsupportedDistortion {
-        /// The `distortion_model` string.
-        model: String,
-        /// Number of coefficients in `D`.
-        coefficients: usize,
-    },
-    /// A projection matrix or rigid transform given to [`crate::CameraModel::from_projection`]
+    /// The camera model (`vltgs_core::camera`) refused a parameter (intrinsics, distortion,
+    /// mount, image size).
+    #[error("camera: {0}")]
+    Camera(#[from] vltgs_core::CoreError),
+    /// A projection matrix or rigid transform given to [`crate::OverlayCamera::from_projection`]
     /// is not what a rectified camera has.
     #[error("{what} {problem}")]
     Projection {

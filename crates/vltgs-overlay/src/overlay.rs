@@ -5,6 +5,7 @@ use nalgebra::Point2;
 use vltgs_core::Path2;
 use vltgs_core::draw::{Anchor, Stroke, disc, ink_size, polyline, ringed_disc, text};
 
+use crate::OverlayCamera;
 use crate::encode::resize_to_width;
 use crate::{CameraModel, GroundProjection, OverlayError, OverlayStyle, ProjectedPath};
 
@@ -242,7 +243,7 @@ impl OverlayRenderer {
         }
         let (w, h) = self.output_size();
         let (mut image, camera) = if (w, h) == (i.width, i.height) {
-            (frame.clone(), self.camera.clone())
+            (frame.clone(), self.camera)
         } else {
             (resize_to_width(frame, w)?, self.camera.resized(w, h)?)
         };
@@ -298,7 +299,7 @@ mod tests {
 
     #[test]
     fn selected_path_is_green_and_candidates_red() {
-        let r = OverlayRenderer::new(CameraModel::realsense_d435i_on_husky());
+        let r = OverlayRenderer::new(CameraModel::d435i_on_husky());
         let frame = RgbImage::from_pixel(1280, 720, image::Rgb([90, 90, 90]));
         let o = r.render(&frame, &fan(), Some(2)).unwrap();
         assert_eq!(o.image.dimensions(), (1024, 576));
@@ -326,7 +327,7 @@ mod tests {
 
     #[test]
     fn invisible_candidates_are_reported_and_bad_input_is_an_error() {
-        let r = OverlayRenderer::new(CameraModel::realsense_d435i_on_husky());
+        let r = OverlayRenderer::new(CameraModel::d435i_on_husky());
         let frame = RgbImage::from_pixel(1280, 720, image::Rgb([90, 90, 90]));
         let behind = Path2::from_xy(&[(-2.0, 0.0), (-6.0, 1.0)]).unwrap();
         let r = r.with_projection(GroundProjection { include_origin: false, ..Default::default() }).unwrap();
@@ -343,7 +344,7 @@ mod tests {
 
     #[test]
     fn only_candidates_in_view_are_drawn_and_numbered_without_gaps() {
-        let r = OverlayRenderer::new(CameraModel::realsense_d435i_on_husky())
+        let r = OverlayRenderer::new(CameraModel::d435i_on_husky())
             .with_projection(GroundProjection { include_origin: false, ..Default::default() })
             .unwrap();
         let frame = RgbImage::from_pixel(1280, 720, image::Rgb([90, 90, 90]));

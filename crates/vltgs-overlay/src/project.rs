@@ -152,101 +152,108 @@ pub(crate) fn clip_to_rect(points: &[Point2<f64>], r: &Rect) -> Vec<Vec<Point2<f
     clip_polyline(points, lerp2, |a, b| clip_segment_rect(a, b, r))
 }
 
-impl CameraModel {
-    /// The image rectangle in pixel coordinates grown by `margin` pixels on every side.
-    pub(crate) fn image_rect(&self, margin: f64) -> Rect {
-        let i = self.intrinsics();
-        Rect {
-            x0: -0.5 - margin,
-            y0: -0.5 - margin,
-            x1: f64::from(i.width) - 0.5 + margin,
-            y1: f64::from(i.height) - 0.5 + margin,
-        }
+/// The image rectangle in pixel coordinates grown by `margin` pixels on every side.
+pub(crate) fn image_rect(cam: &CameraModel, margin: f64) -> Rect {
+    let i = cam.intrinsics();
+    Rect {
+        x0: -0.5 - margin,
+        y0: -0.5 - margin,
+        x1: f64::from(i.width) - 0.5 + margin,
+        y1: f64::from(i.height) - 0.5 + margin,
     }
+}
 
-    /// The box of normalised undistorted coordinates that covers the image grown by `margin`
-    /// pixels, kept inside the distortion's valid radius.
-    fn normalized_rect(&self, margin: f64) -> Rect {
-        let r = self.image_rect(margin);
-        let mut n = Rect { x0: f64::INFINITY, y0: f64::INFINITY, x1: f64::NEG_INFINITY, y1: f64::NEG_INFINITY };
-        let steps = if self.distortion().is_none() { 1 } else { 16 };
-        for k in 0..=steps {
-            let s = k as f64 / steps as f64;
-            let (u, v) = (r.x0 + (r.x1 - r.x0) * s, r.y0 + (r.y1 - r.y0) * s);
-            for uv in [(u, r.y0), (u, r.y1), (r.x0, v), (r.x1, v)] {
-                let Some((x, y)) = self.pixel_to_normalized(&Point2::new(uv.0, uv.1)) else { continue };
-                n.x0 = n.x0.min(x);
-                n.x1 = n.x1.max(x);
-                n.y0 = n.y0.min(y);
-                n.y1 = n.y1.max(y);
-            }
+/// The box of normalised undistorted coordinates that covers the image grown by `margin`
+/// pixels, kept inside the distortion's valid radius.
+fn normalized_rect(cam: &CameraModel, margin: f64) -> Rect {
+    let r = image_rect(cam, margin);
+    let mut n = Rect { x0: f64::INFINITY, y0: f64::INFINITY, x1: f64::NEG_INFINITY, y1: f64::NEG_INFINITY };
+    let steps = if cam.distortion().is_none() { 1 } else { 16 };
+    for k in 0..=steps {
+        let s = k as f64 / steps as f64;
+        let (u, v) = (r.x0 + (r.x1 - r.x0) * s, r.y0 + (r.y1 - r.y0) * s);
+        for uv in [(u, r.y0), (u, r.y1), (r.x0, v), (r.x1, v)] {
+            let Some((x, y)) = cam.pixel_to_normalized(&Point2::new(uv.0, uv.1)) else { continue };
+            n.x0 = n.x0.min(x);
+            n.x1 = n.x1.max(x);
+            n.y0 = n.y0.min(y);
+            n.y1 = n.y1.max(y);
         }
-        // Stay where the distortion polynomial is monotonic (the box's corners inside the radius).
-        let limit = self.valid_radius() * std::f64::consts::FRAC_1_SQRT_2 * 0.999;
-        if !(n.x0 <= n.x1 && n.y0 <= n.y1) {
-            // No border pixel could be undistorted: fall back on the model's valid square.
-            return Rect { x0: -limit, y0: -limit, x1: limit, y1: limit };
-        }
-        Rect { x0: n.x0.max(-limit), y0: n.y0.max(-limit), x1: n.x1.min(limit), y1: n.y1.min(limit) }
     }
+    // Stay where the distortion polynomial is monotonic (the box's corners inside the radius).
+    let limit = cam.valid_radius() * std::f64::consts::FRAC_1_SQRT_2 * 0.999;
+    if !(n.x0 <= n.x1 && n.y0 <= n.y1) {
+        // No border pixel could be undistorted: fall back on the model's valid square.
+        return Rect { x0: -limit, y0: -limit, x1: limit, y1: limit };
+    }
+    Rect { x0: n.x0.max(-limit), y0: n.y0.max(-limit), x1: n.x1.min(limit), y1: n.y1.min(limit) }
+}
 
-    /// Projects a polyline given in the robot frame (metres) into pixel runs clipped to the
-    /// image grown by `margin` pixels. Segments crossing the near plane are cut at it, not
-    /// dropped; points behind the camera never reach the image.
-    pub fn project_polyline(&self, robot_points: &[Point3<f64>], max_step: f64, margin: f64) -> Vec<Vec<Point2<f64>>> {
-        if !(max_step > 0.0) || !margin.is_finite() {
-            return Vec::new();
-        }
-        // Densify in 3-D, in the camera frame; without distortion straight lines stay straight.
-        let dense = !self.distortion().is_none();
-        let mut cam: Vec<Point3<f64>> = Vec::with_capacity(robot_points.len() * 4);
-        for (i, p) in robot_points.iter().enumerate() {
-            let c = self.camera_from_robot() * p;
-            if dense && i > 0 {
-                let prev = *cam.last().expect("pushed on the previous iteration");
-                let n = ((c - prev).norm() / max_step).ceil().min(10_000.0) as usize;
-                for k in 1..n {
-                    cam.push(lerp3(prev, c, k as f64 / n as f64));
-                }
-            }
-            cam.push(c);
-        }
-        let near = self.near();
-        let near_runs = clip_polyline(&cam, lerp3, |a, b| clip_near(a, b, near));
-        let nrect = self.normalized_rect(margin);
-        let prect = self.image_rect(margin);
-        let mut out = Vec::new();
-        for run in near_runs {
-            let normalized: Vec<Point2<f64>> = run.iter().map(|p| Point2::new(p.x / p.z, p.y / p.z)).collect();
-            for nrun in clip_to_rect(&normalized, &nrect) {
-                let pixels: Vec<Point2<f64>> = nrun.iter().filter_map(|n| self.normalized_to_pixel(n.x, n.y)).collect();
-                out.extend(clip_to_rect(&pixels, &prect).into_iter().filter(|r| !r.is_empty()));
-            }
-        }
-        out
+/// Projects a polyline given in the robot frame (metres) into pixel runs clipped to the
+/// image grown by `margin` pixels. Segments crossing the near plane are cut at it, not
+/// dropped; points behind the camera never reach the image.
+pub(crate) fn project_polyline(
+    camera: &CameraModel,
+    robot_points: &[Point3<f64>],
+    max_step: f64,
+    margin: f64,
+) -> Vec<Vec<Point2<f64>>> {
+    if !(max_step > 0.0) || !margin.is_finite() {
+        return Vec::new();
     }
+    // Densify in 3-D, in the camera frame; without distortion straight lines stay straight.
+    let dense = !camera.distortion().is_none();
+    let mut pts: Vec<Point3<f64>> = Vec::with_capacity(robot_points.len() * 4);
+    for (i, p) in robot_points.iter().enumerate() {
+        let c = camera.camera_from_robot() * p;
+        if dense && i > 0 {
+            let prev = *pts.last().expect("pushed on the previous iteration");
+            let n = ((c - prev).norm() / max_step).ceil().min(10_000.0) as usize;
+            for k in 1..n {
+                pts.push(lerp3(prev, c, k as f64 / n as f64));
+            }
+        }
+        pts.push(c);
+    }
+    let near = camera.near();
+    let near_runs = clip_polyline(&pts, lerp3, |a, b| clip_near(a, b, near));
+    let nrect = normalized_rect(camera, margin);
+    let prect = image_rect(camera, margin);
+    let mut out = Vec::new();
+    for run in near_runs {
+        let normalized: Vec<Point2<f64>> = run.iter().map(|p| Point2::new(p.x / p.z, p.y / p.z)).collect();
+        for nrun in clip_to_rect(&normalized, &nrect) {
+            let pixels: Vec<Point2<f64>> = nrun.iter().filter_map(|n| camera.normalized_to_pixel(n.x, n.y)).collect();
+            out.extend(clip_to_rect(&pixels, &prect).into_iter().filter(|r| !r.is_empty()));
+        }
+    }
+    out
+}
 
-    /// Projects a ground path (robot frame, metres) into the image; see [`GroundProjection`].
-    pub fn project_ground_path(&self, path: &Path2, opts: &GroundProjection) -> Result<ProjectedPath, OverlayError> {
-        opts.validate()?;
-        let mut pts: Vec<Point3<f64>> = Vec::with_capacity(path.len() + 1);
-        if opts.include_origin {
-            pts.push(Point3::new(0.0, 0.0, opts.ground_z));
-        }
-        pts.extend(path.points().iter().map(|p| Point3::new(p.x, p.y, opts.ground_z)));
-        let runs = self.project_polyline(&pts, opts.max_step, opts.margin);
-        let exact = self.image_rect(0.0);
-        let label_anchor = match opts.label_at {
-            LabelAt::End => {
-                runs.iter().rev().find_map(|run| clip_to_rect(run, &exact).last().and_then(|r| r.last().copied()))
-            }
-            LabelAt::Middle => {
-                let inside: Vec<Vec<Point2<f64>>> = runs.iter().flat_map(|run| clip_to_rect(run, &exact)).collect();
-                halfway(&inside)
-            }
-        };
-        Ok(ProjectedPath { runs, label_anchor })
+/// Projects a ground path (robot frame, metres) into the image; see [`GroundProjection`].
+pub(crate) fn project_ground_path(
+    cam: &CameraModel,
+    path: &Path2,
+    opts: &GroundProjection,
+) -> Result<ProjectedPath, OverlayError> {
+    opts.validate()?;
+    let mut pts: Vec<Point3<f64>> = Vec::with_capacity(path.len() + 1);
+    if opts.include_origin {
+        pts.push(Point3::new(0.0, 0.0, opts.ground_z));
     }
+    pts.extend(path.points().iter().map(|p| Point3::new(p.x, p.y, opts.ground_z)));
+    let runs = project_polyline(cam, &pts, opts.max_step, opts.margin);
+    let exact = image_rect(cam, 0.0);
+    let label_anchor = match opts.label_at {
+        LabelAt::End => {
+            runs.iter().rev().find_map(|run| clip_to_rect(run, &exact).last().and_then(|r| r.last().copied()))
+        }
+        LabelAt::Middle => {
+            let inside: Vec<Vec<Point2<f64>>> = runs.iter().flat_map(|run| clip_to_rect(run, &exact)).collect();
+            halfway(&inside)
+        }
+    };
+    Ok(ProjectedPath { runs, label_anchor })
 }
 
 /// The point halfway along `runs` (their pixel lengths added up), or the first point of a
@@ -278,9 +285,10 @@ fn clip_near(a: Point3<f64>, b: Point3<f64>, near: f64) -> Option<(f64, f64)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::OverlayCamera;
 
     fn cam() -> CameraModel {
-        CameraModel::realsense_d435i_on_husky()
+        CameraModel::d435i_on_husky()
     }
 
     #[test]
@@ -299,7 +307,7 @@ mod tests {
         // Numbers halfway along: on the line, half its visible pixel length from either end.
         let mid = GroundProjection { label_at: LabelAt::Middle, ..GroundProjection::default() };
         let m = cam().project_ground_path(&path, &mid).unwrap().label_anchor.unwrap();
-        let inside = clip_to_rect(run, &cam().image_rect(0.0));
+        let inside = clip_to_rect(run, &image_rect(&cam(), 0.0));
         let (first, last) = (inside[0][0], *inside[0].last().unwrap());
         assert!(((m - first).norm() - (last - m).norm()).abs() < 1.0, "{m} between {first} and {last}");
         assert!((m.x - end.x).abs() < 1.0, "a straight path ahead stays on the image's centre column");

@@ -25,46 +25,45 @@ fn rotation(what: &'static str, m: &Matrix3<f64>) -> Result<UnitQuaternion<f64>,
     Ok(UnitQuaternion::from_rotation_matrix(&r))
 }
 
-impl CameraModel {
-    /// The camera of a rectified image: `image_from_rect` is its 3x4 projection
-    /// `P = K [I | K⁻¹ p]` (pixels; `p` the stereo baseline term, e.g. KITTI's `P2`), and
-    /// `rect_from_robot` the 4x4 rigid transform from the robot frame into the rectified frame
-    /// (metres; KITTI: `R0_rect · Tr_velo_to_cam`, with the Velodyne frame as the robot frame).
-    /// Rectified images have no distortion. The matrices do not hold the image size, which
-    /// differs per drive (e.g. 1242 x 375 px for KITTI).
-    ///
-    /// A point `X` of the robot frame lands where the homogeneous product
-    /// `image_from_rect · rect_from_robot · X` says.
-    pub fn from_projection(
-        image_from_rect: &Matrix3x4<f64>,
-        rect_from_robot: &Matrix4<f64>,
-        width: u32,
-        height: u32,
-    ) -> Result<Self, OverlayError> {
-        if image_from_rect.iter().chain(rect_from_robot.iter()).any(|v| !v.is_finite()) {
-            return Err(bad("projection", "has a non-finite value"));
-        }
-        let k: Matrix3<f64> = image_from_rect.fixed_view::<3, 3>(0, 0).into_owned();
-        if k[(0, 1)] != 0.0 || k[(1, 0)] != 0.0 || k[(2, 0)] != 0.0 || k[(2, 1)] != 0.0 || k[(2, 2)] != 1.0 {
-            return Err(bad("image_from_rect", "is not of the form K [I | t]"));
-        }
-        let k_inv = k.try_inverse().ok_or_else(|| bad("image_from_rect", "has a singular K"))?;
-        let baseline = k_inv * image_from_rect.column(3);
-        if rect_from_robot.fixed_view::<1, 4>(3, 0) != nalgebra::RowVector4::new(0.0, 0.0, 0.0, 1.0) {
-            return Err(bad("rect_from_robot", "is not rigid (last row must be 0 0 0 1)"));
-        }
-        let r = rotation("rect_from_robot", &rect_from_robot.fixed_view::<3, 3>(0, 0).into_owned())?;
-        let t: Vector3<f64> = rect_from_robot.fixed_view::<3, 1>(0, 3).into_owned();
-        let camera_from_rect = Isometry3::from_parts(Translation3::from(baseline), UnitQuaternion::identity());
-        let camera_from_robot = camera_from_rect * Isometry3::from_parts(Translation3::from(t), r);
-        let intrinsics = Intrinsics { fx: k[(0, 0)], fy: k[(1, 1)], cx: k[(0, 2)], cy: k[(1, 2)], width, height };
-        CameraModel::new(intrinsics, PlumbBob::NONE, camera_from_robot)
+/// The camera of a rectified image: `image_from_rect` is its 3x4 projection
+/// `P = K [I | K⁻¹ p]` (pixels; `p` the stereo baseline term, e.g. KITTI's `P2`), and
+/// `rect_from_robot` the 4x4 rigid transform from the robot frame into the rectified frame
+/// (metres; KITTI: `R0_rect · Tr_velo_to_cam`, with the Velodyne frame as the robot frame).
+/// Rectified images have no distortion. The matrices do not hold the image size, which
+/// differs per drive (e.g. 1242 x 375 px for KITTI).
+///
+/// A point `X` of the robot frame lands where the homogeneous product
+/// `image_from_rect · rect_from_robot · X` says.
+pub(crate) fn from_projection(
+    image_from_rect: &Matrix3x4<f64>,
+    rect_from_robot: &Matrix4<f64>,
+    width: u32,
+    height: u32,
+) -> Result<CameraModel, OverlayError> {
+    if image_from_rect.iter().chain(rect_from_robot.iter()).any(|v| !v.is_finite()) {
+        return Err(bad("projection", "has a non-finite value"));
     }
+    let k: Matrix3<f64> = image_from_rect.fixed_view::<3, 3>(0, 0).into_owned();
+    if k[(0, 1)] != 0.0 || k[(1, 0)] != 0.0 || k[(2, 0)] != 0.0 || k[(2, 1)] != 0.0 || k[(2, 2)] != 1.0 {
+        return Err(bad("image_from_rect", "is not of the form K [I | t]"));
+    }
+    let k_inv = k.try_inverse().ok_or_else(|| bad("image_from_rect", "has a singular K"))?;
+    let baseline = k_inv * image_from_rect.column(3);
+    if rect_from_robot.fixed_view::<1, 4>(3, 0) != nalgebra::RowVector4::new(0.0, 0.0, 0.0, 1.0) {
+        return Err(bad("rect_from_robot", "is not rigid (last row must be 0 0 0 1)"));
+    }
+    let r = rotation("rect_from_robot", &rect_from_robot.fixed_view::<3, 3>(0, 0).into_owned())?;
+    let t: Vector3<f64> = rect_from_robot.fixed_view::<3, 1>(0, 3).into_owned();
+    let camera_from_rect = Isometry3::from_parts(Translation3::from(baseline), UnitQuaternion::identity());
+    let camera_from_robot = camera_from_rect * Isometry3::from_parts(Translation3::from(t), r);
+    let intrinsics = Intrinsics { fx: k[(0, 0)], fy: k[(1, 1)], cx: k[(0, 2)], cy: k[(1, 2)], width, height };
+    Ok(CameraModel::new(intrinsics, PlumbBob::NONE, camera_from_robot)?)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::OverlayCamera;
     use nalgebra::{Point3, Vector4};
 
     /// KITTI object training frame 000000's P2, and R0_rect · Tr_velo_to_cam, as published.

@@ -48,7 +48,7 @@ mod tests {
 
     #[test]
     fn sky_on_top_ground_at_the_bottom() {
-        let cam = CameraModel::realsense_d435i_on_husky().resized(320, 180).unwrap();
+        let cam = CameraModel::d435i_on_husky().resized(320, 180).unwrap();
         let img = synthetic_frame(&cam, 0.0);
         let top = img.get_pixel(160, 2).0;
         let bottom = img.get_pixel(160, 178).0;

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use vltgs_overlay::{CameraModel, OverlayRenderer, OverlayStyle, synthetic_frame};
 
 fn render() -> image::RgbImage {
-    let camera = CameraModel::realsense_d435i_on_husky().resized(480, 270).unwrap();
+    let camera = CameraModel::d435i_on_husky().resized(480, 270).unwrap();
     let frame = synthetic_frame(&camera, 0.0);
     let style = OverlayStyle::default().scaled(0.6).unwrap();
     let renderer = OverlayRenderer::new(camera).with_style(style).unwrap();

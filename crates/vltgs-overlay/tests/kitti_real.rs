@@ -4,7 +4,7 @@ mod common;
 
 use nalgebra::{Isometry3, Point3, Vector3, Vector4};
 use vltgs_io::kitti::{ObjectCalib, read_velodyne_bin};
-use vltgs_overlay::{CameraModel, draw_depth_points, encode_png};
+use vltgs_overlay::{CameraModel, OverlayCamera, draw_depth_points, encode_png};
 
 struct Frame {
     name: &'static str,

@@ -3,7 +3,7 @@
 use nalgebra::{Point2, Point3};
 use proptest::prelude::*;
 use vltgs_core::Path2;
-use vltgs_overlay::{CameraModel, GroundProjection, Intrinsics, PlumbBob, camera_from_mount};
+use vltgs_overlay::{CameraModel, GroundProjection, Intrinsics, OverlayCamera, PlumbBob, camera_from_mount};
 
 fn camera() -> impl Strategy<Value = CameraModel> {
     (

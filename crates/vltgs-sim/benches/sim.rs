@@ -1,4 +1,4 @@
-//! Sensor and frame timings. Targets on one core: a VLP-16 scan ≤ 20 ms, a 640x480 render
+//! Sensor and frame timings. Targets on one core: a VLP-16 scan ≤ 20 ms, a 640x360 render
 //! ≤ 100 ms. `cargo bench -p vltgs-sim -- --quick`
 
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -21,12 +21,12 @@ fn sensors(c: &mut Criterion) {
         g.bench_function(format!("vlp16_scan_1core_{name}"), |b| {
             pool.install(|| b.iter(|| black_box(w.scan(&pose, &Twist2::new(0.8, 0.1), 0.0))))
         });
-        g.bench_function(format!("render_640x480_1core_{name}"), |b| {
+        g.bench_function(format!("render_640x360_1core_{name}"), |b| {
             pool.install(|| b.iter(|| black_box(w.render(&pose))))
         });
         let mut no_shadow = w.config().camera;
         no_shadow.shadows = false;
-        g.bench_function(format!("render_640x480_noshadow_1core_{name}"), |b| {
+        g.bench_function(format!("render_640x360_noshadow_1core_{name}"), |b| {
             pool.install(|| b.iter(|| black_box(no_shadow.render(w, &pose))))
         });
     }

@@ -2,6 +2,7 @@
 //! and the LiDAR range image of the initial frame as PNGs.
 //!
 //! `cargo run -p vltgs-sim --release --example sim_scenarios -- --out DIR [--seed N] [--hd]`
+//! (`--hd`: the camera preset at its full 1280x720 instead of 640x360)
 
 use anyhow::{Context, bail};
 use std::path::PathBuf;
@@ -17,7 +18,7 @@ fn main() -> anyhow::Result<()> {
         match a.as_str() {
             "--out" => out = Some(args.next().context("--out needs a directory")?.into()),
             "--seed" => seed = args.next().context("--seed needs a number")?.parse()?,
-            "--hd" => config.camera = Camera::d435i_1280x720(),
+            "--hd" => config.camera = Camera::default().resized(1280, 720)?,
             "-h" | "--help" => {
                 println!("usage: sim_scenarios --out DIR [--seed N] [--hd]");
                 return Ok(());

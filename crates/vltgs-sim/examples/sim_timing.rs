@@ -37,8 +37,8 @@ fn main() -> anyhow::Result<()> {
                 None => format!("{wall:6.1} ms wall"),
             };
             println!("{:>10}: VLP-16 scan {}", kind.name(), fmt(scan));
-            println!("{:>10}: 640x480 render {}", kind.name(), fmt(render));
-            println!("{:>10}: 640x480 render, no shadows {}", kind.name(), fmt(flat));
+            println!("{:>10}: 640x360 render {}", kind.name(), fmt(render));
+            println!("{:>10}: 640x360 render, no shadows {}", kind.name(), fmt(flat));
         });
     }
     Ok(())

@@ -7,8 +7,9 @@ use crate::scene::Tag;
 use crate::world::World;
 use glam::Vec3;
 use image::{Rgb, RgbImage};
+use nalgebra::Point3;
 use rayon::prelude::*;
-use vltgs_core::{Point2, Pose2};
+use vltgs_core::{CameraModel, Point2, Pose2};
 
 fn sky(dir: Vec3) -> [f32; 3] {
     let t = dir.z.clamp(0.0, 1.0).sqrt();
@@ -17,33 +18,72 @@ fn sky(dir: Vec3) -> [f32; 3] {
 
 const HORIZON: [f32; 3] = [200.0, 212.0, 224.0];
 
+/// The rays of a camera placed in a world: pixel `(i, j)` looks along the model's ray through
+/// `(u, v) = (i, j)` (pixel centres are integers, `vltgs_core::camera`), rotated by the robot's
+/// heading. Built once per image, so each pixel costs a few multiply-adds.
+struct Rays<'a> {
+    model: &'a CameraModel,
+    origin: Vec3,
+    /// The optical x, y and z axes in the world frame.
+    axes: [Vec3; 3],
+    /// `[fx, fy, cx, cy]`, used directly when the lens has no distortion.
+    k: [f32; 4],
+    undistorted: bool,
+}
+
+impl<'a> Rays<'a> {
+    fn new(model: &'a CameraModel, world: &World, world_from_base: &Pose2) -> Rays<'a> {
+        let base_z = world.base_height(&world_from_base.translation());
+        let mount = model.robot_from_camera();
+        let t = mount.translation.vector;
+        let o = world_from_base.transform_point(&Point2::new(t.x, t.y));
+        let origin = Vec3::new(o.x as f32, o.y as f32, (base_z + t.z) as f32);
+        let (s, c) = world_from_base.theta.sin_cos();
+        let r = mount.rotation.to_rotation_matrix();
+        let axis = |i: usize| {
+            let v = r.matrix().column(i);
+            Vec3::new((c * v[0] - s * v[1]) as f32, (s * v[0] + c * v[1]) as f32, v[2] as f32)
+        };
+        let i = model.intrinsics();
+        Rays {
+            model,
+            origin,
+            axes: [axis(0), axis(1), axis(2)],
+            k: [i.fx as f32, i.fy as f32, i.cx as f32, i.cy as f32],
+            undistorted: model.distortion().is_none(),
+        }
+    }
+
+    /// The unit direction (world frame) of pixel `(col, row)`; `None` where the lens model has
+    /// no ray.
+    fn dir(&self, col: u32, row: u32) -> Option<Vec3> {
+        let (x, y) = if self.undistorted {
+            let [fx, fy, cx, cy] = self.k;
+            ((col as f32 - cx) / fx, (row as f32 - cy) / fy)
+        } else {
+            let (x, y) = self.model.pixel_to_normalized(&nalgebra::Point2::new(f64::from(col), f64::from(row)))?;
+            (x as f32, y as f32)
+        };
+        let [ex, ey, ez] = self.axes;
+        Some((ex * x + ey * y + ez).normalize())
+    }
+}
+
 impl Camera {
     /// The image this camera takes of `world` with the robot at `world_from_base`: one ray per
     /// pixel centre into the scene, Lambert shading under the world's sun, shadows (from the
     /// world's shadow map on the ground, a shadow ray elsewhere) when [`Camera::shadows`] is set,
-    /// sky and distance haze.
+    /// sky and distance haze. A pixel the lens model has no ray for is black.
     pub fn render(&self, world: &World, world_from_base: &Pose2) -> RgbImage {
-        let k = self.intrinsics;
+        let k = self.model.intrinsics();
         let (w, h) = (k.width as usize, k.height as usize);
-        let base_z = world.base_height(&world_from_base.translation());
-        let o =
-            world_from_base.transform_point(&Point2::new(self.base_from_camera_xyz[0], self.base_from_camera_xyz[1]));
-        let origin = Vec3::new(o.x as f32, o.y as f32, (base_z + self.base_from_camera_xyz[2]) as f32);
-        let (s, c) = world_from_base.theta.sin_cos();
+        let rays = Rays::new(&self.model, world, world_from_base);
         let sun = Vec3::from(world.sun);
         let mut buf = vec![0u8; w * h * 3];
-        // the optical-to-world rotation once, so each pixel costs a few multiply-adds
-        let r = self.base_from_optical();
-        let rot = |v: [f64; 3]| Vec3::new((c * v[0] - s * v[1]) as f32, (s * v[0] + c * v[1]) as f32, v[2] as f32);
-        let (ex, ey, ez) = (rot(r[0]), rot(r[1]), rot(r[2]));
-        let (fx, fy, cx, cy) = (k.fx as f32, k.fy as f32, k.cx as f32, k.cy as f32);
         buf.par_chunks_mut(w * 3).enumerate().for_each(|(row, out)| {
-            let y = (row as f32 + 0.5 - cy) / fy;
-            let base = ey * y + ez;
             for col in 0..w {
-                let x = (col as f32 + 0.5 - cx) / fx;
-                let dir = (ex * x + base).normalize();
-                let px = shade(world, origin, dir, sun, self.shadows);
+                let Some(dir) = rays.dir(col as u32, row as u32) else { continue };
+                let px = shade(world, rays.origin, dir, sun, self.shadows);
                 for ch in 0..3 {
                     out[col * 3 + ch] = px[ch].clamp(0.0, 255.0) as u8;
                 }
@@ -51,6 +91,20 @@ impl Camera {
         });
         RgbImage::from_raw(k.width, k.height, buf)
             .unwrap_or_else(|| RgbImage::from_pixel(k.width, k.height, Rgb([0, 0, 0])))
+    }
+
+    /// What pixel `(col, row)` of [`Camera::render`]'s image shows: the point its ray hits
+    /// first, in the base frame (x forward, y left, z up from the ground under the robot,
+    /// metres), or `None` for sky and pixels without a ray. Ground truth for checking a camera
+    /// model against the renderer.
+    pub fn hit_base(&self, world: &World, world_from_base: &Pose2, col: u32, row: u32) -> Option<Point3<f64>> {
+        let rays = Rays::new(&self.model, world, world_from_base);
+        let dir = rays.dir(col, row)?;
+        let hit = world.scene.cast(rays.origin, dir, 400.0)?;
+        let p = rays.origin + dir * hit.toi;
+        let xy = world_from_base.inverse().transform_point(&Point2::new(f64::from(p.x), f64::from(p.y)));
+        let base_z = world.base_height(&world_from_base.translation());
+        Some(Point3::new(xy.x, xy.y, f64::from(p.z) - base_z))
     }
 }
 

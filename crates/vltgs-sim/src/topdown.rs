@@ -156,7 +156,13 @@ fn draw_legend(img: &mut RgbImage, layers: &[MapLayer]) {
 
 /// The top-down picture of a frame's semantic map, goal and reference path (2 px per cell).
 pub fn render_frame(frame: &Frame) -> RgbImage {
-    render_map(&frame.semantic_map, frame.reference_path.points(), &frame.goal, Some(frame.camera.intrinsics.hfov()), 2)
+    render_map(
+        &frame.semantic_map,
+        frame.reference_path.points(),
+        &frame.goal,
+        Some(frame.camera.model.intrinsics().hfov()),
+        2,
+    )
 }
 
 /// A LiDAR range image: one row per ring (highest ring on top, each `row_px` pixels tall), one

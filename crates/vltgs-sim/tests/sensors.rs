@@ -3,7 +3,10 @@
 mod common;
 
 use common::{curb_world, flat_world, small_config};
+use nalgebra::Point3;
 use proptest::prelude::*;
+use vltgs_core::CameraModel;
+use vltgs_core::camera::robot_from_camera_mount;
 use vltgs_core::{Point2, Pose2, SemanticClass as C, Twist2};
 use vltgs_sim::{Camera, Layout, Material, Obstacle, ObstacleKind, ScenarioKind, World};
 
@@ -106,13 +109,14 @@ fn a_known_point_lands_on_the_predicted_pixel() {
     let (mut su, mut sv, mut n) = (0.0, 0.0, 0.0);
     for (u, v, px) in img.enumerate_pixels() {
         if px[0] > 120 && px[1] < 60 && px[2] < 60 {
-            su += u as f64 + 0.5;
-            sv += v as f64 + 0.5;
+            // pixel centres are integer coordinates (vltgs_core::camera)
+            su += f64::from(u);
+            sv += f64::from(v);
             n += 1.0;
         }
     }
     assert!(n >= 4.0, "the ball covers {n} pixels");
-    let [pu, pv] = cam.project_base(centre).unwrap();
+    let [pu, pv] = project(&cam, centre);
     assert!(
         (su / n - pu).abs() < 1.0 && (sv / n - pv).abs() < 1.0,
         "centroid ({}, {}) vs projection ({pu}, {pv})",
@@ -122,29 +126,34 @@ fn a_known_point_lands_on_the_predicted_pixel() {
     // the same pixel seen from a turned robot moves to where the model says
     let turned = Pose2::new(0.0, 0.0, 0.1);
     let p_base = turned.inverse().transform_point(&Point2::new(centre[0], centre[1]));
-    assert!(cam.project_base([p_base.x, p_base.y, centre[2]]).unwrap()[0] > pu);
+    assert!(project(&cam, [p_base.x, p_base.y, centre[2]])[0] > pu);
+}
+
+fn project(cam: &Camera, p: [f64; 3]) -> [f64; 2] {
+    let uv = cam.model.project(&Point3::new(p[0], p[1], p[2])).expect("in front of the camera");
+    [uv.x, uv.y]
 }
 
 #[test]
-fn camera_defaults_match_the_d435i() {
-    let c = Camera::d435i_640x480();
-    assert!((c.intrinsics.hfov().to_degrees() - 69.0).abs() < 1e-9);
-    let hd = Camera::d435i_1280x720();
-    assert!((hd.intrinsics.hfov().to_degrees() - 69.0).abs() < 1.0);
-    assert!((hd.intrinsics.vfov().to_degrees() - 42.0).abs() < 1.0);
+fn the_default_camera_is_the_preset_at_640x360() {
+    let c = Camera::default();
+    let preset = CameraModel::d435i_on_husky();
+    assert_eq!(c.model, preset.resized(640, 360).unwrap());
+    let k = c.model.intrinsics();
+    assert!((k.hfov() - preset.intrinsics().hfov()).abs() < 1e-12 && (k.fx - k.fy).abs() < 1e-12);
+    assert_eq!(Camera::default().resized(1280, 720).unwrap().model, preset);
 }
 
 proptest! {
     #[test]
     fn pixel_rays_pass_through_projected_points(x in 1.0..40.0f64, y in -20.0..20.0f64, z in -1.0..5.0f64,
                                                  pitch in -0.3..0.3f64, yaw in -0.5..0.5f64) {
-        let cam = Camera { pitch_down: pitch, yaw, ..Camera::default() };
-        if let Some([u, v]) = cam.project_base([x, y, z]) {
-            let d = cam.ray_base(u, v);
-            let o = cam.base_from_camera_xyz;
-            let to = [x - o[0], y - o[1], z - o[2]];
-            let n = (to[0] * to[0] + to[1] * to[1] + to[2] * to[2]).sqrt();
-            let dot = (d[0] * to[0] + d[1] * to[1] + d[2] * to[2]) / n;
+        let mount = robot_from_camera_mount(0.35, 0.0, 0.65, 0.0, pitch, yaw);
+        let cam = Camera::default().model.with_mount(mount).unwrap();
+        if let Some(uv) = cam.project(&Point3::new(x, y, z)) {
+            let d = cam.pixel_ray(&uv).unwrap();
+            let to = Point3::new(x, y, z) - Point3::from(cam.robot_from_camera().translation.vector);
+            let dot = d.dot(&to) / to.norm();
             prop_assert!(dot > 1.0 - 1e-9, "ray misses the point: cos = {}", dot);
         }
     }

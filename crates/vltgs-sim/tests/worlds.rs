@@ -91,7 +91,7 @@ fn frame_contents_are_consistent() {
     let f = w.frame(w.start_pose(), &w.approach_velocities(), 5.0, &quick_opts()).unwrap();
     assert_eq!(f.scans.len(), 3);
     assert!((f.scans[0].stamp - 4.8).abs() < 1e-9 && (f.scans[2].stamp - 5.0).abs() < 1e-9);
-    assert_eq!((f.image.width(), f.image.height()), (160, 120));
+    assert_eq!((f.image.width(), f.image.height()), (160, 90));
     // odometry: integrating the samples from the oldest pose lands on the current one
     let mut p = f.odometry.poses[0];
     for t in &f.odometry.velocities[..9] {

@@ -50,7 +50,6 @@ use vltgs_sim::{ScenarioKind, WorldConfig, generate};
 
 use crate::methods::{CandidateGenerator, CvaeOutputs, CvaePooled, goal_distance};
 use crate::protocol::{Protocol, TRAINING_SEED_START, scene_frames};
-use crate::select::camera_model;
 use crate::{CANDIDATE_CEILING_TRAVERSABILITY, EvalError, OdometryModel};
 use vltgs_metrics::score_path;
 
@@ -268,7 +267,7 @@ fn frame_record(
     // VL-TGS's pooling uses no randomness; the rng only satisfies the trait.
     let mut rng = <ChaCha8Rng as rand::SeedableRng>::seed_from_u64(seed);
     let set = CvaePooled::default().propose(&obs, &outputs, &mut rng)?;
-    let renderer = OverlayRenderer::new(camera_model(&frame.frame.camera)?)
+    let renderer = OverlayRenderer::new(frame.frame.camera.model)
         .with_max_width(spec.max_width)?
         .with_projection(GroundProjection { label_at: spec.labels, ..GroundProjection::default() })?;
     let drawn = renderer.render_in_view(&frame.frame.image, &set.paths, None)?;

@@ -9,6 +9,7 @@ use std::time::Duration;
 
 use serde::{Deserialize, Serialize};
 use vltgs_core::Pose2;
+use vltgs_core::camera::{D435I_ON_HUSKY_PITCH_DOWN_DEG, D435I_ON_HUSKY_XYZ};
 use vltgs_dwa::{DwaConfig, Footprint};
 use vltgs_io::TopicMap;
 use vltgs_overlay::{CameraModel, Intrinsics, PlumbBob, camera_from_mount};
@@ -175,16 +176,19 @@ impl Default for Profile {
 
 impl Default for CameraProfile {
     fn default() -> Self {
-        // A RealSense D435i colour stream at 640x480 (69° HFOV) on the front bumper, the same
-        // camera vltgs-sim renders (`Camera::d435i_640x480`), so fixtures and drives match.
-        let fx = 320.0 / (34.5f64.to_radians()).tan();
+        // The workspace's one preset (`CameraModel::d435i_on_husky`, a RealSense D435i on the
+        // front of a Husky) as vltgs-sim renders it (resized to 640x360), so fixtures and drives
+        // match; a real unit's CameraInfo and TF replace it at run time when a recording has them.
+        let sim = vltgs_sim::Camera::default().model;
+        let k = sim.intrinsics();
+        let d = sim.distortion();
         CameraProfile {
-            width: 640,
-            height: 480,
-            fx_fy_cx_cy: [fx, fx, 320.0, 240.0],
-            distortion: [0.0; 5],
-            xyz: [0.35, 0.0, 0.65],
-            pitch_down_deg: 8.0,
+            width: k.width,
+            height: k.height,
+            fx_fy_cx_cy: [k.fx, k.fy, k.cx, k.cy],
+            distortion: [d.k1, d.k2, d.p1, d.p2, d.k3],
+            xyz: D435I_ON_HUSKY_XYZ,
+            pitch_down_deg: D435I_ON_HUSKY_PITCH_DOWN_DEG,
             yaw_deg: 0.0,
             overlay_max_width: 1024,
             jpeg_quality: 85,
@@ -309,7 +313,8 @@ impl Profile {
         Pose2::new(self.lidar.xyz[0], self.lidar.xyz[1], self.lidar.yaw_deg.to_radians())
     }
 
-    /// The camera model for overlays.
+    /// The camera model for overlays (the workspace's one model, `vltgs_core::camera`, built
+    /// from this section's numbers).
     pub fn camera_model(&self) -> Result<CameraModel, HuskyError> {
         let c = &self.camera;
         let [fx, fy, cx, cy] = c.fx_fy_cx_cy;
@@ -434,20 +439,18 @@ mod tests {
 
     #[test]
     fn camera_matches_the_simulator() {
-        let sim = vltgs_sim::Camera::d435i_640x480();
-        let p = Profile::husky();
-        assert_eq!((p.camera.width, p.camera.height), (sim.intrinsics.width, sim.intrinsics.height));
-        assert!(
-            (p.camera.fx_fy_cx_cy[0] - sim.intrinsics.fx).abs() < 1e-6,
-            "{} {}",
-            p.camera.fx_fy_cx_cy[0],
-            sim.intrinsics.fx
-        );
-        assert!((p.camera.pitch_down_deg.to_radians() - sim.pitch_down).abs() < 1e-12);
-        // A ground point 5 m ahead lands on the same pixel in both models.
-        let model = p.camera_model().unwrap();
-        let a = model.project(&nalgebra::Point3::new(5.0, 0.5, 0.0)).unwrap();
-        let b = sim.project_base([5.0, 0.5, 0.0]).unwrap();
-        assert!((a.x - b[0]).abs() < 1.0 && (a.y - b[1]).abs() < 1.0, "{a:?} {b:?}");
+        // The default profile is the simulator's camera: the one preset, resized to 640x360.
+        let sim = vltgs_sim::Camera::default().model;
+        let model = Profile::husky().camera_model().unwrap();
+        assert_eq!(model.intrinsics(), sim.intrinsics());
+        assert_eq!(model.distortion(), sim.distortion());
+        let mount = (model.robot_from_camera().to_homogeneous() - sim.robot_from_camera().to_homogeneous()).abs().max();
+        assert!(mount < 1e-12, "mounts differ by {mount}");
+        // Ground points land on the same pixel in both.
+        for p in [[2.0, 0.0, 0.0], [5.0, 0.5, 0.0], [12.0, -3.0, 0.0]] {
+            let p = nalgebra::Point3::new(p[0], p[1], p[2]);
+            let (a, b) = (model.project(&p).unwrap(), sim.project(&p).unwrap());
+            assert!((a - b).norm() < 1e-9, "{a:?} {b:?}");
+        }
     }
 }

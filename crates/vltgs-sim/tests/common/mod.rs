@@ -2,14 +2,11 @@
 #![allow(dead_code)]
 
 use vltgs_core::{Point2, Pose2, SemanticClass as C};
-use vltgs_sim::{Camera, Layout, Material, Pinhole, Rect, ScenarioKind, World, WorldConfig};
+use vltgs_sim::{Camera, Layout, Material, Rect, ScenarioKind, World, WorldConfig};
 
 /// A small camera so rendering tests stay quick in the dev profile.
 pub fn small_config() -> WorldConfig {
-    WorldConfig {
-        camera: Camera { intrinsics: Pinhole::from_hfov(160, 120, 69f64.to_radians()), ..Camera::default() },
-        ..WorldConfig::default()
-    }
+    WorldConfig { camera: Camera::default().resized(160, 90).expect("a positive size"), ..WorldConfig::default() }
 }
 
 /// Flat pavement everywhere, robot at the origin facing +x.
