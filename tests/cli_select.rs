@@ -338,7 +338,11 @@ fn the_numbers_drawn_are_the_ids_select_offers() {
     assert!(out.status.success(), "stderr: {}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["id"], highest);
-    assert_eq!(drawn.candidate(highest), Some(4), "the answer maps back to the last candidate in view");
+    assert_eq!(
+        drawn.candidate(vltgs_core::CandidateId::new(highest)),
+        Some(4),
+        "the answer maps back to the last candidate in view"
+    );
     let body: serde_json::Value = serde_json::from_str(&seen.lock().unwrap()[0].body).unwrap();
     let sent = body["messages"][0]["content"][1]["image_url"]["url"].as_str().unwrap();
     assert!(sent.starts_with("data:image/png;base64,"), "the drawn overlay went out");

@@ -9,6 +9,7 @@ use std::process::{Command, Output};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
+use vltgs_core::CandidateId;
 use vltgs_eval::vlm_eval::SetFrame;
 
 fn fixture_set() -> PathBuf {
@@ -97,7 +98,8 @@ fn offline_rows_floor_and_ceiling() {
     let rows = report["rows"].as_array().unwrap();
     assert_eq!(rows.len(), 3);
     let frames = read_frames(&fixture_set());
-    let heuristic_right = frames.iter().filter(|f| f.best.contains(&0)).count() as f64 / frames.len() as f64;
+    let heuristic_right =
+        frames.iter().filter(|f| f.best.contains(&CandidateId::new(0))).count() as f64 / frames.len() as f64;
     assert_eq!(rows[0]["selector"], "heuristic");
     assert!((rows[0]["accuracy_all"].as_f64().unwrap() - heuristic_right).abs() < 1e-12);
     assert_eq!(rows[1]["accuracy_all"], 1.0, "the oracle is the ceiling");
@@ -151,14 +153,14 @@ fn a_scripted_model_is_scored_figure_by_figure_and_resumes() {
     assert_eq!(row["selector"], "openai:scripted");
     // What each frame got: f0 best, f1 prose (out of format), f2 refusal (error), f3 a wrong
     // candidate after the retry, f4 an invalid id, f5.. candidate 0.
-    let chosen: Vec<Option<u32>> = frames
+    let chosen: Vec<Option<CandidateId>> = frames
         .iter()
         .enumerate()
         .map(|(i, f)| match i {
             0 => Some(f.best[0]),
             1 | 2 | 4 => None,
             3 => Some(wrong_of(f).unwrap_or(f.best[0])),
-            _ => Some(0),
+            _ => Some(CandidateId::new(0)),
         })
         .collect();
     let right = frames.iter().zip(&chosen).filter(|(f, c)| c.is_some_and(|c| f.best.contains(&c))).count();
@@ -170,13 +172,14 @@ fn a_scripted_model_is_scored_figure_by_figure_and_resumes() {
     };
     close("accuracy_all", right as f64 / 20.0);
     close("accuracy_matters", right_matter as f64 / matter.len() as f64);
-    let answered: Vec<(usize, u32)> = chosen.iter().enumerate().filter_map(|(i, c)| c.map(|c| (i, c))).collect();
-    let mean_of = |pick: &dyn Fn(&SetFrame, u32) -> f64| {
+    let answered: Vec<(usize, CandidateId)> =
+        chosen.iter().enumerate().filter_map(|(i, c)| c.map(|c| (i, c))).collect();
+    let mean_of = |pick: &dyn Fn(&SetFrame, CandidateId) -> f64| {
         answered.iter().map(|&(i, c)| pick(&frames[i], c)).sum::<f64>() / answered.len() as f64
     };
     close("mean_traversability", mean_of(&|f, c| f.candidate(c).unwrap().traversability));
     close("mean_frechet_m", mean_of(&|f, c| f.candidate(c).unwrap().frechet_m));
-    close("heuristic_traversability", mean_of(&|f, _| f.candidate(0).unwrap().traversability));
+    close("heuristic_traversability", mean_of(&|f, _| f.candidate(CandidateId::new(0)).unwrap().traversability));
     assert_eq!(row["answered"], 17);
     assert_eq!(
         (row["out_of_format"].as_u64(), row["errors"].as_u64(), row["invalid_ids"].as_u64()),

@@ -6,8 +6,8 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use vltgs_vlm::{
-    Candidate, HttpOptions, HttpSelector, ImageData, ParseMode, PromptTemplate, ProviderConfig, ProviderKind,
-    RetryPolicy, SelectionQuery, Selector, sniff_mime,
+    Candidate, CandidateId, HttpOptions, HttpSelector, ImageData, ParseMode, PromptTemplate, ProviderConfig,
+    ProviderKind, RetryPolicy, SelectionQuery, Selector, sniff_mime,
 };
 
 /// Arguments of `vltgs select`.
@@ -89,7 +89,10 @@ fn candidates(args: &SelectArgs) -> Result<Vec<Candidate>> {
         // The overlay numbers candidates by goal distance: ordered as the ids.
         None => (0..args.candidates).map(|id| f64::from(id) + 1.0).collect(),
     };
-    Ok((0..args.candidates).zip(distances).map(|(id, goal_distance_m)| Candidate { id, goal_distance_m }).collect())
+    Ok((0..n)
+        .zip(distances)
+        .map(|(id, goal_distance_m)| Candidate { id: CandidateId::new(id), goal_distance_m })
+        .collect())
 }
 
 /// Runs `vltgs select`.
@@ -127,7 +130,7 @@ pub fn run(args: &SelectArgs) -> Result<()> {
     let latency_ms = selection.latency.as_secs_f64() * 1000.0;
     if args.json {
         let out = serde_json::json!({
-            "id": selection.id,
+            "id": selection.id.index(),
             "latency_ms": (latency_ms * 1000.0).round() / 1000.0,
             "provider": args.provider.as_str(),
             "model": args.model,

@@ -28,7 +28,7 @@
 //! // The goal is 30 m ahead and 3 m left of the robot.
 //! let numbered = pool.shortlist(Point2::new(30.0, 3.0), &ShortlistConfig::default())?;
 //! assert_eq!(numbered.len(), 2); // each old path is within 1 m of its new twin
-//! assert_eq!((numbered[0].id, numbered[1].id), (0, 1));
+//! assert_eq!((numbered[0].id.index(), numbered[1].id.index()), (0, 1));
 //! assert!(numbered[0].goal_distance <= numbered[1].goal_distance);
 //! assert_eq!(pool.sources[numbered[0].input_index].generation, 0); // the newer twin survives
 //! # Ok::<(), Box<dyn std::error::Error>>(())

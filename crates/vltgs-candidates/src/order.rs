@@ -2,7 +2,7 @@
 
 use crate::dedup::{DedupConfig, greedy_keep};
 use crate::error::{CandidateError, finite};
-use vltgs_core::{Path2, Point2};
+use vltgs_core::{CandidateId, Path2, Point2};
 
 /// Default cap on the number of candidates drawn: more than ten numbered lines on one camera
 /// image stop being legible (and ten is what K = 5 paths × t = 2 generations can give anyway).
@@ -12,8 +12,8 @@ pub const DEFAULT_MAX_CANDIDATES: usize = 10;
 #[derive(Debug, Clone, PartialEq)]
 pub struct Candidate {
     /// The number drawn at the path's end: 0 for the path ending closest to the goal, then
-    /// 1, 2, ... without gaps.
-    pub id: usize,
+    /// 1, 2, ... without gaps; its position in the shortlist ([`CandidateId::index`]).
+    pub id: CandidateId,
     /// Waypoints in the current robot frame (REP-103, metres), origin excluded.
     pub path: Path2,
     /// Distance from the last waypoint to the goal, metres.
@@ -74,7 +74,7 @@ pub fn order_by_goal(
         .take(max_count.unwrap_or(usize::MAX))
         .enumerate()
         .map(|(id, (i, goal_distance))| Candidate {
-            id,
+            id: CandidateId::new(id),
             path: slots[i].take().unwrap_or_default(),
             goal_distance,
             input_index: i,
@@ -117,7 +117,12 @@ pub fn shortlist(paths: &[Path2], goal: Point2, config: &ShortlistConfig) -> Res
     Ok(kept
         .into_iter()
         .enumerate()
-        .map(|(id, i)| Candidate { id, path: paths[i].clone(), goal_distance: distance[i], input_index: i })
+        .map(|(id, i)| Candidate {
+            id: CandidateId::new(id),
+            path: paths[i].clone(),
+            goal_distance: distance[i],
+            input_index: i,
+        })
         .collect())
 }
 
@@ -135,7 +140,7 @@ mod tests {
         let paths = vec![end_at(5.0, 5.0), end_at(9.0, 0.0), end_at(0.0, -10.0)];
         let c = order_by_goal(paths.clone(), goal, None).unwrap();
         assert_eq!(c.iter().map(|c| c.input_index).collect::<Vec<_>>(), vec![1, 0, 2]);
-        assert_eq!(c.iter().map(|c| c.id).collect::<Vec<_>>(), vec![0, 1, 2]);
+        assert_eq!(c.iter().map(|c| c.id.index()).collect::<Vec<_>>(), vec![0, 1, 2]);
         assert_eq!(c[0].goal_distance, 1.0);
         assert!((c[1].goal_distance - 50f64.sqrt()).abs() < 1e-12);
         assert_eq!(c[0].path, paths[1]);
@@ -160,7 +165,7 @@ mod tests {
         let paths = vec![end_at(10.0, 2.2), end_at(10.0, 2.0), end_at(10.0, -4.0), end_at(10.0, 6.0)];
         let c = shortlist(&paths, goal, &ShortlistConfig::default()).unwrap();
         assert_eq!(c.iter().map(|c| c.input_index).collect::<Vec<_>>(), vec![1, 2, 3]);
-        assert_eq!(c.iter().map(|c| c.id).collect::<Vec<_>>(), vec![0, 1, 2]);
+        assert_eq!(c.iter().map(|c| c.id.index()).collect::<Vec<_>>(), vec![0, 1, 2]);
         let cfg = ShortlistConfig { max_count: Some(2), ..ShortlistConfig::default() };
         let c = shortlist(&paths, goal, &cfg).unwrap();
         assert_eq!(c.iter().map(|c| c.input_index).collect::<Vec<_>>(), vec![1, 2]);

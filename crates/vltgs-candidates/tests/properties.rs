@@ -128,7 +128,7 @@ proptest! {
         let ranked = order_by_goal(ps.clone(), g, cap).unwrap();
         prop_assert_eq!(ranked.len(), cap.map_or(ps.len(), |c| c.min(ps.len())));
         for (n, c) in ranked.iter().enumerate() {
-            prop_assert_eq!(c.id, n);
+            prop_assert_eq!(c.id.index(), n);
             prop_assert_eq!(&c.path, &ps[c.input_index]);
             prop_assert_eq!(c.goal_distance, (c.path.last().unwrap() - g).norm());
         }
@@ -153,7 +153,7 @@ proptest! {
         }
         prop_assert_eq!(short.iter().map(|c| c.path.clone()).collect::<Vec<_>>(), expected);
         for (n, c) in short.iter().enumerate() {
-            prop_assert_eq!(c.id, n);
+            prop_assert_eq!(c.id.index(), n);
             prop_assert_eq!(&c.path, &ps[c.input_index]);
         }
         prop_assert!(short.windows(2).all(|w| w[0].goal_distance <= w[1].goal_distance));

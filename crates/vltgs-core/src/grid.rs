@@ -155,6 +155,8 @@ pub struct GridMap {
     classes: ClassTable,
     // cached inverse, so metre → cell lookups do no trigonometry on the hot path
     grid_from_frame: Pose2,
+    // serde implements arrays only up to 32 elements
+    #[cfg_attr(feature = "serde", serde(with = "serde_big_array::BigArray"))]
     traversable_lut: [bool; 256],
 }
 
@@ -332,6 +334,14 @@ mod tests {
         assert_eq!(m.cell_of(&Point2::new(-5.01, 0.0)), None);
         let c = m.cell_center(50, 50);
         assert!((c - Point2::new(0.05, 0.05)).norm() < 1e-12);
+    }
+
+    #[cfg(feature = "serde")]
+    #[test]
+    fn a_map_survives_serde() {
+        let m = map();
+        let back: GridMap = serde_json::from_str(&serde_json::to_string(&m).unwrap()).unwrap();
+        assert_eq!(back, m);
     }
 
     #[test]

@@ -9,7 +9,7 @@ use vltgs_core::{GridMap, Path2, Point2};
 use vltgs_overlay::{
     CameraModel, GroundProjection, Intrinsics, OverlayRenderer, PlumbBob, camera_from_mount, encode_jpeg,
 };
-use vltgs_vlm::{Candidate, Heuristic, ImageData, PromptTemplate, SelectionQuery, Selector};
+use vltgs_vlm::{Candidate, CandidateId, Heuristic, ImageData, PromptTemplate, SelectionQuery, Selector};
 
 use crate::methods::{CandidateSet, goal_distance, join_marks};
 use crate::{EvalError, Observation};
@@ -167,14 +167,14 @@ pub fn choose(
     let candidates: Vec<Candidate> = offered
         .iter()
         .enumerate()
-        .map(|(j, &k)| Candidate { id: j as u32, goal_distance_m: goal_distance(&set.paths[k], &goal) })
+        .map(|(j, &k)| Candidate { id: CandidateId::new(j), goal_distance_m: goal_distance(&set.paths[k], &goal) })
         .collect();
     let number = match kind {
         SelectorKind::Heuristic => {
             // offline: the heuristic never looks at the image
             let image = ImageData::new(vec![0u8; 1], "image/png")?;
             let query = SelectionQuery::new(image, candidates, "offline selection")?;
-            Heuristic.select_within(&query, Duration::from_secs(1))?.id as usize
+            Heuristic.select_within(&query, Duration::from_secs(1))?.id.index()
         }
         SelectorKind::Oracle => {
             let paths: Vec<Path2> = offered.iter().map(|&k| set.paths[k].clone()).collect();
@@ -200,7 +200,7 @@ fn ask_vlm(
         // The model sees the offered lines as 0..m; its answer maps back through `offered`.
         let prompt = vlm.prompt.render(&candidates);
         let query = SelectionQuery::new(image, candidates, prompt)?;
-        let index = offered[vlm.selector.select_within(&query, vlm.deadline)?.id as usize];
+        let index = offered[vlm.selector.select_within(&query, vlm.deadline)?.id.index()];
         return Ok(Chosen { path: set.paths[index].clone(), index: Some(index) });
     }
     let goal = obs.goal;
@@ -208,7 +208,7 @@ fn ask_vlm(
         .marks
         .iter()
         .enumerate()
-        .map(|(k, m)| Candidate { id: k as u32, goal_distance_m: (m - goal).norm() })
+        .map(|(k, m)| Candidate { id: CandidateId::new(k), goal_distance_m: (m - goal).norm() })
         .collect();
     let query = SelectionQuery::new(image, marks, CONVOI_PROMPT)?;
     // A CoNVOI answer names several marks, which the one-id answer rules of vltgs-vlm call
@@ -216,7 +216,7 @@ fn ask_vlm(
     let chosen = match vlm.selector.select_within(&query, vlm.deadline) {
         Ok(selection) => {
             let ids = mark_ids(&selection.raw_answer, set.marks.len());
-            if ids.is_empty() { vec![selection.id as usize] } else { ids }
+            if ids.is_empty() { vec![selection.id.index()] } else { ids }
         }
         Err(vltgs_vlm::VlmError::Unparseable { answer, reason }) => {
             let ids = mark_ids(&answer, set.marks.len());

@@ -2,7 +2,7 @@
 
 use std::time::Duration;
 
-use vltgs_core::{Path2, PointCloud, Pose2};
+use vltgs_core::{CandidateId, Path2, PointCloud, Pose2};
 use vltgs_dwa::{PathTracker, TrackStatus};
 use vltgs_vlm::{Selection, VlmError};
 
@@ -27,10 +27,10 @@ pub struct Choice {
     /// Odometry at that frame.
     pub odom_from_robot: Pose2,
     /// The candidate's number as drawn and offered to the selector.
-    pub id: u32,
+    pub id: CandidateId,
     /// The same candidate's id in the goal-ordered pool ([`Prepared::candidates`]); differs
     /// from `id` when candidates before it were out of the camera's view.
-    pub candidate: usize,
+    pub candidate: CandidateId,
     /// The path, robot frame at `stamp_s`, origin excluded.
     pub path: Path2,
     /// Who picked it.

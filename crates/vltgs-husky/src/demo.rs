@@ -4,7 +4,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-use vltgs_core::{Path2, Point2};
+use vltgs_core::{CandidateId, Path2, Point2};
 use vltgs_metrics::{Score, oracle_pick, score_path};
 use vltgs_sim::{MapLayer, render_map_layers};
 use vltgs_vlm::{Selection, Selector};
@@ -28,11 +28,11 @@ pub struct DemoScenario {
     pub answer: Result<Selection, String>,
     /// The number (as drawn and offered) the demo tracks: the answer, or the heuristic's when
     /// the answer failed.
-    pub chosen: Option<u32>,
+    pub chosen: Option<CandidateId>,
     /// Whether `chosen` is a fallback.
     pub fallback: bool,
     /// The ground-truth oracle's pick among the numbers drawn (never shown to the selector).
-    pub oracle: Option<u32>,
+    pub oracle: Option<CandidateId>,
     /// Every pooled candidate's score ([`vltgs_metrics::score_path`], the benchmark's), in
     /// pool order (drawn or not).
     pub scores: Vec<Score>,
@@ -44,8 +44,8 @@ pub struct DemoScenario {
 
 impl DemoScenario {
     /// The score of the candidate drawn as number `number`.
-    pub fn score(&self, number: Option<u32>) -> Option<&Score> {
-        self.scores.get(self.prepared.candidate(number?)?.id)
+    pub fn score(&self, number: Option<CandidateId>) -> Option<&Score> {
+        self.scores.get(self.prepared.candidate(number?)?.id.index())
     }
 }
 
@@ -103,12 +103,12 @@ pub fn run_scene(
     // The benchmark's oracle, over what the selector was offered, under the numbers it was
     // offered as.
     let offered: Vec<Path2> = prepared.shown.iter().map(|&k| prepared.candidates[k].path.clone()).collect();
-    let oracle_id = oracle_pick(&offered, &scene.reference_path, &scene.semantic_map)?.map(|j| j as u32);
+    let oracle_id = oracle_pick(&offered, &scene.reference_path, &scene.semantic_map)?.map(CandidateId::new);
     let reference_traversability = vltgs_metrics::traversability(&scene.reference_path, &scene.semantic_map)?;
 
     let mut files = Vec::new();
     let paths: Vec<Path2> = prepared.candidates.iter().map(|c| c.path.clone()).collect();
-    let selected_index = chosen.and_then(|id| prepared.shown.get(id as usize).copied());
+    let selected_index = chosen.and_then(|id| prepared.shown.get(id.index()).copied());
     // Numbered as in sent.jpg, the selection highlighted.
     let camera = perception.draw_in_view(frame.image.as_deref(), &paths, selected_index)?;
     let p = out.join("camera.png");
@@ -151,7 +151,7 @@ pub fn run_scene(
 }
 
 /// `#number traversability Fréchet` of the candidate drawn as `number`.
-fn cell(r: &DemoScenario, number: Option<u32>) -> String {
+fn cell(r: &DemoScenario, number: Option<CandidateId>) -> String {
     match (number, r.score(number)) {
         (Some(n), Some(s)) => format!("#{n:<2} {:>5.0} % {:>6.2} m", 100.0 * s.traversability, s.frechet_m),
         _ => format!("{:<20}", "-"),

@@ -51,6 +51,12 @@ impl std::fmt::Debug for DecisionLog {
     }
 }
 
+/// A candidate number as `std_msgs/Int32` carries it (-1 is taken for "none"; no candidate
+/// list comes near the saturation).
+fn int32(id: vltgs_core::CandidateId) -> i32 {
+    i32::try_from(id.index()).unwrap_or(i32::MAX)
+}
+
 fn secs_ns(start_ns: u64, t: f64) -> u64 {
     start_ns.saturating_add((t.max(0.0) * 1e9).round() as u64)
 }
@@ -119,13 +125,15 @@ impl LoopSink for DecisionLog {
         // Labels carry the number drawn on the image (what the selector answers); candidates out
         // of the camera's view were not offered and get no number.
         for m in markers.markers.iter_mut().filter(|m| m.ns == "candidates_labels") {
-            m.text = p.drawn_number(m.id as usize).map(|n| n.to_string()).unwrap_or_default();
+            // A marker's id is its candidate's index in the pool.
+            let drawn = usize::try_from(m.id).ok().and_then(|k| p.drawn_number(k));
+            m.text = drawn.map(|n| n.to_string()).unwrap_or_default();
         }
         let both = |c: &crate::control::Choice| format!("{} (pool candidate {})", c.id, c.candidate);
         let (id, candidate, outcome) = match &r.outcome {
-            Outcome::Applied(c) => (c.id as i32, c.candidate as i32, format!("applied {}", both(c))),
+            Outcome::Applied(c) => (int32(c.id), int32(c.candidate), format!("applied {}", both(c))),
             Outcome::Fallback { choice, reason } => {
-                (choice.id as i32, choice.candidate as i32, format!("fallback {} ({reason})", both(choice)))
+                (int32(choice.id), int32(choice.candidate), format!("fallback {} ({reason})", both(choice)))
             }
             Outcome::Kept { reason } => (-1, -1, format!("kept the current path ({reason})")),
         };

@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 
 use image::RgbImage;
 use vltgs_candidates::{Candidate, CandidateBuffer, ClearanceConfig, ShortlistConfig, keep_clear};
-use vltgs_core::{GeoFix, LocalTangentPlane, Path2, Point2, PointCloud, Pose2, Twist2};
+use vltgs_core::{CandidateId, GeoFix, LocalTangentPlane, Path2, Point2, PointCloud, Pose2, Twist2};
 use vltgs_cvae::Generator;
 use vltgs_dwa::{Footprint, LidarFilter, ObstacleField};
 use vltgs_overlay::{CameraModel, EncodedImage, InViewOverlay, Overlay, OverlayRenderer, encode_jpeg};
@@ -124,8 +124,8 @@ pub struct Prepared {
 
 impl Prepared {
     /// The candidate behind the number `id` drawn on the image (what a selector answers).
-    pub fn candidate(&self, id: u32) -> Option<&Candidate> {
-        self.shown.get(id as usize).and_then(|&k| self.candidates.get(k))
+    pub fn candidate(&self, id: CandidateId) -> Option<&Candidate> {
+        self.shown.get(id.index()).and_then(|&k| self.candidates.get(k))
     }
 
     /// Why the selector must not be asked about this frame, when it must not: without a camera
@@ -153,13 +153,13 @@ impl Prepared {
     }
 
     /// The number drawn for the pooled candidate with index `k`, if it was drawn.
-    pub fn drawn_number(&self, k: usize) -> Option<u32> {
-        self.shown.iter().position(|&s| s == k).map(|j| j as u32)
+    pub fn drawn_number(&self, k: usize) -> Option<CandidateId> {
+        self.shown.iter().position(|&s| s == k).map(CandidateId::new)
     }
 
     /// What the shortest-to-goal heuristic picks among the visible candidates (all when none
     /// is visible).
-    pub fn heuristic_id(&self) -> Option<u32> {
+    pub fn heuristic_id(&self) -> Option<CandidateId> {
         vltgs_vlm::closest(self.query.candidates()).map(|c| c.id)
     }
 }
@@ -362,7 +362,10 @@ impl Perception {
         let query_candidates: Vec<vltgs_vlm::Candidate> = shown
             .iter()
             .enumerate()
-            .map(|(j, &k)| vltgs_vlm::Candidate { id: j as u32, goal_distance_m: candidates[k].goal_distance })
+            .map(|(j, &k)| vltgs_vlm::Candidate {
+                id: CandidateId::new(j),
+                goal_distance_m: candidates[k].goal_distance,
+            })
             .collect();
         let instruction = self.prompt.render(&query_candidates);
         let data = ImageData::new(jpeg.bytes.clone(), jpeg.mime)?;

@@ -4,7 +4,7 @@
 use std::sync::Arc;
 use std::time::Duration;
 
-use vltgs_core::{Point2, Pose2};
+use vltgs_core::{CandidateId, Point2, Pose2};
 use vltgs_husky::scene::{Scene, crop_scan, simulate_scene, write_scene};
 use vltgs_husky::{ChoiceSource, Goal, GoalResolver, Outcome, Perception, Profile, Robot, resolve};
 use vltgs_sim::ScenarioKind;
@@ -83,7 +83,7 @@ fn late_answers_keep_the_current_path_or_fall_back() {
     assert_eq!(choice.source, ChoiceSource::Fallback);
     // An id that is not a candidate is never applied.
     let mut wrong = answer.unwrap();
-    wrong.id = 99;
+    wrong.id = CandidateId::new(99);
     assert!(matches!(resolve(&prepared, &Ok(wrong), Duration::ZERO, limit, true), Outcome::Kept { .. }));
 }
 
@@ -100,21 +100,22 @@ fn the_selector_is_offered_the_numbers_drawn_without_gaps() {
         p.reset();
         p.push(&frame).unwrap();
         let prepared = p.prepare(&frame, goal).unwrap();
-        let m = prepared.shown.len() as u32;
-        assert_eq!(prepared.query.ids(), (0..m).collect::<Vec<_>>(), "{name}");
+        let m = prepared.shown.len();
+        assert_eq!(prepared.query.ids(), (0..m).map(CandidateId::new).collect::<Vec<_>>(), "{name}");
         let visible = prepared.overlay.visible_numbers();
-        assert!(visible.is_empty() || visible == (0..m as usize).collect::<Vec<_>>(), "{name}: {visible:?}");
+        assert!(visible.is_empty() || visible == (0..m).collect::<Vec<_>>(), "{name}: {visible:?}");
         gaps += usize::from(prepared.shown.iter().enumerate().any(|(j, &k)| j != k));
         // The highest number drawn is applied as the pooled candidate behind it.
         let mut answer = Heuristic.select_within(&prepared.query, Duration::from_secs(1)).unwrap();
-        answer.id = m - 1;
+        let highest = CandidateId::new(m - 1);
+        answer.id = highest;
         let Outcome::Applied(choice) = resolve(&prepared, &Ok(answer), Duration::ZERO, Duration::MAX, true) else {
             panic!("{name}")
         };
-        let k = prepared.shown[(m - 1) as usize];
-        assert_eq!((choice.id, choice.candidate), (m - 1, prepared.candidates[k].id), "{name}");
+        let k = prepared.shown[highest.index()];
+        assert_eq!((choice.id, choice.candidate), (highest, prepared.candidates[k].id), "{name}");
         assert_eq!(choice.path, prepared.candidates[k].path, "{name}");
-        assert_eq!(prepared.drawn_number(k), Some(m - 1));
+        assert_eq!(prepared.drawn_number(k), Some(highest));
     }
     println!("{gaps} of 4 scenes had candidates out of view");
 }

@@ -2,8 +2,8 @@
 
 use image::RgbImage;
 use nalgebra::Point2;
-use vltgs_core::Path2;
 use vltgs_core::draw::{Anchor, Stroke, disc, ink_size, polyline, ringed_disc, text};
+use vltgs_core::{CandidateId, Path2};
 
 use crate::encode::resize_to_width;
 use crate::{CameraModel, GroundProjection, OverlayError, OverlayStyle, ProjectedPath};
@@ -55,10 +55,10 @@ pub struct InViewOverlay {
 }
 
 impl InViewOverlay {
-    /// The candidate index behind drawn number `number` (0-based, whatever the style's
-    /// `first_number`), if it was drawn.
-    pub fn candidate(&self, number: usize) -> Option<usize> {
-        self.shown.get(number).copied()
+    /// The candidate index behind the drawn number `id` (the selector's answer: counted from 0,
+    /// whatever the style's `first_number`), if it was drawn.
+    pub fn candidate(&self, id: CandidateId) -> Option<usize> {
+        self.shown.get(id.index()).copied()
     }
 }
 
@@ -355,8 +355,8 @@ mod tests {
         let o = r.render_in_view(&frame, &candidates, Some(5)).unwrap();
         assert_eq!(o.shown, vec![0, 2, 3, 5, 6]);
         assert_eq!(o.overlay.visible_numbers(), vec![0, 1, 2, 3, 4]);
-        assert_eq!(o.candidate(3), Some(5));
-        assert_eq!(o.candidate(5), None);
+        assert_eq!(o.candidate(CandidateId::new(3)), Some(5));
+        assert_eq!(o.candidate(CandidateId::new(5)), None);
         assert_eq!(o.overlay.labels.iter().position(|l| l.selected), Some(3), "the selection follows its path");
         // The same picture as drawing the visible ones alone.
         let subset: Vec<Path2> = o.shown.iter().map(|&k| candidates[k].clone()).collect();

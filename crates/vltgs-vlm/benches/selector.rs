@@ -13,16 +13,25 @@ use std::time::Duration;
 use criterion::{Criterion, criterion_group, criterion_main};
 use vltgs_vlm::provider::{build_request, parse_response};
 use vltgs_vlm::{
-    Candidate, HttpOptions, HttpSelector, ImageData, PAPER_PROMPT, ProviderConfig, ProviderKind, RetryPolicy,
-    SelectionQuery, Selector, parse_answer,
+    Candidate, CandidateId, HttpOptions, HttpSelector, ImageData, PAPER_PROMPT, ProviderConfig, ProviderKind,
+    RetryPolicy, SelectionQuery, Selector, parse_answer,
 };
 
-const IDS: [u32; 8] = [1, 2, 3, 4, 5, 6, 7, 8];
+const IDS: [CandidateId; 8] = [
+    CandidateId::new(1),
+    CandidateId::new(2),
+    CandidateId::new(3),
+    CandidateId::new(4),
+    CandidateId::new(5),
+    CandidateId::new(6),
+    CandidateId::new(7),
+    CandidateId::new(8),
+];
 
 fn query(image_bytes: usize) -> SelectionQuery {
     let mut bytes = vec![0u8; image_bytes];
     bytes[..3].copy_from_slice(&[0xFF, 0xD8, 0xFF]);
-    let c = IDS.iter().map(|&id| Candidate { id, goal_distance_m: f64::from(id) }).collect();
+    let c = IDS.iter().map(|&id| Candidate { id, goal_distance_m: id.index() as f64 }).collect();
     SelectionQuery::new(ImageData::new(bytes, "image/jpeg").unwrap(), c, PAPER_PROMPT).unwrap()
 }
 

@@ -5,7 +5,7 @@ use std::sync::Arc;
 use std::thread;
 use std::time::{Duration, Instant};
 
-use crate::{Selection, SelectionQuery, Selector, VlmError};
+use crate::{CandidateId, Selection, SelectionQuery, Selector, VlmError};
 
 struct Stage {
     selector: Box<dyn Selector>,
@@ -21,14 +21,14 @@ struct Stage {
 ///
 /// ```
 /// use std::time::Duration;
-/// use vltgs_vlm::{Candidate, Fallback, Heuristic, ImageData, Oracle, SelectionQuery, Selector};
+/// use vltgs_vlm::{Candidate, CandidateId, Fallback, Heuristic, ImageData, Oracle, SelectionQuery, Selector};
 /// let image = ImageData::new(vec![1], "image/png").unwrap();
-/// let c = vec![Candidate { id: 1, goal_distance_m: 2.0 }, Candidate { id: 2, goal_distance_m: 1.0 }];
+/// let c = vec![Candidate { id: CandidateId::new(1), goal_distance_m: 2.0 }, Candidate { id: CandidateId::new(2), goal_distance_m: 1.0 }];
 /// let q = SelectionQuery::new(image, c, "pick").unwrap();
 /// // The oracle has no scores, so it fails, and the heuristic answers.
 /// let chain = Fallback::new(Oracle::default()).then(Heuristic);
 /// let s = chain.select_within(&q, Duration::from_secs(1)).unwrap();
-/// assert_eq!((s.id, s.provider.as_str()), (2, "heuristic"));
+/// assert_eq!((s.id, s.provider.as_str()), (CandidateId::new(2), "heuristic"));
 /// ```
 pub struct Fallback {
     stages: Vec<Stage>,
@@ -82,8 +82,10 @@ impl Selector for Fallback {
                     }
                     return Ok(s);
                 }
-                Ok(s) => errors
-                    .push((stage.selector.name(), VlmError::InvalidId { id: i64::from(s.id), valid: query.ids() })),
+                Ok(s) => errors.push((
+                    stage.selector.name(),
+                    VlmError::InvalidId { id: crate::error::named(s.id), valid: query.ids() },
+                )),
                 Err(e) => {
                     tracing::info!(stage = %stage.selector.name(), "fallback stage failed: {e}");
                     errors.push((stage.selector.name(), e));
@@ -103,16 +105,16 @@ impl Selector for Fallback {
 ///
 /// ```
 /// use std::time::Duration;
-/// use vltgs_vlm::{Candidate, Heuristic, ImageData, Oracle, SelectionQuery, Selector, Vote};
+/// use vltgs_vlm::{Candidate, CandidateId, Heuristic, ImageData, Oracle, SelectionQuery, Selector, Vote};
 /// let image = ImageData::new(vec![1], "image/png").unwrap();
-/// let c = vec![Candidate { id: 1, goal_distance_m: 2.0 }, Candidate { id: 2, goal_distance_m: 1.0 }];
+/// let c = vec![Candidate { id: CandidateId::new(1), goal_distance_m: 2.0 }, Candidate { id: CandidateId::new(2), goal_distance_m: 1.0 }];
 /// let q = SelectionQuery::new(image, c, "pick").unwrap();
 /// let vote = Vote::new(vec![
 ///     Box::new(Heuristic),                             // votes 2
-///     Box::new(Oracle::new([(1, 0.9), (2, 0.1)])),     // votes 1
-///     Box::new(Oracle::new([(1, 0.2), (2, 0.8)])),     // votes 2
+///     Box::new(Oracle::new([(CandidateId::new(1), 0.9), (CandidateId::new(2), 0.1)])), // votes 1
+///     Box::new(Oracle::new([(CandidateId::new(1), 0.2), (CandidateId::new(2), 0.8)])), // votes 2
 /// ]);
-/// assert_eq!(vote.select_within(&q, Duration::from_secs(1)).unwrap().id, 2);
+/// assert_eq!(vote.select_within(&q, Duration::from_secs(1)).unwrap().id, CandidateId::new(2));
 /// ```
 pub struct Vote {
     members: Vec<Arc<dyn Selector>>,
@@ -146,10 +148,12 @@ impl Vote {
 /// The id with the most votes, ties to the lower id, and its count; `None` for no votes.
 ///
 /// ```
-/// assert_eq!(vltgs_vlm::majority(&[3, 1, 3, 1, 2]), Some((1, 2)));
+/// use vltgs_vlm::CandidateId;
+/// let votes: Vec<CandidateId> = [3, 1, 3, 1, 2].into_iter().map(CandidateId::new).collect();
+/// assert_eq!(vltgs_vlm::majority(&votes), Some((CandidateId::new(1), 2)));
 /// ```
-pub fn majority(votes: &[u32]) -> Option<(u32, usize)> {
-    let mut counts: BTreeMap<u32, usize> = BTreeMap::new();
+pub fn majority(votes: &[CandidateId]) -> Option<(CandidateId, usize)> {
+    let mut counts: BTreeMap<CandidateId, usize> = BTreeMap::new();
     for &v in votes {
         *counts.entry(v).or_default() += 1;
     }
@@ -188,7 +192,7 @@ impl Selector for Vote {
         for (name, r) in results {
             match r {
                 Ok(s) if query.contains(s.id) => valid.push(s),
-                Ok(s) => errors.push((name, VlmError::InvalidId { id: i64::from(s.id), valid: query.ids() })),
+                Ok(s) => errors.push((name, VlmError::InvalidId { id: crate::error::named(s.id), valid: query.ids() })),
                 Err(e) => errors.push((name, e)),
             }
         }
@@ -198,7 +202,7 @@ impl Selector for Vote {
         if valid.len() < self.quorum {
             return Err(VlmError::NoQuorum { needed: self.quorum, got: valid.len() });
         }
-        let ids: Vec<u32> = valid.iter().map(|s| s.id).collect();
+        let ids: Vec<CandidateId> = valid.iter().map(|s| s.id).collect();
         let Some((id, count)) = majority(&ids) else {
             return Err(VlmError::NoQuorum { needed: self.quorum, got: 0 });
         };
@@ -234,7 +238,7 @@ mod tests {
 
     /// Answers a fixed id (valid or not) or fails, after a delay.
     struct Fixed {
-        id: Option<u32>,
+        id: Option<CandidateId>,
         delay: Duration,
     }
 
@@ -260,13 +264,14 @@ mod tests {
         }
     }
 
-    fn fixed(id: Option<u32>, ms: u64) -> Fixed {
-        Fixed { id, delay: Duration::from_millis(ms) }
+    fn fixed(id: Option<usize>, ms: u64) -> Fixed {
+        Fixed { id: id.map(CandidateId::new), delay: Duration::from_millis(ms) }
     }
 
     fn query() -> SelectionQuery {
         let image = ImageData::new(vec![0u8; 4], "image/png").unwrap();
-        let c = (1..=4).map(|id| Candidate { id, goal_distance_m: f64::from(id) }).collect();
+        let c =
+            (1..=4u8).map(|id| Candidate { id: CandidateId::new(id.into()), goal_distance_m: f64::from(id) }).collect();
         SelectionQuery::new(image, c, "pick").unwrap()
     }
 
@@ -274,14 +279,14 @@ mod tests {
     fn fallback_uses_the_first_success_and_reports_earlier_failures() {
         let chain = Fallback::new(fixed(None, 0)).then(fixed(Some(3), 0)).then(fixed(Some(1), 0));
         let s = chain.select_within(&query(), Duration::from_secs(1)).unwrap();
-        assert_eq!(s.id, 3);
+        assert_eq!(s.id, CandidateId::new(3));
         assert!(s.reasoning.unwrap().contains("failed"));
     }
 
     #[test]
     fn fallback_rejects_an_invalid_id_from_a_member() {
         let chain = Fallback::new(fixed(Some(9), 0)).then(fixed(Some(2), 0));
-        assert_eq!(chain.select_within(&query(), Duration::from_secs(1)).unwrap().id, 2);
+        assert_eq!(chain.select_within(&query(), Duration::from_secs(1)).unwrap().id, CandidateId::new(2));
         let alone = Fallback::new(fixed(Some(9), 0));
         match alone.select_within(&query(), Duration::from_secs(1)) {
             Err(VlmError::AllFailed { errors }) => {
@@ -298,7 +303,7 @@ mod tests {
         let chain = Fallback::new(fixed(Some(1), 2000)).capped(Duration::from_millis(100)).then(fixed(Some(2), 50));
         let t = Instant::now();
         let s = chain.select_within(&query(), Duration::from_secs(1)).unwrap();
-        assert_eq!(s.id, 2);
+        assert_eq!(s.id, CandidateId::new(2));
         assert!(t.elapsed() < Duration::from_millis(600), "{:?}", t.elapsed());
     }
 
@@ -307,12 +312,12 @@ mod tests {
         let q = query();
         let d = Duration::from_secs(1);
         let v = Vote::new(vec![Box::new(fixed(Some(3), 0)), Box::new(fixed(Some(2), 0)), Box::new(fixed(Some(3), 0))]);
-        assert_eq!(v.select_within(&q, d).unwrap().id, 3);
+        assert_eq!(v.select_within(&q, d).unwrap().id, CandidateId::new(3));
         let tie = Vote::new(vec![Box::new(fixed(Some(4), 0)), Box::new(fixed(Some(2), 0))]);
-        assert_eq!(tie.select_within(&q, d).unwrap().id, 2);
+        assert_eq!(tie.select_within(&q, d).unwrap().id, CandidateId::new(2));
         // Failures and invalid ids do not vote.
         let v = Vote::new(vec![Box::new(fixed(None, 0)), Box::new(fixed(Some(9), 0)), Box::new(fixed(Some(4), 0))]);
-        assert_eq!(v.select_within(&q, d).unwrap().id, 4);
+        assert_eq!(v.select_within(&q, d).unwrap().id, CandidateId::new(4));
         let v = Vote::new(vec![Box::new(fixed(None, 0)), Box::new(fixed(Some(4), 0))]).with_quorum(2);
         assert_eq!(v.select_within(&q, d), Err(VlmError::NoQuorum { needed: 2, got: 1 }));
         let none = Vote::new(vec![Box::new(fixed(None, 0))]);
@@ -325,20 +330,22 @@ mod tests {
         let v = Vote::repeat(slow, 4);
         let t = Instant::now();
         let s = v.select_within(&query(), Duration::from_secs(2)).unwrap();
-        assert_eq!(s.id, 1);
+        assert_eq!(s.id, CandidateId::new(1));
         assert!(t.elapsed() < Duration::from_millis(900), "{:?}", t.elapsed());
         assert!(s.reasoning.unwrap().contains("4 of 4"));
     }
 
     proptest! {
         #[test]
-        fn majority_matches_a_brute_force_count(votes in proptest::collection::vec(0u32..6, 0..20)) {
+        fn majority_matches_a_brute_force_count(votes in proptest::collection::vec(0usize..6, 0..20)) {
+            let votes: Vec<CandidateId> = votes.into_iter().map(CandidateId::new).collect();
             let got = majority(&votes);
             if votes.is_empty() {
                 prop_assert_eq!(got, None);
             } else {
-                let best = (0u32..6).map(|id| votes.iter().filter(|&&v| v == id).count()).max().unwrap();
-                let id = (0u32..6).find(|id| votes.iter().filter(|&&v| v == *id).count() == best).unwrap();
+                let best = (0..6).map(|id| votes.iter().filter(|v| v.index() == id).count()).max().unwrap();
+                let id = (0..6).find(|&id| votes.iter().filter(|v| v.index() == id).count() == best).unwrap();
+                let id = CandidateId::new(id);
                 prop_assert_eq!(got, Some((id, best)));
             }
         }

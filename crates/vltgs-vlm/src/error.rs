@@ -2,6 +2,8 @@
 
 use std::time::Duration;
 
+use vltgs_core::CandidateId;
+
 /// Why no valid selection came back.
 ///
 /// Messages never contain an API key: keys live in [`crate::ApiKey`], which has no way to print
@@ -43,7 +45,7 @@ pub enum VlmError {
         /// The id the model named.
         id: i64,
         /// The candidate ids of the query.
-        valid: Vec<u32>,
+        valid: Vec<CandidateId>,
     },
     /// The provider's response body is not the JSON the protocol expects.
     #[error("malformed {provider} response: {reason}")]
@@ -127,6 +129,12 @@ pub enum VlmError {
 
 fn summarize(errors: &[(String, VlmError)]) -> String {
     errors.iter().map(|(name, e)| format!("{name}: {e}")).collect::<Vec<_>>().join("; ")
+}
+
+/// `id` as [`VlmError::InvalidId`] names it: the field is signed because a model can write
+/// `-1`, and no candidate list is long enough for the saturation to matter.
+pub(crate) fn named(id: CandidateId) -> i64 {
+    i64::try_from(id.index()).unwrap_or(i64::MAX)
 }
 
 /// Truncates `text` to at most `max` characters (on a char boundary), adding `…` when cut.

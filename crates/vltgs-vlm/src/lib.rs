@@ -10,21 +10,22 @@
 //!
 //! ```
 //! use std::time::Duration;
-//! use vltgs_vlm::{Candidate, Heuristic, ImageData, PromptTemplate, SelectionQuery, Selector};
+//! use vltgs_vlm::{Candidate, CandidateId, Heuristic, ImageData, PromptTemplate, SelectionQuery, Selector};
 //!
 //! let image = ImageData::sniff(b"\x89PNG\r\n\x1a\n...".to_vec()).unwrap();
 //! assert_eq!(image.mime(), "image/png");
 //! let candidates = vec![
-//!     Candidate { id: 0, goal_distance_m: 3.2 },
-//!     Candidate { id: 1, goal_distance_m: 4.8 },
+//!     Candidate { id: CandidateId::new(0), goal_distance_m: 3.2 },
+//!     Candidate { id: CandidateId::new(1), goal_distance_m: 4.8 },
 //! ];
 //! let prompt = PromptTemplate::default().render(&candidates); // the paper's instruction
 //! let query = SelectionQuery::new(image, candidates, prompt).unwrap();
 //! let selection = Heuristic.select_within(&query, Duration::from_secs(1)).unwrap();
-//! assert_eq!(selection.id, 0);
+//! assert_eq!(selection.id, CandidateId::new(0));
 //!
 //! // What a model answers is read by documented rules; only candidate ids come out.
-//! assert_eq!(vltgs_vlm::parse_answer("Sure: {'trajectory': [1]}", &query.ids()).unwrap().id, 1);
+//! let answer = vltgs_vlm::parse_answer("Sure: {'trajectory': [1]}", &query.ids()).unwrap();
+//! assert_eq!(answer.id, CandidateId::new(1));
 //! assert!(vltgs_vlm::parse_answer("{'trajectory': [7]}", &query.ids()).is_err());
 //! ```
 //!
@@ -42,7 +43,7 @@
 //! // A 20 Hz loop never waits for it: it polls the worker each tick.
 //! let mut worker = AsyncSelection::spawn(Fallback::new(vlm).capped(Duration::from_secs(6)).then(Heuristic));
 //! # let jpeg = std::fs::read("overlay.jpg").expect("the annotated camera image");
-//! # let candidates = vec![Candidate { id: 0, goal_distance_m: 3.2 }, Candidate { id: 1, goal_distance_m: 4.8 }];
+//! # let candidates = vec![Candidate { id: CandidateId::new(0), goal_distance_m: 3.2 }, Candidate { id: CandidateId::new(1), goal_distance_m: 4.8 }];
 //! # let prompt = PromptTemplate::default().render(&candidates);
 //! let query = SelectionQuery::new(ImageData::new(jpeg, "image/jpeg")?, candidates, prompt)?;
 //! worker.submit(query, Duration::from_secs(8))?;
@@ -68,7 +69,8 @@
 //!   trajectory 2") never yield an id, an answer cut off at the token limit is
 //!   [`VlmError::Truncated`], and only ids of the query ever come out.
 //! - **Bounded input.** Response bodies over [`MAX_RESPONSE_BYTES`] (4 MiB) are refused.
-//! - **Ids start at 0.** Candidates are numbered from 0 everywhere, as the overlay draws them.
+//! - **Ids start at 0.** Candidates are numbered from 0 everywhere, as the overlay draws them:
+//!   every id is a [`CandidateId`] (vltgs-core's one candidate number, re-exported here).
 //!
 //! # Features
 //! - `http` (default): [`HttpSelector`], the blocking reqwest + rustls (ring) transport.
@@ -99,3 +101,4 @@ pub use provider::{ApiKey, ProviderConfig, ProviderKind, api_key_for};
 pub use query::{Candidate, ImageData, Selection, SelectionQuery, TokenUsage, sniff_mime};
 pub use retry::{RetryPolicy, is_retryable_status, parse_http_date, retry_after};
 pub use selector::{AsyncSelection, Selector, deadline_after};
+pub use vltgs_core::CandidateId;

@@ -102,8 +102,8 @@ impl PromptTemplate {
     /// The instruction for these candidates.
     ///
     /// ```
-    /// use vltgs_vlm::{Candidate, PromptTemplate, PAPER_PROMPT};
-    /// let c = [Candidate { id: 2, goal_distance_m: 4.5 }, Candidate { id: 1, goal_distance_m: 3.0 }];
+    /// use vltgs_vlm::{Candidate, CandidateId, PromptTemplate, PAPER_PROMPT};
+    /// let c = [Candidate { id: CandidateId::new(2), goal_distance_m: 4.5 }, Candidate { id: CandidateId::new(1), goal_distance_m: 3.0 }];
     /// assert_eq!(PromptTemplate::default().render(&c), PAPER_PROMPT);
     /// let t = PromptTemplate::new("Pick one of {ids} ({count}); closest {closest}: {distances}", None).unwrap();
     /// assert_eq!(t.render(&c), "Pick one of 1, 2 (2); closest 1: 1: 3.0 m, 2: 4.5 m");
@@ -160,12 +160,13 @@ fn placeholders(template: &str) -> impl Iterator<Item = &str> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::CandidateId;
 
     #[test]
     fn the_paper_prompt_is_the_default_and_renders_unchanged() {
         let t = PromptTemplate::default();
         assert_eq!(t.template(), PAPER_PROMPT);
-        let c = [Candidate { id: 1, goal_distance_m: 2.0 }];
+        let c = [Candidate { id: CandidateId::new(1), goal_distance_m: 2.0 }];
         assert_eq!(t.render(&c), PAPER_PROMPT);
         assert!(PAPER_PROMPT.starts_with("I am a wheeled robot that cannot go over high bumps."));
         assert!(PAPER_PROMPT.ends_with("Provide the answer in this form: {'trajectory': []}"));
@@ -209,7 +210,10 @@ mod tests {
     #[test]
     fn render_keeps_non_placeholder_braces() {
         let t = PromptTemplate::new("{count} {'trajectory': []} {", None).unwrap();
-        let c = [Candidate { id: 3, goal_distance_m: 1.0 }, Candidate { id: 1, goal_distance_m: 2.0 }];
+        let c = [
+            Candidate { id: CandidateId::new(3), goal_distance_m: 1.0 },
+            Candidate { id: CandidateId::new(1), goal_distance_m: 2.0 },
+        ];
         assert_eq!(t.render(&c), "2 {'trajectory': []} {");
     }
 

@@ -4,6 +4,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use base64::Engine as _;
+use vltgs_core::CandidateId;
 
 use crate::VlmError;
 
@@ -87,11 +88,13 @@ pub fn sniff_mime(bytes: &[u8]) -> Option<&'static str> {
     }
 }
 
-/// One numbered trajectory drawn on the image.
+/// One numbered trajectory drawn on the image: the selector's view of a candidate, its number
+/// and its goal distance (the planner's candidate, with its path, is `vltgs_candidates::Candidate`;
+/// both are numbered by the same [`CandidateId`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Candidate {
     /// The number drawn next to the trajectory on the image.
-    pub id: u32,
+    pub id: CandidateId,
     /// Distance from the trajectory's end to the goal, metres (lower is closer).
     pub goal_distance_m: f64,
 }
@@ -116,7 +119,7 @@ impl SelectionQuery {
         if candidates.is_empty() {
             return Err(VlmError::InvalidQuery { reason: "no candidate trajectories".into() });
         }
-        let mut ids: Vec<u32> = candidates.iter().map(|c| c.id).collect();
+        let mut ids: Vec<CandidateId> = candidates.iter().map(|c| c.id).collect();
         ids.sort_unstable();
         if let Some(w) = ids.windows(2).find(|w| w[0] == w[1]) {
             return Err(VlmError::InvalidQuery { reason: format!("candidate id {} appears more than once", w[0]) });
@@ -143,14 +146,14 @@ impl SelectionQuery {
     }
 
     /// The candidate ids, ascending.
-    pub fn ids(&self) -> Vec<u32> {
-        let mut ids: Vec<u32> = self.candidates.iter().map(|c| c.id).collect();
+    pub fn ids(&self) -> Vec<CandidateId> {
+        let mut ids: Vec<CandidateId> = self.candidates.iter().map(|c| c.id).collect();
         ids.sort_unstable();
         ids
     }
 
     /// Whether `id` is one of the candidates.
-    pub fn contains(&self, id: u32) -> bool {
+    pub fn contains(&self, id: CandidateId) -> bool {
         self.candidates.iter().any(|c| c.id == id)
     }
 
@@ -164,7 +167,7 @@ impl SelectionQuery {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Selection {
     /// The chosen candidate id.
-    pub id: u32,
+    pub id: CandidateId,
     /// The model's answer text as received (empty for offline selectors).
     pub raw_answer: String,
     /// Wall time from the start of the selection to the answer, retries included.

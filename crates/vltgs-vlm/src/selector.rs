@@ -75,14 +75,14 @@ struct Job {
 ///
 /// ```
 /// use std::time::Duration;
-/// use vltgs_vlm::{AsyncSelection, Candidate, Heuristic, ImageData, SelectionQuery};
+/// use vltgs_vlm::{AsyncSelection, Candidate, CandidateId, Heuristic, ImageData, SelectionQuery};
 /// let mut worker = AsyncSelection::spawn(Heuristic);
 /// let image = ImageData::new(vec![1, 2, 3], "image/png").unwrap();
-/// let c = vec![Candidate { id: 1, goal_distance_m: 5.0 }, Candidate { id: 2, goal_distance_m: 3.0 }];
+/// let c = vec![Candidate { id: CandidateId::new(1), goal_distance_m: 5.0 }, Candidate { id: CandidateId::new(2), goal_distance_m: 3.0 }];
 /// worker.submit(SelectionQuery::new(image, c, "pick").unwrap(), Duration::from_secs(1)).unwrap();
 /// // A control loop would call `poll()` once per tick; here we wait for the answer.
 /// let selection = worker.wait(Duration::from_secs(1)).unwrap().unwrap();
-/// assert_eq!(selection.id, 2);
+/// assert_eq!(selection.id, CandidateId::new(2));
 /// ```
 pub struct AsyncSelection {
     jobs: Sender<Job>,
@@ -186,7 +186,7 @@ impl AsyncSelection {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Candidate, ImageData};
+    use crate::{Candidate, CandidateId, ImageData};
 
     struct Slow(Duration);
     impl Selector for Slow {
@@ -218,7 +218,7 @@ mod tests {
 
     fn query() -> SelectionQuery {
         let image = ImageData::new(vec![0u8; 4], "image/png").unwrap();
-        let c = vec![Candidate { id: 4, goal_distance_m: 1.0 }];
+        let c = vec![Candidate { id: CandidateId::new(4), goal_distance_m: 1.0 }];
         SelectionQuery::new(image, c, "pick").unwrap()
     }
 
@@ -235,7 +235,7 @@ mod tests {
         assert_eq!(worker.submit(query(), Duration::from_secs(2)), Err(VlmError::Busy));
         assert!(worker.is_busy());
         let got = worker.wait(Duration::from_secs(5)).unwrap().unwrap();
-        assert_eq!(got.id, 4);
+        assert_eq!(got.id, CandidateId::new(4));
         assert!(!worker.is_busy());
         worker.submit(query(), Duration::from_secs(2)).unwrap();
         assert!(worker.wait(Duration::from_secs(5)).unwrap().is_ok());

@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 use httpmock::prelude::*;
 use serde_json::json;
 use vltgs_vlm::{
-    ApiKey, Candidate, HttpOptions, HttpSelector, ImageData, MAX_RESPONSE_BYTES, PAPER_PROMPT, ParseMode,
+    ApiKey, Candidate, CandidateId, HttpOptions, HttpSelector, ImageData, MAX_RESPONSE_BYTES, PAPER_PROMPT, ParseMode,
     ProviderConfig, ProviderKind, RetryPolicy, SelectionQuery, Selector, VlmError,
 };
 
@@ -45,7 +45,9 @@ fn selector(kind: ProviderKind, server: &MockServer, parse: ParseMode) -> HttpSe
 }
 
 fn query() -> SelectionQuery {
-    let c = (0..4).map(|id| Candidate { id, goal_distance_m: f64::from(id) + 1.0 }).collect();
+    let c = (0..4u8)
+        .map(|id| Candidate { id: CandidateId::new(id.into()), goal_distance_m: f64::from(id) + 1.0 })
+        .collect();
     SelectionQuery::new(ImageData::new(b"\x89PNG\r\n\x1a\n image".to_vec(), "image/png").unwrap(), c, PAPER_PROMPT)
         .unwrap()
 }
@@ -122,7 +124,7 @@ fn huge_waits_and_budgets_end_the_attempt_instead_of_overflowing() {
     let config = ProviderConfig::new(ProviderKind::Ollama, "m").with_base_url(server.base_url());
     let options = HttpOptions { request_timeout: Duration::MAX, use_system_proxy: false, ..HttpOptions::default() };
     let s = HttpSelector::new(config, options).unwrap().select_within(&query(), Duration::MAX).unwrap();
-    assert_eq!(s.id, 2);
+    assert_eq!(s.id, CandidateId::new(2));
 }
 
 #[test]
@@ -153,7 +155,7 @@ fn prose_needs_the_lenient_mode_and_a_cut_off_answer_is_never_read() {
     let strict = selector(ProviderKind::OpenAi, &server, ParseMode::Strict);
     assert!(matches!(strict.select_within(&query(), Duration::from_secs(3)), Err(VlmError::Unparseable { .. })));
     let lenient = selector(ProviderKind::OpenAi, &server, ParseMode::Lenient);
-    assert_eq!(lenient.select_within(&query(), Duration::from_secs(3)).unwrap().id, 2);
+    assert_eq!(lenient.select_within(&query(), Duration::from_secs(3)).unwrap().id, CandidateId::new(2));
 
     let server = MockServer::start();
     let m = server.mock(|when, then| {

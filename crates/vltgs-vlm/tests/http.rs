@@ -10,8 +10,8 @@ use base64::Engine as _;
 use httpmock::prelude::*;
 use serde_json::{Value, json};
 use vltgs_vlm::{
-    ApiKey, Candidate, HttpOptions, HttpSelector, ImageData, PAPER_PROMPT, ProviderConfig, ProviderKind, RetryPolicy,
-    SelectionQuery, Selector, VlmError,
+    ApiKey, Candidate, CandidateId, HttpOptions, HttpSelector, ImageData, PAPER_PROMPT, ProviderConfig, ProviderKind,
+    RetryPolicy, SelectionQuery, Selector, VlmError,
 };
 
 const KEY: &str = "sk-test-SECRET-0123456789";
@@ -24,7 +24,7 @@ fn fixture(name: &str) -> String {
 }
 
 /// The recorded success body of each provider, and the id it names.
-fn recorded_ok(kind: ProviderKind) -> (String, u32) {
+fn recorded_ok(kind: ProviderKind) -> (String, usize) {
     match kind {
         ProviderKind::OpenAi => (fixture("openai_ok.json"), 2),
         ProviderKind::Ollama => (fixture("ollama_ok.json"), 3),
@@ -84,7 +84,7 @@ fn selector(kind: ProviderKind, server: &str, timeout_ms: u64, attempts: u32) ->
 }
 
 fn query() -> SelectionQuery {
-    let c = (1..=5).map(|id| Candidate { id, goal_distance_m: f64::from(id) }).collect();
+    let c = (1..=5u8).map(|id| Candidate { id: CandidateId::new(id.into()), goal_distance_m: f64::from(id) }).collect();
     SelectionQuery::new(ImageData::new(PNG.to_vec(), "image/png").unwrap(), c, PAPER_PROMPT).unwrap()
 }
 
@@ -152,7 +152,7 @@ fn request_shape_and_success_for_every_provider() {
             .select_within(&query(), Duration::from_secs(5))
             .unwrap_or_else(|e| panic!("{kind}: {e}"));
         mock.assert();
-        assert_eq!(s.id, expected, "{kind}");
+        assert_eq!(s.id.index(), expected, "{kind}");
         assert_eq!(s.provider, format!("{kind}:{MODEL}"));
         assert!(s.raw_answer.contains("trajectory"), "{kind}: {}", s.raw_answer);
         assert!(s.latency > Duration::ZERO && s.latency < Duration::from_secs(5));
@@ -169,7 +169,7 @@ fn reasoning_is_returned_when_the_server_sends_it() {
     let s = selector(ProviderKind::Anthropic, &server.base_url(), 2000, 1)
         .select_within(&query(), Duration::from_secs(5))
         .unwrap();
-    assert_eq!(s.id, 2);
+    assert_eq!(s.id, CandidateId::new(2));
     assert_eq!(s.reasoning.as_deref(), Some("Trajectory 1 is shortest but crosses the flower bed."));
 }
 
@@ -189,7 +189,7 @@ fn a_429_then_success_is_retried_for_every_provider() {
         let s = selector(kind, &server.base_url(), 2000, 3)
             .select_within(&query(), Duration::from_secs(5))
             .unwrap_or_else(|e| panic!("{kind}: {e}"));
-        assert_eq!(s.id, 4);
+        assert_eq!(s.id, CandidateId::new(4));
         limited.assert_calls(1);
         ok.assert_calls(1);
     }
@@ -211,7 +211,7 @@ fn retry_after_is_honoured() {
     let s = selector(ProviderKind::Ollama, &server.base_url(), 2000, 3)
         .select_within(&query(), Duration::from_secs(5))
         .unwrap();
-    assert_eq!(s.id, 3);
+    assert_eq!(s.id, CandidateId::new(3));
     // Our own backoff would have waited 20 ms; the server asked for 1 s.
     assert!(t.elapsed() >= Duration::from_millis(990), "{:?}", t.elapsed());
     // A Retry-After beyond the deadline gives up at once instead of sleeping through it.
@@ -343,7 +343,7 @@ fn an_invalid_id_is_an_error_for_every_provider() {
                 .select_within(&query(), Duration::from_secs(3))
                 .unwrap_err();
             if is_invalid_id {
-                assert_eq!(e, VlmError::InvalidId { id: 9, valid: vec![1, 2, 3, 4, 5] }, "{kind}");
+                assert_eq!(e, VlmError::InvalidId { id: 9, valid: (1..=5).map(CandidateId::new).collect() }, "{kind}");
             } else {
                 assert!(matches!(e, VlmError::Unparseable { .. }), "{kind} {text}: {e:?}");
             }

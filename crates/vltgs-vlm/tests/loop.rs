@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 use httpmock::prelude::*;
 use serde_json::json;
 use vltgs_vlm::{
-    AsyncSelection, Candidate, Fallback, Heuristic, HttpOptions, HttpSelector, ImageData, PromptTemplate,
+    AsyncSelection, Candidate, CandidateId, Fallback, Heuristic, HttpOptions, HttpSelector, ImageData, PromptTemplate,
     ProviderConfig, ProviderKind, RetryPolicy, SelectionQuery, Selector, Vote,
 };
 
@@ -36,8 +36,10 @@ fn answering(text: &str, delay_ms: u64) -> MockServer {
 }
 
 fn query() -> SelectionQuery {
-    let candidates: Vec<Candidate> =
-        [(1, 6.0), (2, 4.0), (3, 9.0)].iter().map(|&(id, d)| Candidate { id, goal_distance_m: d }).collect();
+    let candidates: Vec<Candidate> = [(1, 6.0), (2, 4.0), (3, 9.0)]
+        .iter()
+        .map(|&(id, d)| Candidate { id: CandidateId::new(id), goal_distance_m: d })
+        .collect();
     let prompt = PromptTemplate::default().render(&candidates);
     SelectionQuery::new(ImageData::new(b"\xFF\xD8\xFF fake jpeg".to_vec(), "image/jpeg").unwrap(), candidates, prompt)
         .unwrap()
@@ -62,7 +64,7 @@ fn a_20_hz_loop_keeps_ticking_while_the_model_thinks() {
         assert!(start.elapsed() < Duration::from_secs(3), "no answer");
         std::thread::sleep(Duration::from_millis(50));
     };
-    assert_eq!(selection.id, 3);
+    assert_eq!(selection.id, CandidateId::new(3));
     assert!(ticks >= 5, "the loop ran {ticks} ticks while waiting");
     assert!(worst_poll < Duration::from_millis(5), "a poll took {worst_poll:?}");
 }
@@ -77,7 +79,7 @@ fn a_failing_model_falls_back_to_the_heuristic_within_the_deadline() {
     let chain = Fallback::new(ollama(&server, 1000)).capped(Duration::from_millis(300)).then(Heuristic);
     let t = Instant::now();
     let s = chain.select_within(&query(), Duration::from_secs(2)).unwrap();
-    assert_eq!(s.id, 2, "the heuristic's pick: lowest goal distance");
+    assert_eq!(s.id, CandidateId::new(2), "the heuristic's pick: lowest goal distance");
     assert_eq!(s.provider, "heuristic");
     assert!(s.reasoning.unwrap().contains("HTTP 503"));
     assert!(t.elapsed() < Duration::from_millis(800), "{:?}", t.elapsed());
@@ -91,7 +93,7 @@ fn a_vote_across_three_servers_runs_them_in_parallel() {
     let vote = Vote::new(vec![Box::new(ollama(&a, 2000)), Box::new(ollama(&b, 2000)), Box::new(ollama(&c, 2000))]);
     let t = Instant::now();
     let s = vote.select_within(&query(), Duration::from_secs(3)).unwrap();
-    assert_eq!(s.id, 3);
+    assert_eq!(s.id, CandidateId::new(3));
     assert!(s.reasoning.unwrap().starts_with("2 of 3 valid vote(s) for 3"));
     assert!(t.elapsed() < Duration::from_millis(800), "sequential would be ≥ 900 ms: {:?}", t.elapsed());
 }

@@ -9,7 +9,7 @@ use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
 use serde_json::{Value, json};
 use vltgs_vlm::provider::parse_response;
-use vltgs_vlm::{ParseMode, ProviderKind, VlmError, parse_answer_with};
+use vltgs_vlm::{CandidateId, ParseMode, ProviderKind, VlmError, parse_answer_with};
 
 const CASES: u32 = 200_000;
 
@@ -51,9 +51,10 @@ fn answer_like() -> impl Strategy<Value = String> {
 #[ignore = "long: 200k cases per property"]
 fn the_parser_never_panics_and_only_names_candidates() {
     let mut runner = runner();
-    let strategy = (prop_oneof![answer_like(), "\\PC{0,200}"], proptest::collection::vec(0u32..12, 0..8));
+    let strategy = (prop_oneof![answer_like(), "\\PC{0,200}"], proptest::collection::vec(0usize..12, 0..8));
     runner
         .run(&strategy, |(text, ids)| {
+            let ids: Vec<CandidateId> = ids.into_iter().map(CandidateId::new).collect();
             let strict = parse_answer_with(&text, &ids, ParseMode::Strict);
             let lenient = parse_answer_with(&text, &ids, ParseMode::Lenient);
             for a in [&strict, &lenient].into_iter().flatten() {

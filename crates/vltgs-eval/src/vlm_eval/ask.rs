@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
-use vltgs_vlm::{Candidate, ImageData, PromptTemplate, SelectionQuery, Selector, TokenUsage, VlmError};
+use vltgs_vlm::{Candidate, CandidateId, ImageData, PromptTemplate, SelectionQuery, Selector, TokenUsage, VlmError};
 
 use super::SetFrame;
 
@@ -16,7 +16,7 @@ use super::SetFrame;
 #[serde(rename_all = "snake_case")]
 pub enum AnswerOutcome {
     /// A valid number.
-    Chosen(u32),
+    Chosen(CandidateId),
     /// The answer could not be read (out of format, ambiguous, cut off at the token limit).
     OutOfFormat(String),
     /// The answer named a number that was not drawn.
@@ -43,7 +43,7 @@ pub struct FrameAnswer {
 
 impl FrameAnswer {
     /// The chosen number, if valid.
-    pub fn chosen(&self) -> Option<u32> {
+    pub fn chosen(&self) -> Option<CandidateId> {
         match self.outcome {
             AnswerOutcome::Chosen(id) => Some(id),
             _ => None,

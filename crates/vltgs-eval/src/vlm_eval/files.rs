@@ -91,7 +91,7 @@ mod tests {
     #[test]
     fn the_cache_keeps_valid_answers_and_asks_the_rest_again() {
         let text = [
-            serde_json::to_string(&answer("a", AnswerOutcome::Chosen(1))).unwrap(),
+            serde_json::to_string(&answer("a", AnswerOutcome::Chosen(vltgs_core::CandidateId::new(1)))).unwrap(),
             serde_json::to_string(&answer("b", AnswerOutcome::Error("timeout".into()))).unwrap(),
             "{\"frame\": \"c\", \"outc".to_owned(), // cut off by an interrupted run
         ]

@@ -45,6 +45,7 @@ pub use report::{SelectorReport, contact_sheet, report_markdown, score_answers};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use vltgs_core::CandidateId;
 use vltgs_overlay::{GroundProjection, LabelAt, OverlayRenderer, encode_jpeg};
 use vltgs_sim::{ScenarioKind, WorldConfig, generate};
 
@@ -189,7 +190,7 @@ pub struct SetMeta {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SetCandidate {
     /// The number drawn on the image, 0..m.
-    pub id: u32,
+    pub id: CandidateId,
     /// Distance of its last waypoint to the goal, metres (what the prompt's order is by).
     pub goal_distance_m: f64,
     /// Semantic traversability over the arc length compared with the reference, 0..1.
@@ -218,7 +219,7 @@ pub struct SetFrame {
     /// The drawn candidates, in number order.
     pub candidates: Vec<SetCandidate>,
     /// The best answers (see the module docs), ascending.
-    pub best: Vec<u32>,
+    pub best: Vec<CandidateId>,
     /// Every candidate is good.
     pub all_good: bool,
     /// Every candidate is bad.
@@ -229,7 +230,7 @@ pub struct SetFrame {
 
 impl SetFrame {
     /// The candidate with number `id`.
-    pub fn candidate(&self, id: u32) -> Option<&SetCandidate> {
+    pub fn candidate(&self, id: CandidateId) -> Option<&SetCandidate> {
         self.candidates.iter().find(|c| c.id == id)
     }
 }
@@ -245,12 +246,12 @@ pub struct MadeFrame {
 
 /// The best answers of `candidates`: within the margins of the best traversability, then of the
 /// best Fréchet distance among those.
-pub fn best_answers(candidates: &[SetCandidate]) -> Vec<u32> {
+pub fn best_answers(candidates: &[SetCandidate]) -> Vec<CandidateId> {
     let top = candidates.iter().map(|c| c.traversability).fold(f64::NEG_INFINITY, f64::max);
     let pool: Vec<&SetCandidate> =
         candidates.iter().filter(|c| c.traversability >= top - BEST_TRAVERSABILITY_MARGIN - 1e-12).collect();
     let closest = pool.iter().map(|c| c.frechet_m).fold(f64::INFINITY, f64::min);
-    let mut best: Vec<u32> =
+    let mut best: Vec<CandidateId> =
         pool.iter().filter(|c| c.frechet_m <= closest + BEST_FRECHET_MARGIN_M + 1e-12).map(|c| c.id).collect();
     best.sort_unstable();
     best
@@ -284,7 +285,7 @@ fn frame_record(
             let path = &set.paths[k];
             let s = score_path(path, &frame.frame.reference_path, &frame.frame.semantic_map)?;
             Ok(SetCandidate {
-                id: j as u32,
+                id: CandidateId::new(j),
                 goal_distance_m: goal_distance(path, &goal),
                 traversability: s.traversability,
                 frechet_m: s.frechet_m,
@@ -361,16 +362,22 @@ pub fn set_meta(spec: &SetSpec, cvae: &vltgs_cvae::Generator, frames: usize) -> 
 mod tests {
     use super::*;
 
-    fn c(id: u32, t: f64, f: f64) -> SetCandidate {
-        SetCandidate { id, goal_distance_m: 1.0, traversability: t, frechet_m: f, path: vec![[1.0, 0.0]] }
+    fn c(id: usize, t: f64, f: f64) -> SetCandidate {
+        SetCandidate {
+            id: CandidateId::new(id),
+            goal_distance_m: 1.0,
+            traversability: t,
+            frechet_m: f,
+            path: vec![[1.0, 0.0]],
+        }
     }
 
     #[test]
     fn best_answers_are_near_the_best_traversability_then_the_best_frechet() {
         let cands = [c(0, 0.60, 0.2), c(1, 1.00, 1.4), c(2, 0.99, 0.8), c(3, 0.97, 0.1), c(4, 1.0, 1.31)];
         // 0.97 is 3 points below the best: out. Among 1, 2, 4: best Fréchet 0.8, +0.5 -> 1.3.
-        assert_eq!(best_answers(&cands), vec![2]);
-        assert_eq!(best_answers(&[c(0, 0.5, 1.0), c(1, 0.5, 1.2)]), vec![0, 1]);
+        assert_eq!(best_answers(&cands), vec![CandidateId::new(2)]);
+        assert_eq!(best_answers(&[c(0, 0.5, 1.0), c(1, 0.5, 1.2)]), vec![CandidateId::new(0), CandidateId::new(1)]);
     }
 
     #[test]

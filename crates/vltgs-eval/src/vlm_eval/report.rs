@@ -247,8 +247,9 @@ pub fn contact_sheet(
 mod tests {
     use super::*;
     use crate::vlm_eval::SetCandidate;
+    use vltgs_core::CandidateId;
 
-    fn frame(id: &str, cands: &[(f64, f64, f64)], best: &[u32], matters: bool) -> SetFrame {
+    fn frame(id: &str, cands: &[(f64, f64, f64)], best: &[usize], matters: bool) -> SetFrame {
         SetFrame {
             id: id.into(),
             scenario: "curb".into(),
@@ -260,14 +261,14 @@ mod tests {
                 .iter()
                 .enumerate()
                 .map(|(k, &(g, t, f))| SetCandidate {
-                    id: k as u32,
+                    id: CandidateId::new(k),
                     goal_distance_m: g,
                     traversability: t,
                     frechet_m: f,
                     path: vec![[1.0, 0.0]],
                 })
                 .collect(),
-            best: best.to_vec(),
+            best: best.iter().copied().map(CandidateId::new).collect(),
             all_good: false,
             all_bad: false,
             matters,
@@ -290,8 +291,8 @@ mod tests {
             frame("d", &[(1.0, 1.0, 0.4), (2.0, 1.0, 0.6)], &[0, 1], false),
         ];
         let answers = vec![
-            answer("a", AnswerOutcome::Chosen(1), 100.0),
-            answer("b", AnswerOutcome::Chosen(1), 300.0),
+            answer("a", AnswerOutcome::Chosen(CandidateId::new(1)), 100.0),
+            answer("b", AnswerOutcome::Chosen(CandidateId::new(1)), 300.0),
             answer("c", AnswerOutcome::OutOfFormat("prose".into()), 200.0),
             answer("d", AnswerOutcome::InvalidId(7), 400.0),
         ];
@@ -330,7 +331,7 @@ mod tests {
             (0..20).map(|i| frame(&format!("f{i}"), &[(1.0, 1.0, 0.1), (2.0, 0.0, 5.0)], &[0], true)).collect();
         let a = offline_answers(&set, OfflineSelector::Random(7));
         assert_eq!(a, offline_answers(&set, OfflineSelector::Random(7)));
-        let zeros = a.iter().filter(|x| x.chosen() == Some(0)).count();
+        let zeros = a.iter().filter(|x| x.chosen() == Some(CandidateId::new(0))).count();
         assert!((3..=17).contains(&zeros), "{zeros}");
     }
 }

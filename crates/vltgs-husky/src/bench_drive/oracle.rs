@@ -2,7 +2,7 @@
 
 use std::time::{Duration, Instant};
 
-use vltgs_core::{Path2, Point2};
+use vltgs_core::{CandidateId, Path2, Point2};
 use vltgs_metrics::oracle_pick;
 use vltgs_sim::{MapSpec, World};
 use vltgs_vlm::{Selection, VlmError};
@@ -59,7 +59,7 @@ impl FrameSelector for GroundTruthOracle {
             .map_err(|e| truth_error("score", e))?
             .ok_or_else(|| VlmError::InvalidQuery { reason: "no candidate trajectories".into() })?;
         Ok(Selection {
-            id: pick as u32,
+            id: CandidateId::new(pick),
             raw_answer: String::new(),
             latency: start.elapsed(),
             provider: self.name(),

@@ -98,7 +98,7 @@ pub struct TickRecord {
     /// The tracker's status.
     pub status: TrackStatus,
     /// Id of the candidate tracked, if any.
-    pub tracking: Option<u32>,
+    pub tracking: Option<vltgs_core::CandidateId>,
     /// Time the cycle's work took (sense, DWA, command).
     pub work: Duration,
 }

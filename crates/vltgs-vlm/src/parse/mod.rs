@@ -41,8 +41,8 @@ mod negation;
 
 use negation::{negated, quantity_after};
 
-use crate::VlmError;
 use crate::error::truncate;
+use crate::{CandidateId, VlmError};
 
 /// Which rules of the module documentation apply.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -71,7 +71,7 @@ pub enum ParseRule {
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct ParsedAnswer {
     /// The chosen id, one of the valid ids.
-    pub id: u32,
+    pub id: CandidateId,
     /// The rule that found it.
     pub rule: ParseRule,
     /// Text of `<think>` blocks, when there were any.
@@ -86,13 +86,14 @@ pub struct ParsedAnswer {
 /// [`VlmError::InvalidId`] when the id is not in `valid`.
 ///
 /// ```
-/// use vltgs_vlm::{parse_answer, ParseRule};
-/// let a = parse_answer("Sure! ```json\n{\"trajectory\": [2]}\n```", &[0, 1, 2]).unwrap();
-/// assert_eq!((a.id, a.rule), (2, ParseRule::Keyed));
-/// assert!(parse_answer("{'trajectory': [7]}", &[0, 1, 2]).is_err());
-/// assert!(parse_answer("Trajectory 2", &[0, 1, 2]).is_err(), "prose is for the lenient mode");
+/// use vltgs_vlm::{parse_answer, CandidateId, ParseRule};
+/// let ids: Vec<CandidateId> = (0..3).map(CandidateId::new).collect();
+/// let a = parse_answer("Sure! ```json\n{\"trajectory\": [2]}\n```", &ids).unwrap();
+/// assert_eq!((a.id, a.rule), (CandidateId::new(2), ParseRule::Keyed));
+/// assert!(parse_answer("{'trajectory': [7]}", &ids).is_err());
+/// assert!(parse_answer("Trajectory 2", &ids).is_err(), "prose is for the lenient mode");
 /// ```
-pub fn parse_answer(answer: &str, valid: &[u32]) -> Result<ParsedAnswer, VlmError> {
+pub fn parse_answer(answer: &str, valid: &[CandidateId]) -> Result<ParsedAnswer, VlmError> {
     parse_answer_with(answer, valid, ParseMode::Strict)
 }
 
@@ -102,13 +103,14 @@ pub fn parse_answer(answer: &str, valid: &[u32]) -> Result<ParsedAnswer, VlmErro
 /// As [`parse_answer`].
 ///
 /// ```
-/// use vltgs_vlm::{parse_answer_with, ParseMode, ParseRule};
-/// let a = parse_answer_with("I would take trajectory #1.", &[0, 1, 2], ParseMode::Lenient).unwrap();
-/// assert_eq!((a.id, a.rule), (1, ParseRule::Named));
-/// assert!(parse_answer_with("Avoid trajectory 2", &[0, 1, 2], ParseMode::Lenient).is_err());
-/// assert!(parse_answer_with("all 3 paths hit the curb", &[0, 1, 2, 3], ParseMode::Lenient).is_err());
+/// use vltgs_vlm::{parse_answer_with, CandidateId, ParseMode, ParseRule};
+/// let ids: Vec<CandidateId> = (0..4).map(CandidateId::new).collect();
+/// let a = parse_answer_with("I would take trajectory #1.", &ids[..3], ParseMode::Lenient).unwrap();
+/// assert_eq!((a.id, a.rule), (CandidateId::new(1), ParseRule::Named));
+/// assert!(parse_answer_with("Avoid trajectory 2", &ids[..3], ParseMode::Lenient).is_err());
+/// assert!(parse_answer_with("all 3 paths hit the curb", &ids, ParseMode::Lenient).is_err());
 /// ```
-pub fn parse_answer_with(answer: &str, valid: &[u32], mode: ParseMode) -> Result<ParsedAnswer, VlmError> {
+pub fn parse_answer_with(answer: &str, valid: &[CandidateId], mode: ParseMode) -> Result<ParsedAnswer, VlmError> {
     let (visible, thinking) = split_thinking(answer);
     let chars: Vec<char> = visible.chars().collect();
     let reject = |reason: String| VlmError::Unparseable { reason, answer: truncate(answer, 200) };
@@ -151,7 +153,9 @@ pub fn parse_answer_with(answer: &str, valid: &[u32], mode: ParseMode) -> Result
         Number::Int(i) => i,
         Number::Fraction(text) => return Err(reject(format!("{text} is not an integer id"))),
     };
-    match u32::try_from(id) {
+    // Negative numbers (and, on 32-bit targets, numbers past usize) are no candidate either: the
+    // error names the number as written.
+    match usize::try_from(id).map(CandidateId::new) {
         Ok(id) if valid.contains(&id) => Ok(ParsedAnswer { id, rule, thinking }),
         _ => {
             let mut valid = valid.to_vec();

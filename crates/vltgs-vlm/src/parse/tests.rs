@@ -1,15 +1,22 @@
 //! The parser's rules, one test per rule, and property tests.
 use super::*;
 
-const IDS: [u32; 6] = [0, 1, 2, 3, 4, 5];
+const IDS: [CandidateId; 6] = [
+    CandidateId::new(0),
+    CandidateId::new(1),
+    CandidateId::new(2),
+    CandidateId::new(3),
+    CandidateId::new(4),
+    CandidateId::new(5),
+];
 
 /// The lenient rules (a superset of the strict ones).
-fn id(text: &str) -> Result<u32, VlmError> {
-    parse_answer_with(text, &IDS, ParseMode::Lenient).map(|a| a.id)
+fn id(text: &str) -> Result<usize, VlmError> {
+    parse_answer_with(text, &IDS, ParseMode::Lenient).map(|a| a.id.index())
 }
 
-fn strict(text: &str) -> Result<u32, VlmError> {
-    parse_answer(text, &IDS).map(|a| a.id)
+fn strict(text: &str) -> Result<usize, VlmError> {
+    parse_answer(text, &IDS).map(|a| a.id.index())
 }
 
 fn rule(text: &str) -> ParseRule {
@@ -188,7 +195,7 @@ fn a_key_without_a_number_is_not_an_answer() {
 fn thinking_blocks_are_set_aside() {
     let text = "<think>Trajectory 1 hits the curb; trajectory 5 is long.</think>\n{'trajectory': [2]}";
     let a = parse_answer(text, &IDS).unwrap();
-    assert_eq!(a.id, 2, "strict mode reads past the thinking too");
+    assert_eq!(a.id, CandidateId::new(2), "strict mode reads past the thinking too");
     assert_eq!(a.thinking.as_deref(), Some("Trajectory 1 hits the curb; trajectory 5 is long."));
     // Ran out of tokens while thinking: nothing visible.
     assert!(parse_answer_with("<THINK>maybe trajectory 3", &IDS, ParseMode::Lenient).is_err());
@@ -209,7 +216,8 @@ mod prop {
 
     proptest! {
         #[test]
-        fn never_panics_and_only_returns_valid_ids(text in "\\PC*", ids in proptest::collection::vec(0u32..20, 0..6)) {
+        fn never_panics_and_only_returns_valid_ids(text in "\\PC*", ids in proptest::collection::vec(0usize..20, 0..6)) {
+            let ids: Vec<CandidateId> = ids.into_iter().map(CandidateId::new).collect();
             for mode in [ParseMode::Strict, ParseMode::Lenient] {
                 if let Ok(a) = parse_answer_with(&text, &ids, mode) {
                     prop_assert!(ids.contains(&a.id));
@@ -225,7 +233,7 @@ mod prop {
 
         #[test]
         fn the_prompt_form_survives_digit_free_prose(
-            before in "[a-zA-Z ,!\\n]{0,60}", after in "[a-zA-Z ,!\\n]{0,60}", pick in 0u32..=5,
+            before in "[a-zA-Z ,!\\n]{0,60}", after in "[a-zA-Z ,!\\n]{0,60}", pick in 0usize..=5,
         ) {
             // Unless the prose right before it negates it.
             let text = format!("{before}\n{{'trajectory': [{pick}]}}{after}");
