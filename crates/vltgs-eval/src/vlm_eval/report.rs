@@ -214,7 +214,7 @@ pub fn contact_sheet(
                 Some(AnswerOutcome::OutOfFormat(_)) => "out of format".into(),
                 Some(AnswerOutcome::Error(_)) | None => "no answer".into(),
             };
-            let best: Vec<String> = f.best.iter().map(u32::to_string).collect();
+            let best: Vec<String> = f.best.iter().map(ToString::to_string).collect();
             Some((f, format!("{}: {said}, best {}", f.id, best.join("/"))))
         })
         .take(max)
