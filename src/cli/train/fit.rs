@@ -18,6 +18,7 @@ pub(super) fn run_train(args: &TrainArgs) -> anyhow::Result<()> {
         latent_noise: args.latent_noise,
         traversability_mean: args.traversability_weight,
         traversability_max: args.traversability_max_weight,
+        contact: args.contact_weight,
     };
     let mut trainer = match &args.resume {
         Some(dir) => {

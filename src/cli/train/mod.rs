@@ -75,6 +75,10 @@ pub struct TrainArgs {
     /// Weight of the max traversability term (MTG: 100). With `--resume` it replaces the run's.
     #[arg(long)]
     pub(super) traversability_max_weight: Option<f64>,
+    /// Weight of the contact term on points along the path segments (default 0, off). With
+    /// `--resume` it replaces the run's.
+    #[arg(long)]
+    pub(super) contact_weight: Option<f64>,
     /// Seed of the initial weights, the shuffles and the latent noise.
     #[arg(long, default_value_t = 0)]
     pub(super) seed: u64,

@@ -32,6 +32,14 @@ pub struct LossWeights {
     pub traversability_max: f64,
     /// Repulsion between unmatched paths and the others (MTG's term pulled them together).
     pub diversity: f64,
+    /// Mean over points along each path (waypoints and [`CONTACT_SEGMENT_SAMPLES`] points per
+    /// segment, the robot's origin → first waypoint included) of `(max(0, m − d) / m)²`,
+    /// `m` = [`CONTACT_MARGIN_M`]. Not in MTG: its traversability term looks at the 16
+    /// waypoints only, ~0.6 m apart, so a path may cut a post or a hedge corner between two
+    /// of them; and `artanh` pushes every waypoint within 1 m of an obstacle about equally,
+    /// which costs coverage in passages a metre wide. 0 (off) in runs that predate it.
+    #[serde(default)]
+    pub contact: f64,
 }
 
 impl Default for LossWeights {
@@ -44,6 +52,7 @@ impl Default for LossWeights {
             traversability_mean: 1e3,
             traversability_max: 100.0,
             diversity: 10.0,
+            contact: 0.0,
         }
     }
 }
@@ -53,6 +62,14 @@ impl Default for LossWeights {
 pub const TRAVERSABILITY_KNEE_M: f64 = 0.05;
 /// Beyond this distance the traversability loss is flat (MTG's upper clamp).
 pub const TRAVERSABILITY_FAR_M: f64 = 0.999;
+/// Path points nearer than this to a geometric obstacle feed the contact term: the Husky's
+/// half width (0.34 m, where the validation counts a contact) plus 0.11 m, so that the term
+/// still pushes a point that the validation just stopped counting.
+pub const CONTACT_MARGIN_M: f64 = 0.45;
+/// Points the contact term samples inside each segment between consecutive waypoints (ends
+/// excluded): with 16 waypoints ~0.6 m apart, 3 puts a point every ~0.16 m, finer than the
+/// validation's 0.25 m probes.
+pub const CONTACT_SEGMENT_SAMPLES: usize = 3;
 /// Length scale of the diversity repulsion, metres.
 pub const DIVERSITY_SCALE_M: f64 = 1.0;
 
@@ -73,6 +90,8 @@ pub struct WaypointTerms {
     pub traversability_max: f64,
     /// Mean repulsion over the pairs involving an unmatched path.
     pub diversity: f64,
+    /// Mean contact penalty over the points along the paths ([`LossWeights::contact`]).
+    pub contact: f64,
 }
 
 impl WaypointTerms {
@@ -83,6 +102,7 @@ impl WaypointTerms {
             + w.traversability_mean * self.traversability_mean
             + w.traversability_max * self.traversability_max
             + w.diversity * self.diversity
+            + w.contact * self.contact
     }
 }
 
@@ -99,6 +119,14 @@ pub fn traversability_penalty(d: f64) -> (f64, f64) {
         let k = TRAVERSABILITY_KNEE_M;
         (f(k) + df(k) * (d - k), df(k))
     }
+}
+
+/// `(max(0, m − d) / m)²` with `m` = [`CONTACT_MARGIN_M`], and `∂/∂d`: zero beyond the margin,
+/// growing quadratically into obstacles (where `d` is negative).
+pub fn contact_penalty(d: f64) -> (f64, f64) {
+    let h = (CONTACT_MARGIN_M - d).max(0.0);
+    let m2 = CONTACT_MARGIN_M * CONTACT_MARGIN_M;
+    (h * h / m2, -2.0 * h / m2)
 }
 
 /// The average Hausdorff distance `½ (mean_i min_j |a_i − b_j| + mean_j min_i |b_j − a_i|)` and
@@ -276,6 +304,37 @@ pub fn waypoint_losses_with(
         acc(&mut grad, worst.0, worst.1, worst.3, w.traversability_max);
     }
 
+    // Contact: points along every segment (from the robot's origin, which does not move) away
+    // from obstacles; a point at `a + s (b − a)` passes `(1 − s)` of its gradient to `a`.
+    if w.contact != 0.0 {
+        let per_segment = CONTACT_SEGMENT_SAMPLES + 1;
+        let count: usize = generated.iter().map(|p| p.len() * per_segment).sum();
+        let mut sum = 0.0;
+        for (k, path) in generated.iter().enumerate() {
+            for j in 0..path.len() {
+                let a = if j == 0 { [0.0, 0.0] } else { path[j - 1] };
+                let b = path[j];
+                for i in 1..=per_segment {
+                    let s = i as f64 / per_segment as f64;
+                    let q = [a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1])];
+                    let (d, dd) = field.sample(q[0], q[1]);
+                    let (v, dv) = contact_penalty(d);
+                    if v == 0.0 {
+                        continue;
+                    }
+                    sum += v;
+                    let g = [dv * dd[0], dv * dd[1]];
+                    let scale = w.contact / count as f64;
+                    acc(&mut grad, k, j, g, scale * s);
+                    if j > 0 {
+                        acc(&mut grad, k, j - 1, g, scale * (1.0 - s));
+                    }
+                }
+            }
+        }
+        t.contact = sum / count.max(1) as f64;
+    }
+
     // Diversity: push every unmatched path away from the others (index-aligned mean distance).
     let pairs: Vec<(usize, usize)> = (0..generated.len())
         .flat_map(|i| (i + 1..generated.len()).map(move |j| (i, j)))
@@ -376,6 +435,41 @@ mod tests {
         let b = line(-0.5, 16);
         assert!(average_hausdorff(&a, &a).0 < 1e-12);
         assert!((average_hausdorff(&a, &b).0 - average_hausdorff(&b, &a).0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn contact_gradients_match_finite_differences_between_waypoints() {
+        let f = field();
+        let w = LossWeights { contact: 1e3, ..LossWeights::default() };
+        // Waypoints 1.2 m apart straddle the block's corner at (8, 1): the waypoints sit clear
+        // of it while the segment between them passes within the margin.
+        let near: Vec<[f64; 2]> = (1..=8).map(|i| [i as f64 * 1.2, 1.3 + 0.02 * i as f64]).collect();
+        let generated = vec![near.clone(), line(2.5, 16)];
+        let truth = vec![line(0.9, 16)];
+        let (t, grad) = waypoint_losses(&generated, &truth, &f, &w);
+        assert!(t.contact > 0.0);
+        let total = |g: &Vec<Vec<[f64; 2]>>| waypoint_losses(g, &truth, &f, &w).0.weighted(&w);
+        let e = 1e-6;
+        for (k, j, c) in [(0, 5, 1), (0, 6, 1), (0, 6, 0), (0, 0, 1)] {
+            let mut plus = generated.clone();
+            plus[k][j][c] += e;
+            let mut minus = generated.clone();
+            minus[k][j][c] -= e;
+            let num = (total(&plus) - total(&minus)) / (2.0 * e);
+            let ana = grad[k][j][c];
+            assert!((num - ana).abs() <= 1e-3 * (1.0 + num.abs()), "path {k} step {j} axis {c}: {num} vs {ana}");
+        }
+        // Off by default: the terms of earlier runs are unchanged.
+        let (t0, _) = waypoint_losses(&generated, &truth, &f, &LossWeights::default());
+        assert_eq!(t0.contact, 0.0);
+    }
+
+    #[test]
+    fn contact_penalty_is_zero_beyond_the_margin_and_grows_inside() {
+        assert_eq!(contact_penalty(CONTACT_MARGIN_M + 0.01), (0.0, 0.0));
+        let (a, da) = contact_penalty(0.3);
+        let (b, db) = contact_penalty(-0.1);
+        assert!(a > 0.0 && b > a && da < 0.0 && db < da);
     }
 
     #[test]

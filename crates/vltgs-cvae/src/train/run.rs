@@ -54,7 +54,7 @@ impl Checkpoint {
 }
 
 /// The columns of the loss history, in order; `epoch` first.
-pub const LOSS_COLUMNS: [&str; 11] = [
+pub const LOSS_COLUMNS: [&str; 12] = [
     "epoch",
     "total",
     "coverage_mean_m",
@@ -66,9 +66,10 @@ pub const LOSS_COLUMNS: [&str; 11] = [
     "diversity",
     "vae_kl",
     "dlow_kl",
+    "contact",
 ];
 
-fn loss_values(r: &LossReport) -> [f64; 10] {
+fn loss_values(r: &LossReport) -> [f64; 11] {
     let w = &r.waypoints;
     [
         r.total,
@@ -81,6 +82,7 @@ fn loss_values(r: &LossReport) -> [f64; 10] {
         w.diversity,
         r.vae_kl,
         r.dlow_kl,
+        w.contact,
     ]
 }
 
@@ -97,6 +99,7 @@ fn loss_field<'a>(r: &'a mut LossReport, column: &str) -> Option<&'a mut f64> {
         "diversity" => &mut w.diversity,
         "vae_kl" => &mut r.vae_kl,
         "dlow_kl" => &mut r.dlow_kl,
+        "contact" => &mut w.contact,
         _ => return None,
     })
 }
@@ -195,12 +198,13 @@ impl LossReport {
     pub fn summary(&self) -> String {
         let w = &self.waypoints;
         format!(
-            "loss {:.2}  coverage {:.3} m (max {:.3})  end {:.3} m  traversability {:.5}  vae kl {:.4}  dlow kl {:.4}  diversity {:.3}",
+            "loss {:.2}  coverage {:.3} m (max {:.3})  end {:.3} m  traversability {:.5}  contact {:.5}  vae kl {:.4}  dlow kl {:.4}  diversity {:.3}",
             self.total,
             w.coverage_mean,
             w.coverage_max,
             w.end_mean,
             w.traversability_mean,
+            w.contact,
             self.vae_kl,
             self.dlow_kl,
             w.diversity
@@ -220,6 +224,8 @@ pub struct TrainOverrides {
     pub traversability_mean: Option<f64>,
     /// Weight of the max traversability term.
     pub traversability_max: Option<f64>,
+    /// Weight of the contact term along the path segments.
+    pub contact: Option<f64>,
 }
 
 impl TrainOverrides {
@@ -230,6 +236,7 @@ impl TrainOverrides {
         config.latent_noise = self.latent_noise.unwrap_or(config.latent_noise);
         config.weights.traversability_mean = self.traversability_mean.unwrap_or(config.weights.traversability_mean);
         config.weights.traversability_max = self.traversability_max.unwrap_or(config.weights.traversability_max);
+        config.weights.contact = self.contact.unwrap_or(config.weights.contact);
     }
 }
 

@@ -125,6 +125,7 @@ impl LossReport {
         a.traversability_mean += w * b.traversability_mean;
         a.traversability_max += w * b.traversability_max;
         a.diversity += w * b.diversity;
+        a.contact += w * b.contact;
     }
 }
 
