@@ -42,8 +42,9 @@ fn plan_writes_the_decision_log() {
     let cmds = rec.read_topic::<Twist>("/cmd_vel").unwrap();
     assert!(cmds.len() >= 5, "{} commands", cmds.len());
     assert!(cmds.iter().all(|(_, c)| c.linear.x.is_finite() && c.linear.x <= 1.0 + 1e-9));
-    // the fixture has no TF: the profile's mounts, said so, and written into the log's tree
-    assert!(stdout.contains("LiDAR mount from the profile (the recording has no /tf_static or /tf)"), "{stdout}");
+    // the fixture carries its mounts in /tf_static (vltgs_husky::scene writes them): read from
+    // there, said so, and written into the log's tree
+    assert!(stdout.contains("LiDAR mount from the recording's TF (base_link → velodyne)"), "{stdout}");
     let tf = rec.tf_buffer().unwrap();
     let lidar = tf.lookup("base_link", "velodyne", At::Latest).unwrap();
     assert!((lidar.translation.vector.z - 0.70).abs() < 1e-12);

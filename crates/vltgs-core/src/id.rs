@@ -17,7 +17,7 @@
 /// writes that is not a candidate is rejected by its value whatever the width.
 ///
 /// `Display` and `Debug` both print the bare number, so messages, prompts and logs read `3`,
-/// and lists of ids read `[0, 1, 2]`. With the `serde` feature it serialises as that number.
+/// and lists of ids read `[0, 1, 2]`. With the `serde` or `serde-id` feature it serialises as that number.
 ///
 /// ```
 /// use vltgs_core::CandidateId;
@@ -31,7 +31,7 @@
 /// assert!(CandidateId::new(0) < id); // ordered by number: goal order
 /// ```
 #[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(transparent))]
+#[cfg_attr(feature = "serde-id", derive(serde::Serialize, serde::Deserialize), serde(transparent))]
 pub struct CandidateId(usize);
 
 impl CandidateId {
@@ -87,7 +87,7 @@ mod tests {
         assert_eq!(CandidateId::default(), CandidateId::new(0));
     }
 
-    #[cfg(feature = "serde")]
+    #[cfg(feature = "serde-id")]
     #[test]
     fn serialises_as_a_plain_number() {
         #[derive(serde::Serialize, serde::Deserialize, PartialEq, Debug)]
