@@ -16,13 +16,13 @@
 //!
 //! | module | crate | what |
 //! |---|---|---|
-//! | [`core`] | `vltgs-core` | paths, poses, twists, point clouds, grid maps, GPS |
+//! | [`core`] | `vltgs-core` | paths, poses, twists, point clouds, grid maps, GPS, candidate ids, the one camera model, grid A* and exact distance transform |
 //! | [`metrics`] | `vltgs-metrics` | Fréchet, Hausdorff, traversability |
 //! | [`sim`] | `vltgs-sim` | procedural campus scenes, VLP-16, camera, ground truth |
 //! | [`io`] | `vltgs-io` | ROS 2 recordings (MCAP, rosbag2 SQLite) + CDR, Velodyne packets, PCD, KITTI |
-//! | [`cvae`] | `vltgs-cvae` | the MTG CVAE: range images, inference |
+//! | [`cvae`] | `vltgs-cvae` | the MTG CVAE: range images, inference, the shipped weights; training with feature `train` |
 //! | [`candidates`] | `vltgs-candidates` | pooling, Hausdorff dedup, goal ordering |
-//! | [`overlay`] | `vltgs-overlay` | camera projection, numbered overlays, encoding |
+//! | [`overlay`] | `vltgs-overlay` | projection of paths and points through the core camera model, numbered overlays, encoding |
 //! | [`draw`] | `vltgs_core::draw` | the one drawing module: anti-aliased lines, discs, text in the embedded font, legends |
 //! | [`vlm`] | `vltgs-vlm` | trajectory selectors: VLM providers and offline ones |
 //! | [`dwa`] | `vltgs-dwa` | Dynamic Window Approach path tracking |

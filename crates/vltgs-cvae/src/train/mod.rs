@@ -44,8 +44,9 @@ pub use eval::{
 pub use field::DistanceField;
 pub use lidar::{OBSTACLE_CELL_M, OBSTACLE_HALF_EXTENT_M, cleared, frame_obstacles};
 pub use loss::{
-    DIVERSITY_SCALE_M, LossWeights, Matching, TRAVERSABILITY_FAR_M, TRAVERSABILITY_KNEE_M, WaypointTerms,
-    average_hausdorff, contact_penalty, match_paths, traversability_penalty, waypoint_losses, waypoint_losses_with,
+    CONTACT_MARGIN_M, CONTACT_SEGMENT_SAMPLES, DIVERSITY_SCALE_M, LossWeights, Matching, TRAVERSABILITY_FAR_M,
+    TRAVERSABILITY_KNEE_M, WaypointTerms, average_hausdorff, contact_penalty, match_paths, traversability_penalty,
+    waypoint_losses, waypoint_losses_with,
 };
 pub use report::{EvalRow, eval_markdown, evaluate_with_baselines};
 pub use run::{LOSS_COLUMNS, LossHistory, RunFiles, StepProgress, TrainOverrides};
