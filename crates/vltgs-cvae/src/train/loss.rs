@@ -405,13 +405,26 @@ mod tests {
         // Not mirror images of each other: equal matched distances would tie the max, where the
         // loss has no derivative.
         let truth = vec![line(0.9, 16), line(-1.6, 16)];
-        let (_, grad) = waypoint_losses(&generated, &truth, &f, &w);
-        let total = |g: &Vec<Vec<[f64; 2]>>| waypoint_losses(g, &truth, &f, &w).0.weighted(&w);
+        let probes = [(0, 3, 0), (1, 15, 1), (2, 7, 0), (3, 10, 1), (4, 0, 0), (2, 15, 1)];
+        assert_gradients_match(&generated, &truth, &f, &w, &probes);
+    }
+
+    /// Central finite differences of the weighted loss against the analytic gradient at the
+    /// `(path, step, axis)` probes.
+    fn assert_gradients_match(
+        generated: &[Vec<[f64; 2]>],
+        truth: &[Vec<[f64; 2]>],
+        f: &DistanceField,
+        w: &LossWeights,
+        probes: &[(usize, usize, usize)],
+    ) {
+        let (_, grad) = waypoint_losses(generated, truth, f, w);
+        let total = |g: &[Vec<[f64; 2]>]| waypoint_losses(g, truth, f, w).0.weighted(w);
         let e = 1e-6;
-        for (k, j, c) in [(0, 3, 0), (1, 15, 1), (2, 7, 0), (3, 10, 1), (4, 0, 0), (2, 15, 1)] {
-            let mut plus = generated.clone();
+        for &(k, j, c) in probes {
+            let mut plus = generated.to_vec();
             plus[k][j][c] += e;
-            let mut minus = generated.clone();
+            let mut minus = generated.to_vec();
             minus[k][j][c] -= e;
             let num = (total(&plus) - total(&minus)) / (2.0 * e);
             let ana = grad[k][j][c];
@@ -446,19 +459,9 @@ mod tests {
         let near: Vec<[f64; 2]> = (1..=8).map(|i| [i as f64 * 1.2, 1.3 + 0.02 * i as f64]).collect();
         let generated = vec![near.clone(), line(2.5, 16)];
         let truth = vec![line(0.9, 16)];
-        let (t, grad) = waypoint_losses(&generated, &truth, &f, &w);
+        let (t, _) = waypoint_losses(&generated, &truth, &f, &w);
         assert!(t.contact > 0.0);
-        let total = |g: &Vec<Vec<[f64; 2]>>| waypoint_losses(g, &truth, &f, &w).0.weighted(&w);
-        let e = 1e-6;
-        for (k, j, c) in [(0, 5, 1), (0, 6, 1), (0, 6, 0), (0, 0, 1)] {
-            let mut plus = generated.clone();
-            plus[k][j][c] += e;
-            let mut minus = generated.clone();
-            minus[k][j][c] -= e;
-            let num = (total(&plus) - total(&minus)) / (2.0 * e);
-            let ana = grad[k][j][c];
-            assert!((num - ana).abs() <= 1e-3 * (1.0 + num.abs()), "path {k} step {j} axis {c}: {num} vs {ana}");
-        }
+        assert_gradients_match(&generated, &truth, &f, &w, &[(0, 5, 1), (0, 6, 1), (0, 6, 0), (0, 0, 1)]);
         // Off by default: the terms of earlier runs are unchanged.
         let (t0, _) = waypoint_losses(&generated, &truth, &f, &LossWeights::default());
         assert_eq!(t0.contact, 0.0);
