@@ -20,6 +20,15 @@ pub mod vlm_eval;
 
 use std::time::Duration;
 
+/// The prompt of `--prompt FILE` (a `vltgs_vlm::PromptTemplate` TOML file), or the paper's
+/// prompt without one; errors name the file.
+pub fn load_prompt(path: Option<&std::path::Path>) -> anyhow::Result<vltgs_vlm::PromptTemplate> {
+    use anyhow::Context;
+    let Some(path) = path else { return Ok(vltgs_vlm::PromptTemplate::default()) };
+    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read prompt file {}", path.display()))?;
+    vltgs_vlm::PromptTemplate::from_toml_str(&text).with_context(|| format!("prompt file {}", path.display()))
+}
+
 /// The value of flag `--{flag}` as a duration: a positive, finite number of seconds that fits.
 pub fn seconds(flag: &str, s: f64) -> anyhow::Result<Duration> {
     if !(s.is_finite() && s > 0.0) {

@@ -6,8 +6,8 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use vltgs_vlm::{
-    Candidate, CandidateId, HttpOptions, HttpSelector, ImageData, ParseMode, PromptTemplate, ProviderConfig,
-    ProviderKind, RetryPolicy, SelectionQuery, Selector, sniff_mime,
+    Candidate, CandidateId, HttpOptions, HttpSelector, ImageData, ParseMode, ProviderConfig, ProviderKind, RetryPolicy,
+    SelectionQuery, Selector, sniff_mime,
 };
 
 /// Arguments of `vltgs select`.
@@ -99,14 +99,7 @@ fn candidates(args: &SelectArgs) -> Result<Vec<Candidate>> {
 pub fn run(args: &SelectArgs) -> Result<()> {
     let image = read_image(&args.image)?;
     let candidates = candidates(args)?;
-    let prompt = match &args.prompt {
-        Some(path) => {
-            let text =
-                std::fs::read_to_string(path).with_context(|| format!("cannot read prompt file {}", path.display()))?;
-            PromptTemplate::from_toml_str(&text).with_context(|| format!("prompt file {}", path.display()))?
-        }
-        None => PromptTemplate::default(),
-    };
+    let prompt = super::load_prompt(args.prompt.as_deref())?;
     let mut config = ProviderConfig::for_endpoint(
         args.provider,
         args.model.clone(),

@@ -9,7 +9,7 @@ use vltgs_eval::vlm_eval::{
     OfflineSelector, SetFrame, ask_all, contact_sheet, offline_answers, read_answers, report_markdown, score_answers,
     split_by_cache,
 };
-use vltgs_vlm::{HttpOptions, HttpSelector, ParseMode, PromptTemplate, ProviderConfig, RetryPolicy};
+use vltgs_vlm::{HttpOptions, HttpSelector, ParseMode, ProviderConfig, RetryPolicy};
 
 use super::{RunArgs, read_set_dir, slug, write};
 
@@ -37,14 +37,7 @@ pub(super) fn score(args: &RunArgs) -> Result<()> {
     ];
     let mut wrong = None;
     if let (Some(kind), Some(model)) = (args.provider, &args.model) {
-        let prompt = match &args.prompt {
-            Some(p) => {
-                let text =
-                    std::fs::read_to_string(p).with_context(|| format!("cannot read prompt file {}", p.display()))?;
-                PromptTemplate::from_toml_str(&text).with_context(|| format!("prompt file {}", p.display()))?
-            }
-            None => PromptTemplate::default(),
-        };
+        let prompt = crate::cli::load_prompt(args.prompt.as_deref())?;
         options.push(("prompt".into(), args.prompt.as_ref().map_or("the paper's".into(), |p| p.display().to_string())));
         options.push(("answers read".into(), if args.lenient { "lenient rules" } else { "strict rules" }.into()));
         let deadline = crate::cli::seconds("deadline-s", args.deadline_s)?;
