@@ -1,6 +1,6 @@
 //! `vltgs run` drives a robot over ROS 2 until it arrives: here the robot is `vltgs sim-robot`,
 //! a simulated Husky in another process, both on 127.0.0.1 only and on a private domain id.
-//! Build and run with `cargo test --features ros2 --test cli_run`.
+//! Runs with `cargo test --workspace` (the `ros2` feature is on by default); alone: `cargo test --workspace --test cli_run`.
 #![cfg(feature = "ros2")]
 
 use std::io::{BufRead, BufReader};
