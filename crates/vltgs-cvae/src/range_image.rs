@@ -66,7 +66,7 @@ pub struct RangeImageConfig {
     /// [`RowSource::Elevation`]: a point farther than this from its nearest row's beam
     /// elevation is dropped, radians (default: half the beam spacing, 1°).
     pub elevation_window: f64,
-    /// Roll, pitch and yaw of the LiDAR on the robot (the rotation of `base_from_lidar`,
+    /// Roll, pitch and yaw of the LiDAR on the robot (the rotation of `robot_from_lidar`,
     /// fixed axes x, y, z as in ROS), radians. Undone before a point's azimuth (column) and,
     /// with [`RowSource::Elevation`], its elevation are taken, so that column 912 looks along
     /// the robot's x axis and rows stay level on a tilted mount. All zero (the default): the
@@ -155,7 +155,7 @@ impl RangeImageConfig {
         Ok(())
     }
 
-    /// The point with the mount rotation undone (`base_from_lidar`'s rotation applied), or as
+    /// The point with the mount rotation undone (`robot_from_lidar`'s rotation applied), or as
     /// given when the mount is not rotated (so a level VLP-16 stays bit for bit what it was).
     fn unrotated(&self, p: &LidarPoint) -> (f64, f64, f64) {
         let (x, y, z) = (f64::from(p.x), f64::from(p.y), f64::from(p.z));

@@ -21,7 +21,7 @@ fn sample(seed: u64, bend: f64) -> TrainingSample {
     let map = GridMap::from_cells(0.1, Pose2::new(-4.0, -10.0, 0.0), w, h, cells, ClassTable::geometric()).unwrap();
     let path = Path2::from_xy(&(1..=16).map(|i| (i as f64 * 0.6, bend * (i as f64 * 0.1).powi(2))).collect::<Vec<_>>())
         .unwrap();
-    let source = SampleSource { scenario: "test".into(), seed, world_from_base: Pose2::new(1.0, 2.0, 0.3) };
+    let source = SampleSource { scenario: "test".into(), seed, world_from_robot: Pose2::new(1.0, 2.0, 0.3) };
     TrainingSample { image, velocities: vec![Twist2::new(0.7, 0.05); 10], map, paths: vec![path], source }
 }
 

@@ -25,8 +25,8 @@ pub fn lidar_obstacles(obs: &Observation<'_>) -> Result<ObstacleField, EvalError
 /// (levelled by its pitch and roll).
 pub fn lidar_obstacles_of(cloud: Option<&PointCloud>, lidar: &Vlp16) -> Result<ObstacleField, EvalError> {
     let config = DwaConfig::husky();
-    let [pitch, roll] = lidar.base_from_lidar_pitch_roll;
-    let filter = config.lidar.mounted(lidar.base_from_lidar(), lidar.base_from_lidar_xyz[2], [roll, pitch]);
+    let [pitch, roll] = lidar.robot_from_lidar_pitch_roll;
+    let filter = config.lidar.mounted(lidar.robot_from_lidar(), lidar.robot_from_lidar_xyz[2], [roll, pitch]);
     let mut field = ObstacleField::new(OBSTACLE_FIELD_HALF_EXTENT_M, 0.1)?;
     if let Some(cloud) = cloud {
         field.rebuild_from_cloud(cloud, &filter, &config.footprint);

@@ -196,10 +196,10 @@ impl CandidateGenerator for CvaePooled {
     ) -> Result<CandidateSet, EvalError> {
         let mut buffer = CandidateBuffer::new(self.buffer)?;
         if self.buffer.generations > 1 {
-            buffer.push(obs.previous.stamp, obs.previous.odom_from_base, cvae.previous.clone())?;
+            buffer.push(obs.previous.stamp, obs.previous.odom_from_robot, cvae.previous.clone())?;
         }
-        buffer.push(obs.stamp, obs.odom_from_base, cvae.now.clone())?;
-        let pool = buffer.candidates(obs.stamp, &obs.odom_from_base)?;
+        buffer.push(obs.stamp, obs.odom_from_robot, cvae.now.clone())?;
+        let pool = buffer.candidates(obs.stamp, &obs.odom_from_robot)?;
         let list = pool.shortlist(obs.goal, &self.shortlist)?;
         Ok(CandidateSet { paths: list.into_iter().map(|c| c.path).collect(), ..CandidateSet::default() })
     }

@@ -19,9 +19,9 @@ use crate::EvalError;
 /// was and what it sensed.
 #[derive(Debug, Clone)]
 pub struct PastGeneration {
-    /// `odom_from_base` then, from the (noisy or exact, [`OdometryModel`]) odometry, in the same
-    /// odometry frame as [`crate::EvalFrame::odom_from_base`].
-    pub odom_from_base: Pose2,
+    /// `odom_from_robot` then, from the (noisy or exact, [`OdometryModel`]) odometry, in the same
+    /// odometry frame as [`crate::EvalFrame::odom_from_robot`].
+    pub odom_from_robot: Pose2,
     /// Its stamp, seconds (the current frame's minus 0.9 s).
     pub stamp: f64,
     /// Its three scans, oldest first.
@@ -47,8 +47,8 @@ pub struct Observation<'a> {
     pub goal: Point2,
     /// The frame's stamp, seconds.
     pub stamp: f64,
-    /// The odometry pose now, `odom_from_base`.
-    pub odom_from_base: Pose2,
+    /// The odometry pose now, `odom_from_robot`.
+    pub odom_from_robot: Pose2,
     /// The previous generation.
     pub previous: &'a PastGeneration,
 }
@@ -115,7 +115,7 @@ impl OdometryModel {
     }
 
     /// Where the odometry puts the robot at the start of a stretch that ended at `now` (both
-    /// exact, `world_from_base`), `dt` seconds earlier, in the odometry frame that coincides
+    /// exact, `world_from_robot`), `dt` seconds earlier, in the odometry frame that coincides
     /// with the world at `now`. `seed` makes the draw repeatable.
     pub fn earlier_pose(&self, then: &Pose2, now: &Pose2, dt: f64, seed: u64) -> Pose2 {
         let OdometryModel::Noisy(n) = self else { return *then };

@@ -123,7 +123,7 @@ pub struct EvalFrame {
     pub frame: Frame,
     /// The odometry pose now: the odometry frame is taken to coincide with the world now (only
     /// the motion since the previous generation matters for pooling).
-    pub odom_from_base: Pose2,
+    pub odom_from_robot: Pose2,
     /// The generation 0.9 s earlier.
     pub previous: PastGeneration,
 }
@@ -140,7 +140,7 @@ impl EvalFrame {
             velocities: &f.odometry.velocities,
             goal: f.goal,
             stamp: f.stamp,
-            odom_from_base: self.odom_from_base,
+            odom_from_robot: self.odom_from_robot,
             previous: &self.previous,
         }
     }
@@ -224,12 +224,12 @@ pub fn scene_frame(
     let believed =
         odometry.earlier_pose(&prev_pose, &now, gap, odometry_seed(world.scenario().name(), world.seed(), index));
     let previous = PastGeneration {
-        odom_from_base: believed,
+        odom_from_robot: believed,
         stamp: prev_stamp,
         scans: prev.scans.into_iter().map(|s| s.cloud).collect(),
         velocities: prev_velocities,
     };
-    Ok(EvalFrame { index, frame, odom_from_base: now, previous })
+    Ok(EvalFrame { index, frame, odom_from_robot: now, previous })
 }
 
 #[cfg(test)]
@@ -263,15 +263,15 @@ mod tests {
             vltgs_core::Path2::new(world.reference_path_world(&world.start_pose().translation()).unwrap()).unwrap();
         let f = scene_frame(&world, &path, 0, 4.0, 0.8, &OdometryModel::Exact).unwrap();
         // on the path, 4 m from its start
-        let d = (f.frame.world_from_base.translation() - point_at(&path, 4.0).unwrap()).norm();
+        let d = (f.frame.world_from_robot.translation() - point_at(&path, 4.0).unwrap()).norm();
         assert!(d < 1e-6, "{d}");
         // 0.9 s earlier at 0.8 m/s: about 0.72 m back, still near the path
-        let back = (f.previous.odom_from_base.translation() - f.frame.world_from_base.translation()).norm();
+        let back = (f.previous.odom_from_robot.translation() - f.frame.world_from_robot.translation()).norm();
         assert!((back - 0.72).abs() < 0.1, "{back}");
-        assert_eq!(f.previous.odom_from_base, f.frame.odometry.poses[0]);
+        assert_eq!(f.previous.odom_from_robot, f.frame.odometry.poses[0]);
         // the default odometry is off by a little, not by much
         let noisy = scene_frame(&world, &path, 0, 4.0, 0.8, &OdometryModel::default()).unwrap();
-        let off = (noisy.previous.odom_from_base.translation() - f.previous.odom_from_base.translation()).norm();
+        let off = (noisy.previous.odom_from_robot.translation() - f.previous.odom_from_robot.translation()).norm();
         assert!(off > 1e-5 && off < 0.1, "{off}");
         assert_eq!(f.previous.scans.len(), 3);
         assert_eq!(f.frame.odometry.velocities.len(), 10);

@@ -22,10 +22,10 @@ pub const BASE_FRAMES: [&str; 2] = [BASE_FRAME, "base_footprint"];
 /// Where a mount came from.
 #[derive(Debug, Clone, PartialEq)]
 pub enum MountSource {
-    /// The recording's TF, from `base_frame` to the sensor's header frame.
+    /// The recording's TF, from `robot_frame` to the sensor's header frame.
     Recording {
         /// The robot frame of the lookup.
-        base_frame: String,
+        robot_frame: String,
     },
     /// The profile, and why not the recording.
     Profile {
@@ -39,18 +39,18 @@ pub enum MountSource {
 pub struct Mount {
     /// The sensor's frame id (the header frame of its messages).
     pub frame: String,
-    /// `base_from_sensor`, metres (for the camera: its optical frame, x right, y down, z forward).
-    pub base_from_sensor: Isometry3<f64>,
+    /// `robot_from_sensor`, metres (for the camera: its optical frame, x right, y down, z forward).
+    pub robot_from_sensor: Isometry3<f64>,
     /// Where it came from.
     pub source: MountSource,
 }
 
 impl Mount {
     fn describe(&self, what: &str) -> String {
-        let t = self.base_from_sensor.translation.vector;
-        let (r, p, y) = self.base_from_sensor.rotation.euler_angles();
+        let t = self.robot_from_sensor.translation.vector;
+        let (r, p, y) = self.robot_from_sensor.rotation.euler_angles();
         let from = match &self.source {
-            MountSource::Recording { base_frame } => format!("the recording's TF ({base_frame} → {})", self.frame),
+            MountSource::Recording { robot_frame } => format!("the recording's TF ({robot_frame} → {})", self.frame),
             MountSource::Profile { reason } => format!("the profile ({reason})"),
         };
         format!(
@@ -68,9 +68,9 @@ impl Mount {
 /// The LiDAR's and the camera's mounts on the robot.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Extrinsics {
-    /// `base_from_lidar`.
+    /// `robot_from_lidar`.
     pub lidar: Mount,
-    /// `base_from_camera` (optical frame).
+    /// `robot_from_camera` (optical frame).
     pub camera: Mount,
     /// The recording's camera calibration (its topic and first message), used instead of the
     /// profile's intrinsics; `None`: the profile's.
@@ -81,15 +81,15 @@ impl Extrinsics {
     /// The profile's mounts, in the frames vltgs writes (`velodyne`, `camera_color_optical_frame`).
     pub fn from_profile(profile: &Profile, reason: &str) -> Result<Self, HuskyError> {
         let l = &profile.lidar;
-        let base_from_lidar = Isometry3::new(
+        let robot_from_lidar = Isometry3::new(
             nalgebra::Vector3::new(l.xyz[0], l.xyz[1], l.xyz[2]),
             nalgebra::Vector3::z() * l.yaw_deg.to_radians(),
         );
-        let base_from_camera = *profile.camera_model()?.robot_from_camera();
+        let robot_from_camera = *profile.camera_model()?.robot_from_camera();
         let source = MountSource::Profile { reason: reason.to_string() };
         Ok(Extrinsics {
-            lidar: Mount { frame: LIDAR_FRAME.into(), base_from_sensor: base_from_lidar, source: source.clone() },
-            camera: Mount { frame: CAMERA_FRAME.into(), base_from_sensor: base_from_camera, source },
+            lidar: Mount { frame: LIDAR_FRAME.into(), robot_from_sensor: robot_from_lidar, source: source.clone() },
+            camera: Mount { frame: CAMERA_FRAME.into(), robot_from_sensor: robot_from_camera, source },
             camera_info: None,
         })
     }
@@ -134,8 +134,8 @@ impl Extrinsics {
             Ok(iso) => {
                 *mount = Mount {
                     frame,
-                    base_from_sensor: iso,
-                    source: MountSource::Recording { base_frame: base.to_string() },
+                    robot_from_sensor: iso,
+                    source: MountSource::Recording { robot_frame: base.to_string() },
                 }
             }
             Err(e) => mount.source = MountSource::Profile { reason: format!("the recording's TF: {e}") },
@@ -145,15 +145,15 @@ impl Extrinsics {
     /// Puts the LiDAR mount into `profile` (`lidar.xyz`, `lidar.yaw_deg`: the controller's
     /// planar mount and height; pitch and roll do not enter it).
     pub fn apply(&self, profile: &mut Profile) {
-        let t = self.lidar.base_from_sensor.translation.vector;
+        let t = self.lidar.robot_from_sensor.translation.vector;
         profile.lidar.xyz = [t.x, t.y, t.z];
-        profile.lidar.yaw_deg = self.lidar.base_from_sensor.rotation.euler_angles().2.to_degrees();
+        profile.lidar.yaw_deg = self.lidar.robot_from_sensor.rotation.euler_angles().2.to_degrees();
     }
 
     /// The camera at this mount: the recording's calibration when it has one, else the
     /// profile's intrinsics and distortion.
     pub fn camera_model(&self, profile: &Profile) -> Result<CameraModel, HuskyError> {
-        let camera_from_robot = self.camera.base_from_sensor.inverse();
+        let camera_from_robot = self.camera.robot_from_sensor.inverse();
         if let Some((_, info)) = &self.camera_info {
             let info = vltgs_overlay::CameraInfo {
                 width: info.width,
@@ -173,8 +173,8 @@ impl Extrinsics {
     pub fn static_tf(&self, stamp_ns: u64) -> TFMessage {
         vltgs_io::tf::mounts_message(
             stamp_ns,
-            (self.lidar.frame.as_str(), &self.lidar.base_from_sensor),
-            Some((self.camera.frame.as_str(), &self.camera.base_from_sensor)),
+            (self.lidar.frame.as_str(), &self.lidar.robot_from_sensor),
+            Some((self.camera.frame.as_str(), &self.camera.robot_from_sensor)),
         )
     }
 
@@ -255,8 +255,8 @@ mod tests {
         let profile = Profile::husky();
         let e = Extrinsics::resolve(&rec, &topics, &profile).unwrap();
         assert_eq!(e.lidar.frame, "velodyne_top");
-        assert_eq!(e.lidar.source, MountSource::Recording { base_frame: "base_link".into() });
-        assert!((e.lidar.base_from_sensor.translation.vector - Vector3::new(0.1, 0.0, 0.75)).norm() < 1e-12);
+        assert_eq!(e.lidar.source, MountSource::Recording { robot_frame: "base_link".into() });
+        assert!((e.lidar.robot_from_sensor.translation.vector - Vector3::new(0.1, 0.0, 0.75)).norm() < 1e-12);
         assert!(matches!(e.camera.source, MountSource::Profile { .. }));
         let mut p = profile.clone();
         e.apply(&mut p);
@@ -273,6 +273,6 @@ mod tests {
         let plain = recording(false);
         let e = Extrinsics::resolve(&plain, &topics, &profile).unwrap();
         assert!(e.summary().contains("the recording has no /tf_static"), "{}", e.summary());
-        assert_eq!(e.lidar.base_from_sensor.translation.vector, Vector3::new(0.0, 0.0, 0.70));
+        assert_eq!(e.lidar.robot_from_sensor.translation.vector, Vector3::new(0.0, 0.0, 0.70));
     }
 }

@@ -107,13 +107,13 @@ impl LiveInputs {
 
     /// An odometry message arrived at `now_s`; non-finite poses and twists are dropped.
     pub fn odometry(&mut self, msg: &Odometry, now_s: f64) {
-        let sample = msg.pose2().and_then(|pose| Ok(OdomSample { pose, twist: msg.twist2()? }));
+        let sample = msg.pose2().and_then(|pose| Ok(OdomSample { odom_from_robot: pose, twist: msg.twist2()? }));
         let sample = match sample {
             Ok(s) => s,
             Err(e) => return self.drop_message(&self.topics.odometry.clone(), e),
         };
         let t = self.robot_ns(msg.header.stamp.as_nanos(), now_s);
-        self.pose = sample.pose;
+        self.pose = sample.odom_from_robot;
         self.received[1] += 1;
         self.arrivals.odometry_s = Some(self.loop_s(t));
         if self.last_history_odom_ns.is_none_or(|last| t >= last + ODOM_HISTORY_PERIOD_NS) {
@@ -195,7 +195,7 @@ impl LiveInputs {
             stamp_s: self.loop_s(f.stamp_ns),
             scans: f.scans.iter().map(|s| s.value.clone()).collect(),
             velocities: f.velocities.iter().map(|v| v.value).collect(),
-            odom_from_robot: f.pose.map_or(self.pose, |p| p.value),
+            odom_from_robot: f.odom_from_robot.map_or(self.pose, |p| p.value),
             image_stamp_s: image.as_ref().map(|(_, ns)| self.loop_s(*ns)),
             image: image.map(|(rgb, _)| rgb),
             fix: f.fix.map(|x| x.value),

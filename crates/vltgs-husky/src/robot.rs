@@ -93,7 +93,7 @@ impl ReplayRobot {
                 image_stamp_s: f.image.as_ref().map(|i| loop_s(i.stamp_ns)),
                 scans: f.scans.iter().map(|s| s.value.clone()).collect(),
                 velocities: f.velocities.iter().map(|v| v.value).collect(),
-                odom_from_robot: f.pose.map_or(Pose2::IDENTITY, |p| p.value),
+                odom_from_robot: f.odom_from_robot.map_or(Pose2::IDENTITY, |p| p.value),
                 image,
                 fix: f.fix.map(|x| x.value),
             });

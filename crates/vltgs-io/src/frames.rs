@@ -47,7 +47,7 @@ pub fn event_of(m: &RawMessage<'_>, topics: &ResolvedTopics) -> Result<Option<Se
     }
     if topics.odometry.as_deref() == Some(topic) {
         let msg: Odometry = m.decode()?;
-        let sample = OdomSample { pose: msg.pose2()?, twist: msg.twist2()? };
+        let sample = OdomSample { odom_from_robot: msg.pose2()?, twist: msg.twist2()? };
         return Ok(Some(SensorEvent::Odometry(Stamped::new(stamp(&msg.header.stamp, m), sample))));
     }
     if topics.gps.as_deref() == Some(topic) {

@@ -33,19 +33,19 @@ pub fn sim_stamp_ns(t: f64) -> u64 {
     if ns.is_finite() && ns > 0.0 { ns.round() as u64 } else { 0 }
 }
 
-/// `base_from_lidar` of a simulated VLP-16 mount (yaw, then pitch and roll, as it scans).
-pub fn base_from_lidar(lidar: &Vlp16) -> Isometry3<f64> {
-    let [x, y, z] = lidar.base_from_lidar_xyz;
-    let [pitch, roll] = lidar.base_from_lidar_pitch_roll;
+/// `robot_from_lidar` of a simulated VLP-16 mount (yaw, then pitch and roll, as it scans).
+pub fn robot_from_lidar(lidar: &Vlp16) -> Isometry3<f64> {
+    let [x, y, z] = lidar.robot_from_lidar_xyz;
+    let [pitch, roll] = lidar.robot_from_lidar_pitch_roll;
     Isometry3::from_parts(
         Translation3::new(x, y, z),
-        UnitQuaternion::from_euler_angles(roll, pitch, lidar.base_from_lidar_yaw),
+        UnitQuaternion::from_euler_angles(roll, pitch, lidar.robot_from_lidar_yaw),
     )
 }
 
-/// `base_from_camera` of a simulated camera: its optical frame (x right, y down, z forward), the
+/// `robot_from_camera` of a simulated camera: its optical frame (x right, y down, z forward), the
 /// camera model's `robot_from_camera`.
-pub fn base_from_camera(camera: &Camera) -> Isometry3<f64> {
+pub fn robot_from_camera(camera: &Camera) -> Isometry3<f64> {
     *camera.model.robot_from_camera()
 }
 
@@ -64,8 +64,8 @@ pub fn write_frame<W: Write + Seek>(w: &mut RecordingWriter<W>, frame: &Frame, t
         // before every other message, so a player that starts at the first message has the tree
         let first = (0..k).map(odom_stamp).chain(frame.scans.iter().map(|s| sim_stamp_ns(s.stamp))).min();
         let t = first.unwrap_or(t_now).min(t_now);
-        let lidar = base_from_lidar(&frame.lidar);
-        let camera = base_from_camera(&frame.camera);
+        let lidar = robot_from_lidar(&frame.lidar);
+        let camera = robot_from_camera(&frame.camera);
         let msg = tf::mounts_message(t, (LIDAR_FRAME, &lidar), has_image.then_some((CAMERA_FRAME, &camera)));
         w.write(TF_STATIC_TOPIC, t, &msg)?;
         n += 1;

@@ -106,7 +106,7 @@ mod tests {
         assert_eq!(frames.len(), 2);
         assert_eq!(frames[0].velocities.len(), 10);
         assert!(frames[0].velocities.iter().all(|v| v.value == Twist2::ZERO));
-        assert_eq!(frames[1].pose.as_ref().unwrap().value, Pose2::IDENTITY);
+        assert_eq!(frames[1].odom_from_robot.as_ref().unwrap().value, Pose2::IDENTITY);
         assert!(
             Recording::from_bytes(
                 RecordingWriter::new(Cursor::new(Vec::new())).unwrap().finish().unwrap().into_inner()

@@ -55,8 +55,8 @@ impl CameraImage {
 /// One odometry reading in planar form.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OdomSample {
-    /// `odom_from_base_link`, metres and radians.
-    pub pose: Pose2,
+    /// The robot's odometry pose (`odom` from `base_link` in ROS), metres and radians.
+    pub odom_from_robot: Pose2,
     /// Body velocity, m/s and rad/s.
     pub twist: Twist2,
 }
@@ -100,7 +100,7 @@ pub struct Frame {
     /// The last odometry velocities at or before `stamp_ns`, oldest first (fewer at the start).
     pub velocities: Vec<Stamped<Twist2>>,
     /// The latest odometry pose at or before `stamp_ns`.
-    pub pose: Option<Stamped<Pose2>>,
+    pub odom_from_robot: Option<Stamped<Pose2>>,
     /// The latest GPS fix at or before `stamp_ns`.
     pub fix: Option<Stamped<GeoFix>>,
     /// The latest velocity command at or before `stamp_ns`.
@@ -251,7 +251,7 @@ impl Synchroniser {
             stamp_ns: t,
             image: self.images.nearest(t, self.config.max_image_offset_ns),
             velocities: odom.iter().map(|o| Stamped::new(o.stamp_ns, o.value.twist)).collect(),
-            pose: odom.last().map(|o| Stamped::new(o.stamp_ns, o.value.pose)),
+            odom_from_robot: odom.last().map(|o| Stamped::new(o.stamp_ns, o.value.odom_from_robot)),
             fix: self.fixes.last_n_at_or_before(t, 1).pop(),
             command: self.commands.last_n_at_or_before(t, 1).pop(),
             scans,
@@ -284,7 +284,7 @@ mod tests {
         SensorEvent::Image(Stamped::new(t, Arc::new(img)))
     }
     fn odom(t: u64) -> SensorEvent {
-        let s = OdomSample { pose: Pose2::new(t as f64, 0.0, 0.0), twist: Twist2::new(t as f64, 0.0) };
+        let s = OdomSample { odom_from_robot: Pose2::new(t as f64, 0.0, 0.0), twist: Twist2::new(t as f64, 0.0) };
         SensorEvent::Odometry(Stamped::new(t, s))
     }
 
@@ -348,13 +348,13 @@ mod tests {
         let frames = sync.push(odom(1300 * MS));
         assert_eq!(frames.len(), 1);
         assert_eq!(frames[0].velocities.len(), 1);
-        assert_eq!(frames[0].pose.as_ref().unwrap().value.x, 990e6);
+        assert_eq!(frames[0].odom_from_robot.as_ref().unwrap().value.x, 990e6);
         assert_eq!(frames[0].image.as_ref().unwrap().stamp_ns, 1150 * MS);
         // no image within 200 ms of this scan
         sync.push(scan(2000 * MS));
         let frames = sync.finish();
         assert_eq!(frames.len(), 1);
         assert!(frames[0].image.is_none());
-        assert_eq!(frames[0].pose.as_ref().unwrap().stamp_ns, 1300 * MS);
+        assert_eq!(frames[0].odom_from_robot.as_ref().unwrap().stamp_ns, 1300 * MS);
     }
 }

@@ -84,7 +84,7 @@ fn generated_kitti_raw_drive_replays_as_frames() {
     let last = frames.last().unwrap();
     assert_eq!(last.velocities.len(), 10);
     assert!((last.velocities[9].value.v - 5.0).abs() < 1e-12);
-    let pose = last.pose.as_ref().unwrap().value;
+    let pose = last.odom_from_robot.as_ref().unwrap().value;
     assert!((pose.x - 6.5).abs() < 0.05 && pose.y.abs() < 0.01, "{pose:?}");
     assert_eq!(last.image.as_ref().unwrap().value.to_rgb().unwrap().dimensions(), (64, 20));
     let info = &rec.read_topic::<CameraInfo>(CAMERA_INFO_TOPIC).unwrap()[0].1;
@@ -144,7 +144,7 @@ fn real_kitti_raw_calibration_and_oxts() {
     let cam = tf.lookup("base_link", "camera_color_optical_frame", At::Latest).unwrap();
     // KITTI's setup: Velodyne 1.73 m up, the colour cameras 1.65 m, 0.27 m ahead of the Velodyne;
     // the OXTS unit 0.81 m behind and 0.31 m left of it (calib_imu_to_velo)
-    println!("base_from_velodyne {velo}\nbase_from_camera {cam}");
+    println!("robot_from_velodyne {velo}\nbase_from_camera {cam}");
     assert!((velo.translation.vector.z - 1.73).abs() < 1e-9);
     assert!((velo.translation.vector.x - 0.81).abs() < 0.01 && (velo.translation.vector.y + 0.31).abs() < 0.01);
     assert!((cam.translation.vector.z - 1.65).abs() < 0.01, "{cam}");

@@ -24,17 +24,17 @@ fn crosswalk_scene_round_trips_through_mcap() {
     check_tf_independently(&bytes, &frame);
     let rec = Recording::from_bytes(bytes).unwrap();
     let tf = rec.tf_buffer().unwrap();
-    let base_from_velodyne = tf.lookup("base_link", "velodyne", At::Latest).unwrap();
-    let [x, y, z] = frame.lidar.base_from_lidar_xyz;
-    assert!((base_from_velodyne.translation.vector - Vector3::new(x, y, z)).norm() < 1e-12);
+    let robot_from_velodyne = tf.lookup("base_link", "velodyne", At::Latest).unwrap();
+    let [x, y, z] = frame.lidar.robot_from_lidar_xyz;
+    assert!((robot_from_velodyne.translation.vector - Vector3::new(x, y, z)).norm() < 1e-12);
     // the camera's optical axis (z) looks forward and down by the mount's pitch
-    let base_from_camera = tf.lookup("base_link", "camera_color_optical_frame", At::Latest).unwrap();
-    let axis = base_from_camera.rotation * Vector3::z();
+    let robot_from_camera = tf.lookup("base_link", "camera_color_optical_frame", At::Latest).unwrap();
+    let axis = robot_from_camera.rotation * Vector3::z();
     assert!((axis - frame.camera.model.robot_from_camera().rotation * Vector3::z()).norm() < 1e-12, "{axis}");
     assert!(axis.z < -0.1 && axis.x > 0.9, "{axis}");
     // odom → base_link at the frame's stamp is the frame's pose
     let odom = tf.lookup("odom", "base_link", At::Time(vltgs_io::sim::sim_stamp_ns(frame.stamp))).unwrap();
-    assert!((odom.translation.vector.x - frame.world_from_base.x).abs() < 1e-9);
+    assert!((odom.translation.vector.x - frame.world_from_robot.x).abs() < 1e-9);
 
     let frames: Vec<_> = rec.frames(&topics, SyncConfig::default()).unwrap().collect::<Result<_, _>>().unwrap();
     assert_eq!(frames.len(), 1);
@@ -43,8 +43,10 @@ fn crosswalk_scene_round_trips_through_mcap() {
         assert_eq!(*ours.value, theirs.cloud);
     }
     assert_eq!(f.velocities.iter().map(|v| v.value).collect::<Vec<_>>(), frame.odometry.velocities);
-    let pose = f.pose.as_ref().unwrap().value;
-    assert!((pose.x - frame.world_from_base.x).abs() < 1e-9 && (pose.theta - frame.world_from_base.theta).abs() < 1e-9);
+    let pose = f.odom_from_robot.as_ref().unwrap().value;
+    assert!(
+        (pose.x - frame.world_from_robot.x).abs() < 1e-9 && (pose.theta - frame.world_from_robot.theta).abs() < 1e-9
+    );
     let img = f.image.as_ref().unwrap().value.to_rgb().unwrap();
     assert_eq!(img.dimensions(), frame.image.dimensions());
     let fix = f.fix.as_ref().unwrap().value;
@@ -117,7 +119,7 @@ fn check_tf_independently(bytes: &[u8], frame: &vltgs_sim::Frame) {
     }
     assert_eq!(mounts[0].0, "base_link");
     assert_eq!(mounts[0].1, "velodyne");
-    assert_eq!(mounts[0].2, frame.lidar.base_from_lidar_xyz.to_vec());
+    assert_eq!(mounts[0].2, frame.lidar.robot_from_lidar_xyz.to_vec());
     assert_eq!(mounts[1].0, "base_link");
     assert_eq!(mounts[1].1, "camera_color_optical_frame");
     assert_eq!(

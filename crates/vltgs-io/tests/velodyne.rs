@@ -157,7 +157,7 @@ fn packet_bags_give_frames() {
     assert_eq!(frames.len(), 2);
     for (i, f) in frames.iter().enumerate() {
         assert_eq!(f.scans.iter().map(|s| s.stamp_ns).collect::<Vec<_>>(), headers[i..i + 3]);
-        assert!(f.velocities.is_empty() && f.pose.is_none() && f.image.is_none());
+        assert!(f.velocities.is_empty() && f.odom_from_robot.is_none() && f.image.is_none());
         for s in &f.scans {
             let pts = s.value.points();
             assert!(pts.len() > 14_000, "{}", pts.len());

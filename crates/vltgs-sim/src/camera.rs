@@ -13,7 +13,7 @@ pub const SIM_IMAGE_WIDTH: u32 = 640;
 pub const SIM_IMAGE_HEIGHT: u32 = 360;
 
 /// The colour camera: the camera model (intrinsics, distortion, mount on the robot, with the
-/// robot frame's origin on the ground under the base) and rendering options.
+/// robot frame's origin on the ground under the robot) and rendering options.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Camera {
     /// Intrinsics, distortion and `robot_from_camera`. The renderer casts the ray of pixel
@@ -47,7 +47,7 @@ impl Camera {
     }
 
     /// Checks what the renderer needs beyond what the model checked when it was built: an image
-    /// of at most 8192 px a side, the lens within 5 m of the base.
+    /// of at most 8192 px a side, the lens within 5 m of the robot frame's origin.
     pub fn validate(&self) -> Result<(), SimError> {
         let k = self.model.intrinsics();
         in_range("image width (px)", "in [1, 8192]", f64::from(k.width), 1.0, 8192.0)?;

@@ -97,7 +97,7 @@ impl Placer<'_> {
     }
 }
 
-/// Adds clutter around each anchor pose (`world_from_base`) of `layout`, keeping every anchor and
+/// Adds clutter around each anchor pose (`world_from_robot`) of `layout`, keeping every anchor and
 /// every point of `keep_clear` (a goal, say) at least [`ClutterSpec::keep_clear_m`] from any
 /// item, and every item inside the layout. Returns the number of items added.
 pub fn scatter_clutter(

@@ -24,7 +24,7 @@ pub const SCANS_PER_FRAME: usize = 3;
 pub struct Odometry {
     /// Velocity samples at [`ODOMETRY_HZ`], oldest first; the last is the current velocity.
     pub velocities: Vec<Twist2>,
-    /// The pose at each sample's time, `world_from_base`, oldest first; the last is now.
+    /// The pose at each sample's time, `world_from_robot`, oldest first; the last is now.
     pub poses: Vec<Pose2>,
 }
 
@@ -55,8 +55,8 @@ pub struct Frame {
     pub seed: u64,
     /// Time of the frame, seconds on the simulation clock.
     pub stamp: f64,
-    /// The robot's pose now, `world_from_base`.
-    pub world_from_base: Pose2,
+    /// The robot's pose now, `world_from_robot`.
+    pub world_from_robot: Pose2,
     /// The last [`SCANS_PER_FRAME`] scans, oldest first, at stamps `stamp - 0.2`, `stamp - 0.1`
     /// and `stamp` s; each in its sensor frame (see [`LidarScan`]).
     pub scans: Vec<LidarScan>,
@@ -87,14 +87,14 @@ pub struct Frame {
 
 impl World {
     /// One revolution of the world's LiDAR (`config().lidar`); see [`Vlp16::scan`].
-    pub fn scan(&self, world_from_base: &Pose2, twist: &Twist2, stamp: f64) -> LidarScan {
-        self.config.lidar.scan(self, world_from_base, twist, stamp)
+    pub fn scan(&self, world_from_robot: &Pose2, twist: &Twist2, stamp: f64) -> LidarScan {
+        self.config.lidar.scan(self, world_from_robot, twist, stamp)
     }
 
     /// The image of the world's camera (`config().camera`); see [`Camera::render`], which takes
     /// any other camera.
-    pub fn render(&self, world_from_base: &Pose2) -> RgbImage {
-        self.config.camera.render(self, world_from_base)
+    pub fn render(&self, world_from_robot: &Pose2) -> RgbImage {
+        self.config.camera.render(self, world_from_robot)
     }
 
     /// A plausible recent motion for a robot arriving at the start pose: about 0.8 m/s with
@@ -112,18 +112,18 @@ impl World {
         self.frame(self.start, &self.approach_velocities(), 0.0, &FrameOptions::default())
     }
 
-    /// Senses the world from `world_from_base` at time `stamp` (seconds). `velocities` are the
+    /// Senses the world from `world_from_robot` at time `stamp` (seconds). `velocities` are the
     /// latest odometry samples at [`ODOMETRY_HZ`], oldest first, the last being the current
     /// one (at least [`SCANS_PER_FRAME`]); past poses are recovered by integrating them
     /// backwards from the current pose, as a closed loop that moved the robot would have them.
     pub fn frame(
         &self,
-        world_from_base: Pose2,
+        world_from_robot: Pose2,
         velocities: &[Twist2],
         stamp: f64,
         opts: &FrameOptions,
     ) -> Result<Frame, SimError> {
-        if !world_from_base.is_finite() || !stamp.is_finite() {
+        if !world_from_robot.is_finite() || !stamp.is_finite() {
             return Err(SimError::InvalidParameter { what: "robot pose / stamp", expected: "finite", value: f64::NAN });
         }
         if velocities.len() < SCANS_PER_FRAME {
@@ -142,7 +142,7 @@ impl World {
         }
         let dt = 1.0 / ODOMETRY_HZ;
         let n = velocities.len();
-        let mut poses = vec![world_from_base; n];
+        let mut poses = vec![world_from_robot; n];
         for k in (0..n - 1).rev() {
             // velocity k was held from sample k to sample k + 1
             poses[k] = poses[k + 1].compose(&velocities[k].integrate(dt).inverse());
@@ -154,13 +154,13 @@ impl World {
                 self.config.lidar.scan(self, &poses[k], &velocities[k], t)
             })
             .collect();
-        let image = if opts.image { self.config.camera.render(self, &world_from_base) } else { RgbImage::new(0, 0) };
-        let semantic_map = self.semantic_map(&world_from_base, &opts.map)?;
-        let geometric_map = self.geometric_map(&world_from_base, &opts.map)?;
-        let base_from_world = world_from_base.inverse();
+        let image = if opts.image { self.config.camera.render(self, &world_from_robot) } else { RgbImage::new(0, 0) };
+        let semantic_map = self.semantic_map(&world_from_robot, &opts.map)?;
+        let geometric_map = self.geometric_map(&world_from_robot, &opts.map)?;
+        let robot_from_world = world_from_robot.inverse();
         let reference_path = if opts.reference_path {
-            let world_pts = self.plan.plan(&world_from_base.translation(), &self.goal)?;
-            Path2::new(world_pts.iter().skip(1).map(|p| base_from_world.transform_point(p)).collect())?
+            let world_pts = self.plan.plan(&world_from_robot.translation(), &self.goal)?;
+            Path2::new(world_pts.iter().skip(1).map(|p| robot_from_world.transform_point(p)).collect())?
         } else {
             Path2::empty()
         };
@@ -169,16 +169,16 @@ impl World {
             scenario: self.kind,
             seed: self.seed,
             stamp,
-            world_from_base,
+            world_from_robot,
             scans,
             image,
             camera: self.config.camera,
             lidar: self.config.lidar.clone(),
             odometry: Odometry { velocities: velocities[n - keep..].to_vec(), poses: poses[n - keep..].to_vec() },
-            goal: base_from_world.transform_point(&self.goal),
+            goal: robot_from_world.transform_point(&self.goal),
             goal_world: self.goal,
             goal_fix: self.goal_fix(),
-            robot_fix: self.fix_of(&world_from_base.translation()),
+            robot_fix: self.fix_of(&world_from_robot.translation()),
             semantic_map,
             geometric_map,
             reference_path,

@@ -35,7 +35,7 @@
 //! - **Sensors**: [`Vlp16`] (16 rings -15..+15°, 1800 columns, 100 m, σ = 2 cm, dropouts,
 //!   per-point ring and time, sweep motion), [`Camera`] (the workspace's one camera model, `vltgs_core::camera`,
 //!   the D435i-on-Husky preset at 640x360 by default; sun shading with shadows;
-//!   [`Camera::hit_base`] says what a pixel shows), odometry at 10 Hz ([`Odometry`]). The world holds data only; a sensor takes
+//!   [`Camera::hit_robot`] says what a pixel shows), odometry at 10 Hz ([`Odometry`]). The world holds data only; a sensor takes
 //!   it: [`Vlp16::scan`]`(&world, ..)`, [`Camera::render`]`(&world, ..)`. [`World::scan`],
 //!   [`World::render`] and [`World::frame`] use the sensors in [`WorldConfig`].
 //! - **Ground truth** ([`Frame`]): semantic and geometric [`vltgs_core::GridMap`]s in the robot

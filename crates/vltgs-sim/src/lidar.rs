@@ -26,15 +26,15 @@ pub struct Vlp16 {
     pub range_noise_sigma: f64,
     /// Probability that a return is lost at random, [0, 1); 0.003.
     pub dropout: f64,
-    /// Sensor origin in the robot base frame (x forward, y left, z up from the ground), metres.
-    /// Default: on a Husky's top plate mast, 0.70 m above the ground, over the base origin.
-    pub base_from_lidar_xyz: [f64; 3],
-    /// Sensor yaw in the base frame, radians.
-    pub base_from_lidar_yaw: f64,
+    /// Sensor origin in the robot frame (x forward, y left, z up from the ground), metres.
+    /// Default: on a Husky's top plate mast, 0.70 m above the ground, over the robot frame's origin.
+    pub robot_from_lidar_xyz: [f64; 3],
+    /// Sensor yaw in the robot frame, radians.
+    pub robot_from_lidar_yaw: f64,
     /// Sensor pitch (positive tilts the front down, REP-103 rotation about y) and roll (about
     /// x), radians, applied after the yaw. Real mounts are a few degrees off level; the
     /// generator's training data draws them so that it does not rely on one rig's ring geometry.
-    pub base_from_lidar_pitch_roll: [f64; 2],
+    pub robot_from_lidar_pitch_roll: [f64; 2],
 }
 
 impl Default for Vlp16 {
@@ -49,9 +49,9 @@ impl Default for Vlp16 {
             min_range: 0.5,
             range_noise_sigma: 0.02,
             dropout: 0.003,
-            base_from_lidar_xyz: [0.0, 0.0, 0.70],
-            base_from_lidar_yaw: 0.0,
-            base_from_lidar_pitch_roll: [0.0, 0.0],
+            robot_from_lidar_xyz: [0.0, 0.0, 0.70],
+            robot_from_lidar_yaw: 0.0,
+            robot_from_lidar_pitch_roll: [0.0, 0.0],
         }
     }
 }
@@ -68,10 +68,10 @@ impl Vlp16 {
         in_range("min range (m)", "in [0, max range)", self.min_range, 0.0, self.max_range)?;
         non_negative("range noise sigma (m)", self.range_noise_sigma)?;
         in_range("dropout probability", "in [0, 1)", self.dropout, 0.0, 0.999)?;
-        for v in self.base_from_lidar_xyz {
+        for v in self.robot_from_lidar_xyz {
             in_range("lidar mount offset (m)", "in [-5, 5] m", v, -5.0, 5.0)?;
         }
-        for v in self.base_from_lidar_pitch_roll {
+        for v in self.robot_from_lidar_pitch_roll {
             in_range("lidar mount pitch/roll (rad)", "in [-0.5, 0.5] rad", v, -0.5, 0.5)?;
         }
         Ok(())
@@ -93,9 +93,9 @@ impl Vlp16 {
         column as f64 / (self.columns as f64 * self.rotation_hz)
     }
 
-    /// The sensor's pose in the base frame (planar part).
-    pub fn base_from_lidar(&self) -> Pose2 {
-        Pose2::new(self.base_from_lidar_xyz[0], self.base_from_lidar_xyz[1], self.base_from_lidar_yaw)
+    /// The sensor's pose in the robot frame (planar part).
+    pub fn robot_from_lidar(&self) -> Pose2 {
+        Pose2::new(self.robot_from_lidar_xyz[0], self.robot_from_lidar_xyz[1], self.robot_from_lidar_yaw)
     }
 }
 
@@ -113,8 +113,8 @@ pub struct LidarScan {
     pub columns: usize,
     /// Time of the first firing, seconds on the simulation clock.
     pub stamp: f64,
-    /// The robot's pose at `stamp`, `world_from_base`.
-    pub world_from_base: Pose2,
+    /// The robot's pose at `stamp`, `world_from_robot`.
+    pub world_from_robot: Pose2,
 }
 
 impl LidarScan {

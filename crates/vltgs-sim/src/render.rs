@@ -32,13 +32,13 @@ struct Rays<'a> {
 }
 
 impl<'a> Rays<'a> {
-    fn new(model: &'a CameraModel, world: &World, world_from_base: &Pose2) -> Rays<'a> {
-        let base_z = world.base_height(&world_from_base.translation());
+    fn new(model: &'a CameraModel, world: &World, world_from_robot: &Pose2) -> Rays<'a> {
+        let ground_z = world.robot_ground_height(&world_from_robot.translation());
         let mount = model.robot_from_camera();
         let t = mount.translation.vector;
-        let o = world_from_base.transform_point(&Point2::new(t.x, t.y));
-        let origin = Vec3::new(o.x as f32, o.y as f32, (base_z + t.z) as f32);
-        let (s, c) = world_from_base.theta.sin_cos();
+        let o = world_from_robot.transform_point(&Point2::new(t.x, t.y));
+        let origin = Vec3::new(o.x as f32, o.y as f32, (ground_z + t.z) as f32);
+        let (s, c) = world_from_robot.theta.sin_cos();
         let r = mount.rotation.to_rotation_matrix();
         let axis = |i: usize| {
             let v = r.matrix().column(i);
@@ -70,14 +70,14 @@ impl<'a> Rays<'a> {
 }
 
 impl Camera {
-    /// The image this camera takes of `world` with the robot at `world_from_base`: one ray per
+    /// The image this camera takes of `world` with the robot at `world_from_robot`: one ray per
     /// pixel centre into the scene, Lambert shading under the world's sun, shadows (from the
     /// world's shadow map on the ground, a shadow ray elsewhere) when [`Camera::shadows`] is set,
     /// sky and distance haze. A pixel the lens model has no ray for is black.
-    pub fn render(&self, world: &World, world_from_base: &Pose2) -> RgbImage {
+    pub fn render(&self, world: &World, world_from_robot: &Pose2) -> RgbImage {
         let k = self.model.intrinsics();
         let (w, h) = (k.width as usize, k.height as usize);
-        let rays = Rays::new(&self.model, world, world_from_base);
+        let rays = Rays::new(&self.model, world, world_from_robot);
         let sun = Vec3::from(world.sun);
         let mut buf = vec![0u8; w * h * 3];
         buf.par_chunks_mut(w * 3).enumerate().for_each(|(row, out)| {
@@ -94,17 +94,17 @@ impl Camera {
     }
 
     /// What pixel `(col, row)` of [`Camera::render`]'s image shows: the point its ray hits
-    /// first, in the base frame (x forward, y left, z up from the ground under the robot,
+    /// first, in the robot frame (x forward, y left, z up from the ground under the robot,
     /// metres), or `None` for sky and pixels without a ray. Ground truth for checking a camera
     /// model against the renderer.
-    pub fn hit_base(&self, world: &World, world_from_base: &Pose2, col: u32, row: u32) -> Option<Point3<f64>> {
-        let rays = Rays::new(&self.model, world, world_from_base);
+    pub fn hit_robot(&self, world: &World, world_from_robot: &Pose2, col: u32, row: u32) -> Option<Point3<f64>> {
+        let rays = Rays::new(&self.model, world, world_from_robot);
         let dir = rays.dir(col, row)?;
         let hit = world.scene.cast(rays.origin, dir, 400.0)?;
         let p = rays.origin + dir * hit.toi;
-        let xy = world_from_base.inverse().transform_point(&Point2::new(f64::from(p.x), f64::from(p.y)));
-        let base_z = world.base_height(&world_from_base.translation());
-        Some(Point3::new(xy.x, xy.y, f64::from(p.z) - base_z))
+        let xy = world_from_robot.inverse().transform_point(&Point2::new(f64::from(p.x), f64::from(p.y)));
+        let ground_z = world.robot_ground_height(&world_from_robot.translation());
+        Some(Point3::new(xy.x, xy.y, f64::from(p.z) - ground_z))
     }
 }
 

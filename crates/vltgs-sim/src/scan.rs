@@ -21,14 +21,14 @@ fn mix_seed(a: u64, b: u64) -> u64 {
 
 impl Vlp16 {
     /// One revolution through `world`, starting at time `stamp` (seconds) with the robot at
-    /// `world_from_base` and moving with `twist` during the sweep. The noise is seeded from the
+    /// `world_from_robot` and moving with `twist` during the sweep. The noise is seeded from the
     /// world's seed and `stamp`, so the same call gives the same scan.
-    pub fn scan(&self, world: &World, world_from_base: &Pose2, twist: &Twist2, stamp: f64) -> LidarScan {
-        let base_z = world.base_height(&world_from_base.translation());
+    pub fn scan(&self, world: &World, world_from_robot: &Pose2, twist: &Twist2, stamp: f64) -> LidarScan {
+        let ground_z = world.robot_ground_height(&world_from_robot.translation());
         let scan_seed = mix_seed(world.seed, stamp.to_bits());
         let noise = Normal::new(0.0, self.range_noise_sigma.max(0.0))
             .unwrap_or_else(|_| Normal::new(0.0, 0.0).expect("zero sigma is valid"));
-        let [pitch, roll] = self.base_from_lidar_pitch_roll;
+        let [pitch, roll] = self.robot_from_lidar_pitch_roll;
         let (sp, cp, sr, cr) = (pitch.sin() as f32, pitch.cos() as f32, roll.sin() as f32, roll.cos() as f32);
         let elev: Vec<(f32, f32)> = (0..self.rings)
             .map(|r| {
@@ -41,11 +41,11 @@ impl Vlp16 {
             .map(|c| {
                 let mut rng = ChaCha8Rng::seed_from_u64(mix_seed(scan_seed, c as u64));
                 let t = self.column_time(c);
-                let world_from_lidar = world_from_base.compose(&twist.integrate(t)).compose(&self.base_from_lidar());
+                let world_from_lidar = world_from_robot.compose(&twist.integrate(t)).compose(&self.robot_from_lidar());
                 let origin = Vec3::new(
                     world_from_lidar.x as f32,
                     world_from_lidar.y as f32,
-                    (base_z + self.base_from_lidar_xyz[2]) as f32,
+                    (ground_z + self.robot_from_lidar_xyz[2]) as f32,
                 );
                 let az = self.azimuth(c);
                 let (sa, ca) = (az.sin() as f32, az.cos() as f32);
@@ -117,7 +117,7 @@ impl Vlp16 {
             rings: self.rings,
             columns: self.columns,
             stamp,
-            world_from_base: *world_from_base,
+            world_from_robot: *world_from_robot,
         }
     }
 }

@@ -56,12 +56,12 @@ fn geometric_free_class(semantic: u8) -> u8 {
 }
 
 impl World {
-    /// The semantic traversability map around a robot at `world_from_base`, in the robot frame,
+    /// The semantic traversability map around a robot at `world_from_robot`, in the robot frame,
     /// with [`ClassTable::semantic`] (only sidewalk/pavement and crosswalk are traversable).
     /// Cells outside the simulated area are `Unknown`. A cell takes the class at its centre,
     /// except that an obstacle or building anywhere in its four quarter-cells wins.
-    pub fn semantic_map(&self, world_from_base: &Pose2, spec: &MapSpec) -> Result<GridMap, SimError> {
-        self.robot_map(world_from_base, spec, false)
+    pub fn semantic_map(&self, world_from_robot: &Pose2, spec: &MapSpec) -> Result<GridMap, SimError> {
+        self.robot_map(world_from_robot, spec, false)
     }
 
     /// The geometric traversability map (what LiDAR geometry alone can tell, MTG's label), with
@@ -70,11 +70,11 @@ impl World {
     /// (objects), their own class when that is already non-traversable (curb, flower bed), else
     /// `Curb` (a step). Free cells keep their semantic class, with a curb's flat top as
     /// `Sidewalk` and flat flower-bed soil as `Grass`.
-    pub fn geometric_map(&self, world_from_base: &Pose2, spec: &MapSpec) -> Result<GridMap, SimError> {
-        self.robot_map(world_from_base, spec, true)
+    pub fn geometric_map(&self, world_from_robot: &Pose2, spec: &MapSpec) -> Result<GridMap, SimError> {
+        self.robot_map(world_from_robot, spec, true)
     }
 
-    fn robot_map(&self, world_from_base: &Pose2, spec: &MapSpec, geometric: bool) -> Result<GridMap, SimError> {
+    fn robot_map(&self, world_from_robot: &Pose2, spec: &MapSpec, geometric: bool) -> Result<GridMap, SimError> {
         let (w, h) = spec.cells()?;
         let r = &self.raster;
         let table = if geometric { ClassTable::geometric() } else { ClassTable::semantic() };
@@ -85,13 +85,13 @@ impl World {
             for ix in 0..w {
                 let cx = spec.x_min + (ix as f64 + 0.5) * spec.resolution;
                 let cy = spec.y_min + (iy as f64 + 0.5) * spec.resolution;
-                let centre = world_from_base.transform_point(&Point2::new(cx, cy));
+                let centre = world_from_robot.transform_point(&Point2::new(cx, cy));
                 let Some(ci) = inside(&centre) else { continue };
                 let semantic = r.class[ci];
                 let mut object = false;
                 let mut blocked = false;
                 for (dx, dy) in [(-q, -q), (q, -q), (-q, q), (q, q)] {
-                    if let Some(i) = inside(&world_from_base.transform_point(&Point2::new(cx + dx, cy + dy))) {
+                    if let Some(i) = inside(&world_from_robot.transform_point(&Point2::new(cx + dx, cy + dy))) {
                         object |= r.object[i];
                         blocked |= r.geo_blocked[i];
                     }

@@ -96,7 +96,7 @@ pub struct World {
 }
 
 impl World {
-    /// Builds a world from a layout. `start` is the robot's initial pose (`world_from_base`),
+    /// Builds a world from a layout. `start` is the robot's initial pose (`world_from_robot`),
     /// `goal` a world point; both must lie on semantically traversable ground.
     pub fn from_layout(
         layout: Layout,
@@ -166,7 +166,7 @@ impl World {
         &self.config
     }
 
-    /// The robot's initial pose, `world_from_base`.
+    /// The robot's initial pose, `world_from_robot`.
     pub fn start_pose(&self) -> Pose2 {
         self.start
     }
@@ -215,7 +215,7 @@ impl World {
 
     /// Height of the ground the robot stands on at a world point, metres: the raster's height
     /// where no object is, else 0 (a robot inside an object is a collision, not a climb).
-    pub(crate) fn base_height(&self, p: &Point2) -> f64 {
+    pub(crate) fn robot_ground_height(&self, p: &Point2) -> f64 {
         match self.raster.index(p) {
             Some(i) if !self.raster.object[i] => self.raster.height[i] as f64,
             _ => 0.0,

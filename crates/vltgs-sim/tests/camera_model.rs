@@ -6,21 +6,21 @@ use nalgebra::Point2;
 use vltgs_core::{PlumbBob, Pose2};
 use vltgs_sim::{Camera, ScenarioKind, WorldConfig, generate};
 
-/// Worst |Δ| (pixels) over a grid of pixels whose ray hits the ground (`|z| < 0.3 m` in the base
+/// Worst |Δ| (pixels) over a grid of pixels whose ray hits the ground (`|z| < 0.3 m` in the robot
 /// frame), how many such pixels there were, and the smallest |Δ| had pixel centres been at
 /// `(i + 0.5, j + 0.5)` instead (the convention the test must tell apart).
 fn worst_ground_error(camera: Camera, kind: ScenarioKind, seed: u64, offset: Pose2) -> (f64, usize, f64) {
     let config = WorldConfig { camera, ..WorldConfig::default() };
     let world = generate(kind, seed, &config).unwrap();
     let start = world.start_pose();
-    let world_from_base = start * offset;
-    let img = world.render(&world_from_base);
+    let world_from_robot = start * offset;
+    let img = world.render(&world_from_robot);
     let k = camera.model.intrinsics();
     assert_eq!(img.dimensions(), (k.width, k.height));
     let (mut worst, mut n, mut shifted) = (0.0f64, 0usize, f64::INFINITY);
     for row in (0..k.height).step_by(7) {
         for col in (0..k.width).step_by(7) {
-            let Some(p) = camera.hit_base(&world, &world_from_base, col, row) else { continue };
+            let Some(p) = camera.hit_robot(&world, &world_from_robot, col, row) else { continue };
             if p.z.abs() > 0.3 {
                 continue; // not the ground (a plant, a wall, a car)
             }

@@ -14,7 +14,7 @@ use vltgs_sim::{Camera, Layout, Material, Obstacle, ObstacleKind, ScenarioKind, 
 fn flat_ground_gives_each_ring_its_analytic_range() {
     let mut config = small_config();
     config.lidar.dropout = 0.0;
-    let h = config.lidar.base_from_lidar_xyz[2];
+    let h = config.lidar.robot_from_lidar_xyz[2];
     let world = flat_world(config.clone());
     let scan = world.scan(&Pose2::new(1.0, -2.0, 0.4), &Twist2::ZERO, 0.0);
     let sigma = config.lidar.range_noise_sigma;
@@ -67,7 +67,7 @@ fn curb_shows_as_a_step_in_the_scan() {
     let mut config = small_config();
     config.lidar.range_noise_sigma = 0.005;
     config.lidar.dropout = 0.0;
-    let h = config.lidar.base_from_lidar_xyz[2];
+    let h = config.lidar.robot_from_lidar_xyz[2];
     let world = curb_world(curb, config);
     let scan = world.scan(&Pose2::IDENTITY, &Twist2::ZERO, 0.0);
     // the forward-looking firings: column 0 (azimuth 0) and its neighbours
@@ -125,8 +125,8 @@ fn a_known_point_lands_on_the_predicted_pixel() {
     );
     // the same pixel seen from a turned robot moves to where the model says
     let turned = Pose2::new(0.0, 0.0, 0.1);
-    let p_base = turned.inverse().transform_point(&Point2::new(centre[0], centre[1]));
-    assert!(project(&cam, [p_base.x, p_base.y, centre[2]])[0] > pu);
+    let p_robot = turned.inverse().transform_point(&Point2::new(centre[0], centre[1]));
+    assert!(project(&cam, [p_robot.x, p_robot.y, centre[2]])[0] > pu);
 }
 
 fn project(cam: &Camera, p: [f64; 3]) -> [f64; 2] {

@@ -97,9 +97,9 @@ fn frame_contents_are_consistent() {
     for t in &f.odometry.velocities[..9] {
         p = p.compose(&t.integrate(0.1));
     }
-    assert!((p.translation() - f.world_from_base.translation()).norm() < 1e-9);
+    assert!((p.translation() - f.world_from_robot.translation()).norm() < 1e-9);
     // the goal as a GNSS fix maps back to the robot-frame goal
-    let g = w.tangent_plane().to_robot(&f.goal_fix, &f.world_from_base);
+    let g = w.tangent_plane().to_robot(&f.goal_fix, &f.world_from_robot);
     assert!((g - f.goal).norm() < 1e-6);
     // semantic vs geometric: the road is traversable only geometrically; the robot's cell is both
     let road_cell = f.semantic_map.cells().iter().position(|&c| c == C::Road.id()).unwrap();
@@ -129,7 +129,7 @@ fn closed_loop_sensing_from_a_moved_pose() {
     }
     let opts = FrameOptions { image: false, ..quick_opts() };
     let f = w.frame(pose, &history, 0.5, &opts).unwrap();
-    assert_eq!(f.world_from_base, pose);
+    assert_eq!(f.world_from_robot, pose);
     assert!(f.image.is_empty());
     assert!((f.reference_path.last().unwrap() - f.goal).norm() < 1e-9);
 }

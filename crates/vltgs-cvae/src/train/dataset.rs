@@ -205,8 +205,8 @@ fn scene_world_rng(seed: u64, spec: &DatasetSpec) -> Result<(World, Vec<Pose2>, 
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x0DA7_A5E7);
     let mut config = WorldConfig::default();
     if let Some(m) = spec.mount {
-        config.lidar.base_from_lidar_xyz[2] = rng.random_range(m.height_m.0..=m.height_m.1);
-        config.lidar.base_from_lidar_pitch_roll =
+        config.lidar.robot_from_lidar_xyz[2] = rng.random_range(m.height_m.0..=m.height_m.1);
+        config.lidar.robot_from_lidar_pitch_roll =
             [rng.random_range(-m.max_pitch..=m.max_pitch), rng.random_range(-m.max_roll..=m.max_roll)];
     }
     let base = generate(kind, seed, &config).map_err(sim)?;
@@ -243,7 +243,7 @@ pub fn scene_samples(seed: u64, spec: &DatasetSpec) -> Result<Vec<TrainingSample
         }
         let clouds: Vec<_> = frame.scans.into_iter().map(|s| s.cloud).collect();
         let image = RangeImage::from_scans(&clouds, &projection)?;
-        let source = SampleSource { scenario: kind.name().to_string(), seed, world_from_base: pose };
+        let source = SampleSource { scenario: kind.name().to_string(), seed, world_from_robot: pose };
         out.push(TrainingSample { image, velocities, map, paths, source });
     }
     Ok(out)

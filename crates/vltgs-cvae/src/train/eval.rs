@@ -382,7 +382,7 @@ mod tests {
             source: super::super::sample::SampleSource {
                 scenario: "t".into(),
                 seed: 0,
-                world_from_base: Pose2::IDENTITY,
+                world_from_robot: Pose2::IDENTITY,
             },
         }
     }

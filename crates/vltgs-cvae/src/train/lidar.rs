@@ -89,7 +89,7 @@ fn frame_points(
 ) -> Result<Result<Vec<Point2>, f64>, CvaeError> {
     let sim = |e: vltgs_sim::SimError| CvaeError::Dataset(format!("scene {}: {e}", sample.source.seed));
     let opts = FrameOptions { map: spec.map, image: false, reference_path: false };
-    let frame = world.frame(sample.source.world_from_base, &sample.velocities, 0.0, &opts).map_err(sim)?;
+    let frame = world.frame(sample.source.world_from_robot, &sample.velocities, 0.0, &opts).map_err(sim)?;
     let clouds: Vec<_> = frame.scans.iter().map(|s| s.cloud.clone()).collect();
     let image = RangeImage::from_scans(&clouds, &RangeImageConfig::vlp16())?;
     if image.data().len() != sample.image.data().len() {
@@ -102,8 +102,8 @@ fn frame_points(
     }
     let lidar = &frame.lidar;
     let config = DwaConfig::husky();
-    let [pitch, roll] = lidar.base_from_lidar_pitch_roll;
-    let filter = config.lidar.mounted(lidar.base_from_lidar(), lidar.base_from_lidar_xyz[2], [roll, pitch]);
+    let [pitch, roll] = lidar.robot_from_lidar_pitch_roll;
+    let filter = config.lidar.mounted(lidar.robot_from_lidar(), lidar.robot_from_lidar_xyz[2], [roll, pitch]);
     let mut field = obstacle_field()?;
     if let Some(scan) = frame.scans.last() {
         field.rebuild_from_cloud(&scan.cloud, &filter, &config.footprint);

@@ -11,7 +11,7 @@
 //! let image = RangeImage::new(3, 16, cfg.columns, vec![6.0; 3 * 16 * cfg.columns])?;
 //! let map = GridMap::filled(0.1, Pose2::new(-4.0, -10.0, 0.0), 200, 200, SemanticClass::Sidewalk.id(), ClassTable::geometric())?;
 //! let path = Path2::from_xy(&(1..=16).map(|i| (i as f64 * 0.6, 0.0)).collect::<Vec<_>>())?;
-//! let source = SampleSource { scenario: "doc".into(), seed: 1, world_from_base: Pose2::IDENTITY };
+//! let source = SampleSource { scenario: "doc".into(), seed: 1, world_from_robot: Pose2::IDENTITY };
 //! let sample = TrainingSample { image, velocities: vec![Twist2::new(0.8, 0.0); 10], map, paths: vec![path], source };
 //! let field = DistanceField::from_map(&sample.map);
 //!

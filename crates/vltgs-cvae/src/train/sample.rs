@@ -14,8 +14,8 @@ pub struct SampleSource {
     pub scenario: String,
     /// Scene seed.
     pub seed: u64,
-    /// The robot's pose in the scene, `world_from_base`.
-    pub world_from_base: Pose2,
+    /// The robot's pose in the scene, `world_from_robot`.
+    pub world_from_robot: Pose2,
 }
 
 /// One training frame: what the network sees and what it is scored against.
@@ -106,7 +106,7 @@ impl TrainingSample {
         w.u16(small("scenario name length", self.source.scenario.len())?);
         w.0.extend_from_slice(self.source.scenario.as_bytes());
         w.u64(self.source.seed);
-        let p = self.source.world_from_base;
+        let p = self.source.world_from_robot;
         for v in [p.x, p.y, p.theta] {
             w.f64(v);
         }
@@ -146,7 +146,7 @@ impl TrainingSample {
         let scenario = String::from_utf8(r.take(n, "scenario name")?.to_vec())
             .map_err(|_| CvaeError::Dataset("scenario name is not UTF-8".into()))?;
         let seed = r.u64("seed")?;
-        let world_from_base = Pose2::new(r.f64("pose x")?, r.f64("pose y")?, r.f64("pose theta")?);
+        let world_from_robot = Pose2::new(r.f64("pose x")?, r.f64("pose y")?, r.f64("pose theta")?);
         let (c, rows, cols) =
             (usize::from(r.u16("channels")?), usize::from(r.u16("rows")?), usize::from(r.u16("columns")?));
         let raw = r.take(c * rows * cols * 2, "range image")?;
@@ -182,7 +182,7 @@ impl TrainingSample {
         if r.at != bytes.len() {
             return Err(CvaeError::Dataset(format!("{} trailing bytes after the record", bytes.len() - r.at)));
         }
-        Ok(Self { image, velocities, map, paths, source: SampleSource { scenario, seed, world_from_base } })
+        Ok(Self { image, velocities, map, paths, source: SampleSource { scenario, seed, world_from_robot } })
     }
 }
 

@@ -304,12 +304,12 @@ impl Profile {
         c.horizon = d.horizon_s;
         c.control_period = 1.0 / d.rate_hz;
         let roll_pitch = [self.lidar.roll_deg.to_radians(), self.lidar.pitch_deg.to_radians()];
-        c.lidar = c.lidar.mounted(self.base_from_lidar(), self.lidar.xyz[2], roll_pitch);
+        c.lidar = c.lidar.mounted(self.robot_from_lidar(), self.lidar.xyz[2], roll_pitch);
         c
     }
 
-    /// `base_from_lidar` in the plane.
-    pub fn base_from_lidar(&self) -> Pose2 {
+    /// `robot_from_lidar` in the plane.
+    pub fn robot_from_lidar(&self) -> Pose2 {
         Pose2::new(self.lidar.xyz[0], self.lidar.xyz[1], self.lidar.yaw_deg.to_radians())
     }
 

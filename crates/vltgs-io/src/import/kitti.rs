@@ -6,8 +6,8 @@ use std::path::{Path, PathBuf};
 use nalgebra::Isometry3;
 
 use super::{
-    Event, ImportOptions, ImportReport, Item, Oxts, base_from_camera, check_rate, files_with, kitti_base_from_velo,
-    read_timestamps, synthetic_stamp, write_events,
+    Event, ImportOptions, ImportReport, Item, Oxts, check_rate, files_with, kitti_base_from_velo, read_timestamps,
+    robot_from_camera, synthetic_stamp, write_events,
 };
 use crate::kitti::{KittiCalib, ObjectCalib};
 use crate::tf::{self, CAMERA_FRAME, LIDAR_FRAME};
@@ -68,7 +68,7 @@ pub fn kitti_raw<W: Write + Seek>(
 
     // base_link: on the ground under the OXTS unit when its mount is known, else under the
     // Velodyne, which is KITTI_VELODYNE_HEIGHT_M up
-    let base_from_velo = match (opts.base_from_lidar, raw_calib(drive, "calib_imu_to_velo.txt")) {
+    let robot_from_velo = match (opts.robot_from_lidar, raw_calib(drive, "calib_imu_to_velo.txt")) {
         (Some(m), _) => m,
         (None, Some(path)) => {
             let velo_from_imu =
@@ -84,7 +84,7 @@ pub fn kitti_raw<W: Write + Seek>(
     };
 
     let image_dir = drive.join("image_02");
-    let mut base_from_cam = None;
+    let mut robot_from_cam = None;
     if image_dir.join("data").is_dir() {
         let find = |name: &str| {
             raw_calib(drive, name).ok_or_else(|| IoError::Kitti {
@@ -96,7 +96,7 @@ pub fn kitti_raw<W: Write + Seek>(
             &KittiCalib::read(find("calib_cam_to_cam.txt")?)?,
             &KittiCalib::read(find("calib_velo_to_cam.txt")?)?,
         )?;
-        base_from_cam = Some(base_from_camera(&base_from_velo, &calib)?);
+        robot_from_cam = Some(robot_from_camera(&robot_from_velo, &calib)?);
         let images = files_with(&image_dir.join("data"), "png")?;
         let image_stamps = stamps(&image_dir, &images, opts.rate_hz, &mut report)?;
         events.extend(
@@ -120,7 +120,7 @@ pub fn kitti_raw<W: Write + Seek>(
         report.notes.push("no oxts/data: no odometry (replay with `vltgs plan --assume-still`)".into());
     }
     let statics =
-        tf::mounts_message(0, (LIDAR_FRAME, &base_from_velo), base_from_cam.as_ref().map(|m| (CAMERA_FRAME, m)));
+        tf::mounts_message(0, (LIDAR_FRAME, &robot_from_velo), robot_from_cam.as_ref().map(|m| (CAMERA_FRAME, m)));
     write_events(w, events, Some(statics), &opts.topics, &mut report)?;
     Ok(report)
 }
@@ -142,7 +142,7 @@ pub fn kitti_object<W: Write + Seek>(
         clouds.len(),
         opts.rate_hz
     ));
-    let base_from_velo = opts.base_from_lidar.unwrap_or_else(kitti_base_from_velo);
+    let robot_from_velo = opts.robot_from_lidar.unwrap_or_else(kitti_base_from_velo);
     let mut events = Vec::new();
     let mut first_camera: Option<Isometry3<f64>> = None;
     let mut worst = (0.0f64, 0.0f64, String::new());
@@ -155,7 +155,7 @@ pub fn kitti_object<W: Write + Seek>(
             continue;
         }
         let calib = ObjectCalib::read(dir.join("calib").join(format!("{stem}.txt")))?;
-        let cam = base_from_camera(&base_from_velo, &calib)?;
+        let cam = robot_from_camera(&robot_from_velo, &calib)?;
         match &first_camera {
             None => first_camera = Some(cam),
             Some(first) => {
@@ -179,7 +179,7 @@ pub fn kitti_object<W: Write + Seek>(
         ));
     }
     let statics =
-        tf::mounts_message(0, (LIDAR_FRAME, &base_from_velo), first_camera.as_ref().map(|m| (CAMERA_FRAME, m)));
+        tf::mounts_message(0, (LIDAR_FRAME, &robot_from_velo), first_camera.as_ref().map(|m| (CAMERA_FRAME, m)));
     write_events(w, events, Some(statics), &opts.topics, &mut report)?;
     Ok(report)
 }

@@ -16,7 +16,7 @@
 //!
 //! `base_link` is on the ground: under the OXTS unit for KITTI raw (the Velodyne
 //! [`KITTI_VELODYNE_HEIGHT_M`] above the ground, the IMU placed by `calib_imu_to_velo.txt`),
-//! under the Velodyne for KITTI object frames, and as `ImportOptions::base_from_lidar` says
+//! under the Velodyne for KITTI object frames, and as `ImportOptions::robot_from_lidar` says
 //! for PCD sequences (no `/tf_static` without it). KITTI object frames are single frames from
 //! different drives, not a sequence: they are written as one at `rate_hz`, in file order, with
 //! the first frame's camera mount on `/tf_static` (each frame's own intrinsics in its
@@ -52,14 +52,14 @@ pub struct ImportOptions {
     pub topics: TopicMap,
     /// Frame rate of sequences without timestamps (KITTI object, PCD), Hz.
     pub rate_hz: f64,
-    /// `base_from_lidar`: where the LiDAR sits on the robot. `None`: KITTI's own (see the module
+    /// `robot_from_lidar`: where the LiDAR sits on the robot. `None`: KITTI's own (see the module
     /// docs); for PCD sequences, no `/tf_static`.
-    pub base_from_lidar: Option<Isometry3<f64>>,
+    pub robot_from_lidar: Option<Isometry3<f64>>,
 }
 
 impl Default for ImportOptions {
     fn default() -> Self {
-        Self { topics: TopicMap::husky(), rate_hz: 10.0, base_from_lidar: None }
+        Self { topics: TopicMap::husky(), rate_hz: 10.0, robot_from_lidar: None }
     }
 }
 
@@ -69,7 +69,7 @@ impl ImportOptions {
         if !(height_m.is_finite() && (0.0..=10.0).contains(&height_m)) {
             return Err(IoError::invalid("import", format!("LiDAR height {height_m} m is outside 0..=10")));
         }
-        self.base_from_lidar = Some(Isometry3::translation(0.0, 0.0, height_m));
+        self.robot_from_lidar = Some(Isometry3::translation(0.0, 0.0, height_m));
         Ok(self)
     }
 }
@@ -155,10 +155,10 @@ fn files_with(dir: &Path, ext: &str) -> Result<Vec<PathBuf>> {
     Ok(out)
 }
 
-/// `base_from_camera2` of a KITTI calibration with the Velodyne at `base_from_velo`.
-fn base_from_camera(base_from_velo: &Isometry3<f64>, calib: &ObjectCalib) -> Result<Isometry3<f64>> {
+/// `robot_from_camera2` of a KITTI calibration with the Velodyne at `robot_from_velo`.
+fn robot_from_camera(robot_from_velo: &Isometry3<f64>, calib: &ObjectCalib) -> Result<Isometry3<f64>> {
     let camera_from_velo = tf::isometry_from_matrix(&calib.camera2_from_velo()?, "KITTI camera 2 from velodyne")?;
-    Ok(base_from_velo * camera_from_velo.inverse())
+    Ok(robot_from_velo * camera_from_velo.inverse())
 }
 
 /// The Velodyne `KITTI_VELODYNE_HEIGHT_M` above `base_link`, level.
@@ -255,7 +255,7 @@ pub fn pcd_dir<W: Write + Seek>(dir: &Path, w: &mut RecordingWriter<W>, opts: &I
     let files = files_with(dir, "pcd")?;
     let mut report = ImportReport { source: format!("PCD sequence {}", dir.display()), ..Default::default() };
     report.notes.push(format!("{} files in name order at {} Hz (PCD files carry no time)", files.len(), opts.rate_hz));
-    let statics = opts.base_from_lidar.map(|m| tf::mounts_message(SYNTHETIC_START_NS, (LIDAR_FRAME, &m), None));
+    let statics = opts.robot_from_lidar.map(|m| tf::mounts_message(SYNTHETIC_START_NS, (LIDAR_FRAME, &m), None));
     if statics.is_none() {
         report.notes.push("no LiDAR mount given: no /tf_static (a replay takes the profile's)".into());
     }
@@ -291,7 +291,7 @@ mod tests {
         std::fs::write(dir.path().join("notes.txt"), "not a cloud").unwrap();
         let mut w = RecordingWriter::new(Cursor::new(Vec::new())).unwrap();
         let opts = ImportOptions {
-            base_from_lidar: Some(Isometry3::translation(0.0, 0.0, 1.0)),
+            robot_from_lidar: Some(Isometry3::translation(0.0, 0.0, 1.0)),
             rate_hz: 5.0,
             ..Default::default()
         };

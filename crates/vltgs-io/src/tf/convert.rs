@@ -84,22 +84,22 @@ pub fn isometry_from_matrix(m: &nalgebra::Matrix4<f64>, what: &str) -> Result<Is
 }
 
 /// The `/tf_static` message of a robot's sensor mounts: `base_link → lidar_frame` and
-/// `base_link → camera_frame` (`base_from_lidar`, `base_from_camera`), stamped `stamp_ns`.
+/// `base_link → camera_frame` (`robot_from_lidar`, `robot_from_camera`), stamped `stamp_ns`.
 pub fn mounts_message(
     stamp_ns: u64,
     lidar: (&str, &Isometry3<f64>),
     camera: Option<(&str, &Isometry3<f64>)>,
 ) -> TFMessage {
     let mut transforms = vec![TransformStamped::new(stamp_ns, BASE_FRAME, lidar.0, lidar.1)];
-    if let Some((frame, base_from_camera)) = camera {
-        transforms.push(TransformStamped::new(stamp_ns, BASE_FRAME, frame, base_from_camera));
+    if let Some((frame, robot_from_camera)) = camera {
+        transforms.push(TransformStamped::new(stamp_ns, BASE_FRAME, frame, robot_from_camera));
     }
     TFMessage { transforms }
 }
 
-/// The `/tf` message of one odometry pose: `odom → base_link` (`odom_from_base`).
-pub fn odometry_message(stamp_ns: u64, odom_from_base: &Pose2) -> TFMessage {
-    TFMessage { transforms: vec![TransformStamped::from_pose2(stamp_ns, ODOM_FRAME, BASE_FRAME, odom_from_base)] }
+/// The `/tf` message of one odometry pose: `odom → base_link` (`odom_from_robot`).
+pub fn odometry_message(stamp_ns: u64, odom_from_robot: &Pose2) -> TFMessage {
+    TFMessage { transforms: vec![TransformStamped::from_pose2(stamp_ns, ODOM_FRAME, BASE_FRAME, odom_from_robot)] }
 }
 
 impl Recording {

@@ -16,8 +16,8 @@
 //! let up = Isometry3::translation(0.0, 0.0, 0.5);
 //! tf.add_static(&TransformStamped::new(0, "base_link", "lidar_mount", &up))?;
 //! tf.add_static(&TransformStamped::new(0, "lidar_mount", "velodyne", &Isometry3::translation(0.1, 0.0, 0.2)))?;
-//! let base_from_velodyne = tf.lookup("base_link", "velodyne", At::Latest)?;
-//! assert!((base_from_velodyne.translation.vector - Vector3::new(0.1, 0.0, 0.7)).norm() < 1e-12);
+//! let robot_from_velodyne = tf.lookup("base_link", "velodyne", At::Latest)?;
+//! assert!((robot_from_velodyne.translation.vector - Vector3::new(0.1, 0.0, 0.7)).norm() < 1e-12);
 //! assert!(tf.lookup("base_link", "camera", At::Latest).is_err()); // unknown frame
 //! # Ok::<(), vltgs_io::IoError>(())
 //! ```

@@ -1,7 +1,7 @@
 //! Seeded generators for the paper's four benchmark scenarios and a mixed campus.
 //!
 //! Every generator draws its parameters from a `ChaCha8Rng` seeded with the seed, builds a
-//! [`Layout`], picks a start pose (`world_from_base`, the robot facing roughly +x from near the
+//! [`Layout`], picks a start pose (`world_from_robot`, the robot facing roughly +x from near the
 //! origin) and a goal, and checks the property that makes the scenario hard (e.g. the straight
 //! line to the goal crosses the flower bed). The world frame is ENU (x east, y north), metres.
 
