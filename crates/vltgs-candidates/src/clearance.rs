@@ -1,14 +1,16 @@
 //! Keeping generated paths off the obstacles the LiDAR shows: each waypoint closer than
 //! [`ClearanceConfig::target_m`] to an obstacle is pushed away along the distance field's
-//! gradient (the push spread smoothly to its neighbours, the robot's origin fixed), and a path
-//! that still passes within [`ClearanceConfig::contact_m`] of one is cut where it first does.
+//! gradient (the push spread smoothly to its neighbours, the robot's origin fixed); a path that
+//! still passes within [`ClearanceConfig::contact_m`] of one is replanned round it by grid A*
+//! (see [`ClearanceConfig::max_detour`]) or, when no short way round exists, cut where it first
+//! touches.
 //!
 //! Why: the CVAE bends its paths away from obstacles, but a small network trained on 2 cores
 //! still grazes them (issue 16: 17 % of its path points lie within the Husky's half width of an
 //! obstacle, against 30 % for a straight fan). The scan that fed the network says where the
 //! obstacles are; using it again after the network costs ~1 ms and leaves paths in free space
 //! untouched. The distance comes from the caller (e.g. `vltgs_dwa::ObstacleField::distance_at`
-//! on the newest scan), so this crate stays free of LiDAR and grid code.
+//! on the newest scan), so this crate stays free of LiDAR code.
 //!
 //! ```
 //! use vltgs_candidates::{ClearanceConfig, keep_clear};
@@ -29,6 +31,7 @@
 use vltgs_core::{Path2, Point2, Vector2};
 
 use crate::CandidateError;
+use crate::reroute::{reroute, resampled};
 
 /// How far paths are kept from obstacles.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -56,6 +59,19 @@ pub struct ClearanceConfig {
     /// (then the cut paths are kept: a short path is the honest answer when the robot is boxed
     /// in). Default 1.0.
     pub min_length_m: f64,
+    /// A path that still touches an obstacle after the pushes is replanned round it (grid A*
+    /// from a point before the contact to its last clear waypoint) when the route is at most
+    /// this many times as long as the stretch it replaces; otherwise, or with 0, it is cut.
+    /// Default 1.5.
+    pub max_detour: f64,
+    /// Cell size of the replanning grid, metres. Default 0.1.
+    pub reroute_cell_m: f64,
+    /// A replanned route stays within this distance of the stretch it replaces, metres.
+    /// Default 2.0.
+    pub reroute_margin_m: f64,
+    /// The replanned stretch starts this far along the path before its first contact, metres:
+    /// room to turn. Default 1.0.
+    pub reroute_backoff_m: f64,
 }
 
 impl Default for ClearanceConfig {
@@ -69,6 +85,10 @@ impl Default for ClearanceConfig {
             max_shift_m: 3.0,
             probe_m: 0.1,
             min_length_m: 1.0,
+            max_detour: 1.5,
+            reroute_cell_m: 0.1,
+            reroute_margin_m: 2.0,
+            reroute_backoff_m: 1.0,
         }
     }
 }
@@ -98,6 +118,18 @@ impl ClearanceConfig {
         if !(self.min_length_m.is_finite() && self.min_length_m >= 0.0) {
             return bad("clearance min length (m)", "finite and >= 0", self.min_length_m);
         }
+        if !(self.max_detour.is_finite() && self.max_detour >= 0.0) {
+            return bad("clearance max detour", "finite and >= 0 (0: never replan)", self.max_detour);
+        }
+        if !(self.reroute_cell_m.is_finite() && self.reroute_cell_m >= 0.02) {
+            return bad("clearance replanning cell (m)", "finite and >= 0.02", self.reroute_cell_m);
+        }
+        if !(self.reroute_margin_m.is_finite() && (0.0..=20.0).contains(&self.reroute_margin_m)) {
+            return bad("clearance replanning corridor (m)", "in [0, 20]", self.reroute_margin_m);
+        }
+        if !(self.reroute_backoff_m.is_finite() && self.reroute_backoff_m >= 0.0) {
+            return bad("clearance replanning backoff (m)", "finite and >= 0", self.reroute_backoff_m);
+        }
         if self.iterations > 1000 {
             return bad("clearance iterations", "at most 1000", self.iterations as f64);
         }
@@ -114,6 +146,8 @@ pub struct Cleared {
     pub kept: Vec<usize>,
     /// Paths whose waypoints were pushed (cut ones included).
     pub moved: usize,
+    /// Paths replanned round an obstacle (see [`ClearanceConfig::max_detour`]).
+    pub rerouted: usize,
     /// Paths cut short at a contact (dropped ones included).
     pub cut: usize,
     /// Paths dropped: cut shorter than [`ClearanceConfig::min_length_m`].
@@ -141,8 +175,19 @@ pub fn keep_clear(
         out.moved += usize::from(moved);
         let pushed =
             Path2::new(pushed).map_err(|_| CandidateError::NonFinite { what: "cleared waypoint", value: f64::NAN })?;
-        let clear = clear_length(pushed.points(), &distance, config);
-        let total = pushed.with_start(Point2::origin()).length();
+        let mut clear = clear_length(pushed.points(), &distance, config);
+        let mut total = pushed.with_start(Point2::origin()).length();
+        let mut pushed = pushed;
+        if clear < total && config.max_detour > 0.0 {
+            let replanned =
+                reroute(pushed.points(), clear, &distance, config).and_then(|polyline| resampled(polyline, path.len()));
+            if let Some(r) = replanned {
+                out.rerouted += 1;
+                clear = clear_length(r.points(), &distance, config);
+                total = r.with_start(Point2::origin()).length();
+                pushed = r;
+            }
+        }
         let path = if clear >= total {
             pushed
         } else {
@@ -316,6 +361,46 @@ mod tests {
         assert!(min_clearance(p, &d) >= 0.34 - 1e-9);
     }
 
+    /// A 1 m block straight ahead: pushing cannot get a centred path round it (the gradient
+    /// points back along the path), replanning does, and the path still ends where it did.
+    #[test]
+    fn a_block_on_the_path_is_replanned_round() {
+        let block: Vec<Point2> = (0..=10)
+            .flat_map(|i| (0..=10).map(move |j| Point2::new(5.0 + 0.1 * i as f64, -0.5 + 0.1 * j as f64)))
+            .collect();
+        let d = points_distance(block);
+        let out = keep_clear(&[straight(10.0)], &d, &ClearanceConfig::default()).unwrap();
+        assert_eq!((out.rerouted, out.cut, out.dropped), (1, 0, 0));
+        let p = &out.paths[0];
+        assert_eq!(p.len(), 16);
+        assert!(min_clearance(p, &d) >= 0.34, "{}", min_clearance(p, &d));
+        assert!((p.last().unwrap() - Point2::new(10.0, 0.0)).norm() < 0.3, "{:?}", p.last());
+        // The first metres, well before the block, are where the network put them.
+        assert!((p.points()[0] - Point2::new(0.625, 0.0)).norm() < 0.1);
+        // With replanning off the same path is cut before the block.
+        let c = ClearanceConfig { max_detour: 0.0, ..ClearanceConfig::default() };
+        let out = keep_clear(&[straight(10.0)], &d, &c).unwrap();
+        assert_eq!((out.rerouted, out.cut), (0, 1));
+        assert!(out.paths[0].last().unwrap().x < 5.0 - 0.34);
+    }
+
+    /// A wall across the path with a gap 2 m to the side: the route goes through the gap when
+    /// the detour allowed covers it, and the path is cut when it does not.
+    #[test]
+    fn a_wall_with_a_gap_is_passed_through_the_gap_within_the_detour() {
+        let wall: Vec<Point2> =
+            (-80..=80).map(|k| Point2::new(6.0, k as f64 * 0.05)).filter(|p| !(1.6..=2.8).contains(&p.y)).collect();
+        let d = points_distance(wall);
+        let out = keep_clear(&[straight(10.0)], &d, &ClearanceConfig::default()).unwrap();
+        assert_eq!((out.rerouted, out.cut), (1, 0));
+        let p = &out.paths[0];
+        assert!(min_clearance(p, &d) >= 0.34, "{}", min_clearance(p, &d));
+        assert!(p.points().iter().any(|q| (q.x - 6.0).abs() < 0.4 && (1.6..=2.8).contains(&q.y)));
+        let tight = ClearanceConfig { max_detour: 1.05, ..ClearanceConfig::default() };
+        let out = keep_clear(&[straight(10.0)], &d, &tight).unwrap();
+        assert_eq!((out.rerouted, out.cut), (0, 1));
+    }
+
     #[test]
     fn short_cuts_are_dropped_unless_nothing_else_is_left() {
         let wall: Vec<Point2> = (-60..=60).map(|k| Point2::new(0.8, k as f64 * 0.05)).collect();
@@ -334,6 +419,8 @@ mod tests {
         let c = ClearanceConfig { target_m: 0.2, ..ClearanceConfig::default() };
         let e = keep_clear(&[straight(1.0)], |_| 1.0, &c).unwrap_err().to_string();
         assert!(e.contains("clearance target"), "{e}");
+        let c = ClearanceConfig { max_detour: f64::NAN, ..ClearanceConfig::default() };
+        assert!(keep_clear(&[], |_| 1.0, &c).unwrap_err().to_string().contains("max detour"));
         let c = ClearanceConfig { step: 0.0, ..ClearanceConfig::default() };
         assert!(keep_clear(&[], |_| 1.0, &c).unwrap_err().to_string().contains("clearance step"));
         let e = keep_clear(&[straight(1.0), Path2::empty()], |_| 1.0, &ClearanceConfig::default()).unwrap_err();

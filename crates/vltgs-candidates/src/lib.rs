@@ -67,8 +67,9 @@
 //!
 //! # Keeping clear of what the LiDAR shows
 //! [`keep_clear`] pushes a generation's waypoints off obstacles along a distance field the caller
-//! gives (e.g. `vltgs_dwa::ObstacleField::interpolated_distance_at` on the newest scan) and cuts
-//! a path where it still comes within the robot's half width of one. It is measured in
+//! gives (e.g. `vltgs_dwa::ObstacleField::interpolated_distance_at` on the newest scan); a path
+//! that still comes within the robot's half width of one is replanned round it (the core grid
+//! A*, within [`ClearanceConfig::max_detour`]) or else cut there. It is measured in
 //! docs/TRAINING.md ("The LiDAR clearance step") and off by default in the live loop.
 //!
 //! # Cost
@@ -81,6 +82,7 @@ mod clearance;
 mod dedup;
 mod error;
 mod order;
+mod reroute;
 
 pub use buffer::{BufferConfig, CandidateBuffer, DEFAULT_GENERATIONS, DEFAULT_MAX_AGE_S, Pool, Source};
 pub use clearance::{ClearanceConfig, Cleared, keep_clear};

@@ -1,7 +1,7 @@
 use vltgs_core::Point2;
 
 /// Distance from `p` to the segment `a`–`b`, metres (a degenerate segment is its point).
-pub(crate) fn point_segment_distance(p: &Point2, a: &Point2, b: &Point2) -> f64 {
+pub fn point_segment_distance(p: &Point2, a: &Point2, b: &Point2) -> f64 {
     let ab = b - a;
     let len2 = ab.norm_squared();
     if len2 == 0.0 {
@@ -9,6 +9,21 @@ pub(crate) fn point_segment_distance(p: &Point2, a: &Point2, b: &Point2) -> f64 
     }
     let t = ((p - a).dot(&ab) / len2).clamp(0.0, 1.0);
     (p - (a + ab * t)).norm()
+}
+
+/// Distance from `p` to the polyline through `points`, metres (infinite for no points).
+///
+/// ```
+/// use vltgs_core::Point2;
+/// let line = [Point2::new(0.0, 0.0), Point2::new(2.0, 0.0)];
+/// assert_eq!(vltgs_metrics::point_polyline_distance(&Point2::new(1.0, 0.5), &line), 0.5);
+/// ```
+pub fn point_polyline_distance(p: &Point2, points: &[Point2]) -> f64 {
+    match points {
+        [] => f64::INFINITY,
+        [a] => (p - a).norm(),
+        _ => points.windows(2).map(|w| point_segment_distance(p, &w[0], &w[1])).fold(f64::INFINITY, f64::min),
+    }
 }
 
 /// The parameter interval `[lo, hi] ⊆ [0, 1]` of the segment `a + t (b − a)` whose points lie

@@ -38,6 +38,7 @@ mod traversability;
 
 pub use error::MetricsError;
 pub use frechet::{discrete_frechet, frechet, frechet_at_most};
+pub use geometry::{point_polyline_distance, point_segment_distance};
 pub use hausdorff::{
     HausdorffKind, directed_hausdorff_segment, directed_hausdorff_vertex, hausdorff, hausdorff_exceeds,
     hausdorff_segment, hausdorff_vertex,

@@ -36,6 +36,7 @@ pub(super) fn run_eval(args: &TrainArgs) -> anyhow::Result<()> {
         contact_m: args.clearance_contact.unwrap_or(d.contact_m),
         max_shift_m: args.clearance_max_shift.unwrap_or(d.max_shift_m),
         iterations: args.clearance_iterations.unwrap_or(d.iterations),
+        max_detour: args.clearance_max_detour.unwrap_or(d.max_detour),
         ..d
     };
     let (rows, per_frame_ms) =

@@ -112,6 +112,10 @@ pub struct TrainArgs {
     /// `--eval`: the clearance step's push iterations.
     #[arg(long)]
     pub(super) clearance_iterations: Option<usize>,
+    /// `--eval`: the longest detour, as a multiple of the stretch replaced, for which the
+    /// clearance step replans a touching path instead of cutting it (0: always cut).
+    #[arg(long)]
+    pub(super) clearance_max_detour: Option<f64>,
     /// Store the weights written as half floats (half the size; how the embedded weights ship).
     #[arg(long)]
     pub(super) half: bool,

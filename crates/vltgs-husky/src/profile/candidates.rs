@@ -32,6 +32,10 @@ pub struct CandidateProfile {
     /// The clearance step cuts a path where it still comes nearer than this, metres (the
     /// Husky's half width).
     pub clearance_contact_m: f64,
+    /// The clearance step replans a path that still touches an obstacle round it when the way
+    /// round is at most this many times as long as the stretch it replaces, else cuts it
+    /// (0: always cut).
+    pub clearance_max_detour: f64,
 }
 
 impl Default for CandidateProfile {
@@ -46,6 +50,7 @@ impl Default for CandidateProfile {
             lidar_clearance: false,
             clearance_target_m: ClearanceConfig::default().target_m,
             clearance_contact_m: ClearanceConfig::default().contact_m,
+            clearance_max_detour: ClearanceConfig::default().max_detour,
         }
     }
 }
@@ -58,6 +63,7 @@ impl Profile {
         k.lidar_clearance.then(|| ClearanceConfig {
             target_m: k.clearance_target_m,
             contact_m: k.clearance_contact_m,
+            max_detour: k.clearance_max_detour,
             ..ClearanceConfig::default()
         })
     }

@@ -79,6 +79,12 @@ impl Profile {
             k.clearance_target_m >= k.clearance_contact_m && k.clearance_target_m <= 5.0,
             "at least candidates.clearance_contact_m, at most 5 m",
         )?;
+        check(
+            "candidates.clearance_max_detour",
+            k.clearance_max_detour,
+            (0.0..=10.0).contains(&k.clearance_max_detour),
+            "0..=10 (0: cut, never replan)",
+        )?;
         let w = &self.watchdog;
         let period = 1.0 / d.rate_hz;
         check(
