@@ -24,13 +24,13 @@ pub struct CandidateProfile {
     pub pool_period_s: f64,
     /// Keep each generation off the obstacles of the newest LiDAR scan
     /// ([`vltgs_candidates::keep_clear`] on the DWA's obstacle rule) before it is pooled. Off
-    /// by default: it halves the obstacle contact of single frames but made the closed loop
-    /// worse (docs/TRAINING.md, "The LiDAR clearance step").
+    /// by default: it halves the obstacle contact of single frames but gained no arrival in
+    /// closed loop (docs/TRAINING.md, "The LiDAR clearance step").
     pub lidar_clearance: bool,
     /// The clearance step pushes waypoints nearer than this to an obstacle away, metres.
     pub clearance_target_m: f64,
-    /// The clearance step cuts a path where it still comes nearer than this, metres (the
-    /// Husky's half width).
+    /// A path that still comes nearer than this to an obstacle after the pushes is replanned
+    /// round it or cut there, metres (the Husky's half width).
     pub clearance_contact_m: f64,
     /// The clearance step replans a path that still touches an obstacle round it when the way
     /// round is at most this many times as long as the stretch it replaces, else cuts it

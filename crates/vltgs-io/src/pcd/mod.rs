@@ -4,12 +4,17 @@
 //! anything is allocated for them, and bytes after the payload (padding some writers leave)
 //! are ignored.
 
-use std::fmt::Write as _;
 use std::path::Path;
 
 use vltgs_core::{LidarPoint, PointCloud};
 
 use crate::{IoError, Result};
+
+mod lzf;
+mod write;
+
+use lzf::lzf_decompress;
+pub use write::{PcdWriteFormat, write_pcd};
 
 /// How a field's bytes are read.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -359,118 +364,6 @@ fn read_value(b: &[u8], f: &PcdField) -> f64 {
         (PcdType::Uint, 4) => le!(u32, 4),
         (PcdType::Uint, _) => le!(u64, 8),
     }
-}
-
-/// LZF (liblzf) decompression into exactly `out_len` bytes.
-fn lzf_decompress(src: &[u8], out_len: usize) -> Result<Vec<u8>> {
-    let bad = |what: &str| perr(0, format!("corrupt LZF data: {what}"));
-    let mut out = Vec::with_capacity(out_len.min(src.len().saturating_mul(64)));
-    let mut i = 0;
-    while i < src.len() {
-        let ctrl = src[i] as usize;
-        i += 1;
-        if ctrl < 32 {
-            let len = ctrl + 1;
-            let lit = src.get(i..i + len).ok_or_else(|| bad("literal past the end"))?;
-            if out.len() + len > out_len {
-                return Err(bad("output too long"));
-            }
-            out.extend_from_slice(lit);
-            i += len;
-        } else {
-            let mut len = ctrl >> 5;
-            if len == 7 {
-                len += *src.get(i).ok_or_else(|| bad("truncated length"))? as usize;
-                i += 1;
-            }
-            len += 2;
-            let lo = *src.get(i).ok_or_else(|| bad("truncated offset"))? as usize;
-            i += 1;
-            let back = ((ctrl & 0x1f) << 8) + lo + 1;
-            if back > out.len() {
-                return Err(bad("back reference before the start"));
-            }
-            if out.len() + len > out_len {
-                return Err(bad("output too long"));
-            }
-            let start = out.len() - back;
-            for k in 0..len {
-                out.push(out[start + k]); // may overlap what it writes
-            }
-        }
-    }
-    if out.len() != out_len {
-        return Err(bad("output too short"));
-    }
-    Ok(out)
-}
-
-/// The payload encoding to write.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum PcdWriteFormat {
-    /// Text (exact: floats are printed in their shortest round-trip form).
-    Ascii,
-    /// Packed little-endian.
-    Binary,
-}
-
-/// A PCD v0.7 file of a cloud: `x y z intensity` (float32), `ring` (uint16) when every point
-/// has one, `time` (float32 seconds) when any point has a non-zero time.
-pub fn write_pcd(cloud: &PointCloud, format: PcdWriteFormat) -> Vec<u8> {
-    let rings = cloud.has_rings();
-    let times = cloud.points().iter().any(|p| p.time != 0.0);
-    let mut names = vec!["x", "y", "z", "intensity"];
-    let mut sizes = vec!["4"; 4];
-    let mut types = vec!["F"; 4];
-    if rings {
-        names.push("ring");
-        sizes.push("2");
-        types.push("U");
-    }
-    if times {
-        names.push("time");
-        sizes.push("4");
-        types.push("F");
-    }
-    let mut h = String::from("# .PCD v0.7 - Point Cloud Data file format (vltgs-io)\nVERSION 0.7\n");
-    let _ = writeln!(h, "FIELDS {}", names.join(" "));
-    let _ = writeln!(h, "SIZE {}", sizes.join(" "));
-    let _ = writeln!(h, "TYPE {}", types.join(" "));
-    let _ = writeln!(h, "COUNT {}", vec!["1"; names.len()].join(" "));
-    let _ = writeln!(h, "WIDTH {}\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS {}", cloud.len(), cloud.len());
-    let mut out;
-    match format {
-        PcdWriteFormat::Ascii => {
-            h.push_str("DATA ascii\n");
-            for p in cloud.points() {
-                let _ = write!(h, "{} {} {} {}", p.x, p.y, p.z, p.intensity);
-                if rings {
-                    let _ = write!(h, " {}", p.ring.unwrap_or(0));
-                }
-                if times {
-                    let _ = write!(h, " {}", p.time);
-                }
-                h.push('\n');
-            }
-            out = h.into_bytes();
-        }
-        PcdWriteFormat::Binary => {
-            h.push_str("DATA binary\n");
-            out = h.into_bytes();
-            for p in cloud.points() {
-                for v in [p.x, p.y, p.z, p.intensity] {
-                    out.extend_from_slice(&v.to_le_bytes());
-                }
-                if rings {
-                    out.extend_from_slice(&p.ring.unwrap_or(0).to_le_bytes());
-                }
-                if times {
-                    out.extend_from_slice(&p.time.to_le_bytes());
-                }
-            }
-        }
-    }
-    out
 }
 
 #[cfg(test)]
