@@ -173,11 +173,10 @@ pub fn keep_clear(
     for (index, path) in paths.iter().enumerate() {
         let (pushed, moved) = push_off(path.points(), &distance, config);
         out.moved += usize::from(moved);
-        let pushed =
+        let mut pushed =
             Path2::new(pushed).map_err(|_| CandidateError::NonFinite { what: "cleared waypoint", value: f64::NAN })?;
         let mut clear = clear_length(pushed.points(), &distance, config);
         let mut total = pushed.with_start(Point2::origin()).length();
-        let mut pushed = pushed;
         if clear < total && config.max_detour > 0.0 {
             let replanned =
                 reroute(pushed.points(), clear, &distance, config).and_then(|polyline| resampled(polyline, path.len()));
@@ -298,8 +297,7 @@ fn cut(path: &Path2, length: f64, n: usize) -> Path2 {
     // Cannot fail: the path starts at the origin (non-empty), `length` is a finite arc length
     // below the path's and `n + 1 >= 2`.
     let prefix = vltgs_metrics::truncate(&path.with_start(Point2::origin()), length).expect("finite length");
-    let even = vltgs_metrics::resample(&prefix, n + 1).expect("at least two points");
-    Path2::new(even.points()[1..].to_vec()).expect("resampled points are finite")
+    resampled(prefix.points().to_vec(), n).expect("a finite prefix from the origin, n + 1 >= 2 points")
 }
 
 #[cfg(test)]

@@ -31,15 +31,9 @@ pub(crate) fn reroute(
     distance: &impl Fn(Point2) -> f64,
     c: &ClearanceConfig,
 ) -> Option<Vec<Point2>> {
-    let mut full = Vec::with_capacity(points.len() + 1);
-    full.push(Point2::origin());
-    full.extend_from_slice(points);
-    let arc: Vec<f64> = std::iter::once(0.0)
-        .chain(full.windows(2).scan(0.0, |s, w| {
-            *s += (w[1] - w[0]).norm();
-            Some(*s)
-        }))
-        .collect();
+    let full_path = Path2::new(points.to_vec()).ok()?.with_start(Point2::origin());
+    let full = full_path.points();
+    let arc = vltgs_metrics::path::cumulative_lengths(&full_path);
 
     // The goal: the last waypoint past the contact that keeps the contact distance with a cell
     // to spare (its cell must not be blocked).
@@ -47,16 +41,12 @@ pub(crate) fn reroute(
         (1..full.len()).rev().find(|&i| arc[i] > clear && distance(full[i]) >= c.contact_m + c.reroute_cell_m)?;
     let goal = full[goal_index];
 
-    // The start: `reroute_backoff_m` before the contact, on the path.
+    // The start: `reroute_backoff_m` before the contact, on the path; `seg` is the first
+    // waypoint after it.
     let start_s = (clear - c.reroute_backoff_m).max(0.0);
     let seg = arc.partition_point(|&s| s <= start_s).clamp(1, full.len() - 1);
-    let (a, b) = (full[seg - 1], full[seg]);
-    let t = ((start_s - arc[seg - 1]) / (arc[seg] - arc[seg - 1]).max(1e-12)).clamp(0.0, 1.0);
-    let start = a + (b - a) * t;
-    let mut prefix: Vec<Point2> = full[..seg].to_vec();
-    if (start - a).norm() > 1e-9 {
-        prefix.push(start);
-    }
+    let mut prefix = vltgs_metrics::truncate(&full_path, start_s).ok()?.points().to_vec();
+    let start = *prefix.last()?;
 
     // The grid: the rest of the path, start and goal, with a margin to go round in.
     let rest = full[seg..=goal_index].iter().chain(std::iter::once(&start));

@@ -4,9 +4,10 @@ mod common;
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
-use common::{World, assert_limits, distance_to_polyline};
+use common::{World, assert_limits};
 use vltgs_core::{Path2, Point2, Pose2};
 use vltgs_dwa::{DwaConfig, TrackStatus};
+use vltgs_metrics::point_polyline_distance;
 
 fn world_path(start: Pose2, path: &Path2) -> Vec<Point2> {
     path.with_start(Point2::origin()).points().iter().map(|p| start * *p).collect()
@@ -17,7 +18,7 @@ fn arrived(s: &TrackStatus, _: &Pose2) -> bool {
 }
 
 fn max_cross_track(world: &World, line: &[Point2]) -> f64 {
-    world.log.iter().map(|r| distance_to_polyline(r.pose.translation(), line)).fold(0.0, f64::max)
+    world.log.iter().map(|r| point_polyline_distance(&r.pose.translation(), line)).fold(0.0, f64::max)
 }
 
 #[test]

@@ -26,18 +26,6 @@ pub fn footprint_distance(fp: &Footprint, pose: &Pose2, points: &[Point2]) -> f6
         .fold(f64::INFINITY, f64::min)
 }
 
-/// Distance from `p` to the polyline.
-pub fn distance_to_polyline(p: Point2, line: &[Point2]) -> f64 {
-    line.windows(2)
-        .map(|w| {
-            let (a, b) = (w[0], w[1]);
-            let ab = b - a;
-            let t = ((p - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
-            (p - (a + ab * t)).norm()
-        })
-        .fold(f64::INFINITY, f64::min)
-}
-
 /// One simulated step's record.
 #[derive(Debug, Clone, Copy)]
 pub struct Record {
