@@ -19,6 +19,8 @@ pub(super) fn run_train(args: &TrainArgs) -> anyhow::Result<()> {
         traversability_mean: args.traversability_weight,
         traversability_max: args.traversability_max_weight,
         contact: args.contact_weight,
+        unmatched: args.unmatched_weight,
+        repair: args.repair_weight,
     };
     let mut trainer = match &args.resume {
         Some(dir) => {

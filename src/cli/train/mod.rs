@@ -79,6 +79,14 @@ pub struct TrainArgs {
     /// `--resume` it replaces the run's.
     #[arg(long)]
     pub(super) contact_weight: Option<f64>,
+    /// Weight of the pull of unmatched paths (those no label chose as its nearest) towards
+    /// their nearest label path (default 0, off). With `--resume` it replaces the run's.
+    #[arg(long)]
+    pub(super) unmatched_weight: Option<f64>,
+    /// Weight of the pull of each path towards itself kept clear of the map's obstacles
+    /// (default 0, off). With `--resume` it replaces the run's.
+    #[arg(long)]
+    pub(super) repair_weight: Option<f64>,
     /// Seed of the initial weights, the shuffles and the latent noise.
     #[arg(long, default_value_t = 0)]
     pub(super) seed: u64,
@@ -91,6 +99,10 @@ pub struct TrainArgs {
     /// Use at most this many frames of the dataset.
     #[arg(long)]
     pub(super) max_samples: Option<usize>,
+    /// Leave out the dataset's first N frames (before `--max-samples`): to tune on frames
+    /// beyond those a report is measured on.
+    #[arg(long, default_value_t = 0)]
+    pub(super) skip_samples: usize,
     /// Score `--weights` on `--data` instead of training.
     #[arg(long)]
     pub(super) eval: bool,
@@ -148,6 +160,14 @@ pub(super) fn save(g: &Generator, out: &Path, half: bool) -> anyhow::Result<()> 
 pub(super) fn load_samples(args: &TrainArgs) -> anyhow::Result<Vec<TrainingSample>> {
     let data = args.data.as_ref().ok_or_else(|| anyhow::anyhow!("--data DIR is required"))?;
     let mut samples = dataset::load(data)?;
+    anyhow::ensure!(
+        args.skip_samples < samples.len(),
+        "--skip-samples {} leaves nothing of the {} frames in {}",
+        args.skip_samples,
+        samples.len(),
+        data.display()
+    );
+    samples.drain(..args.skip_samples);
     if let Some(m) = args.max_samples {
         samples.truncate(m);
     }

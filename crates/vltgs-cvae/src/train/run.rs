@@ -54,7 +54,7 @@ impl Checkpoint {
 }
 
 /// The columns of the loss history, in order; `epoch` first.
-pub const LOSS_COLUMNS: [&str; 12] = [
+pub const LOSS_COLUMNS: [&str; 14] = [
     "epoch",
     "total",
     "coverage_mean_m",
@@ -67,9 +67,11 @@ pub const LOSS_COLUMNS: [&str; 12] = [
     "vae_kl",
     "dlow_kl",
     "contact",
+    "unmatched_m",
+    "repair_m",
 ];
 
-fn loss_values(r: &LossReport) -> [f64; 11] {
+fn loss_values(r: &LossReport) -> [f64; 13] {
     let w = &r.waypoints;
     [
         r.total,
@@ -83,6 +85,8 @@ fn loss_values(r: &LossReport) -> [f64; 11] {
         r.vae_kl,
         r.dlow_kl,
         w.contact,
+        w.unmatched,
+        w.repair,
     ]
 }
 
@@ -100,6 +104,8 @@ fn loss_field<'a>(r: &'a mut LossReport, column: &str) -> Option<&'a mut f64> {
         "vae_kl" => &mut r.vae_kl,
         "dlow_kl" => &mut r.dlow_kl,
         "contact" => &mut w.contact,
+        "unmatched_m" => &mut w.unmatched,
+        "repair_m" => &mut w.repair,
         _ => return None,
     })
 }
@@ -198,13 +204,15 @@ impl LossReport {
     pub fn summary(&self) -> String {
         let w = &self.waypoints;
         format!(
-            "loss {:.2}  coverage {:.3} m (max {:.3})  end {:.3} m  traversability {:.5}  contact {:.5}  vae kl {:.4}  dlow kl {:.4}  diversity {:.3}",
+            "loss {:.2}  coverage {:.3} m (max {:.3})  end {:.3} m  traversability {:.5}  contact {:.5}  unmatched {:.3} m  repair {:.4} m  vae kl {:.4}  dlow kl {:.4}  diversity {:.3}",
             self.total,
             w.coverage_mean,
             w.coverage_max,
             w.end_mean,
             w.traversability_mean,
             w.contact,
+            w.unmatched,
+            w.repair,
             self.vae_kl,
             self.dlow_kl,
             w.diversity
@@ -226,6 +234,10 @@ pub struct TrainOverrides {
     pub traversability_max: Option<f64>,
     /// Weight of the contact term along the path segments.
     pub contact: Option<f64>,
+    /// Weight of the pull of unmatched paths towards the nearest ground-truth path.
+    pub unmatched: Option<f64>,
+    /// Weight of the pull towards the cleared paths.
+    pub repair: Option<f64>,
 }
 
 impl TrainOverrides {
@@ -237,6 +249,8 @@ impl TrainOverrides {
         config.weights.traversability_mean = self.traversability_mean.unwrap_or(config.weights.traversability_mean);
         config.weights.traversability_max = self.traversability_max.unwrap_or(config.weights.traversability_max);
         config.weights.contact = self.contact.unwrap_or(config.weights.contact);
+        config.weights.unmatched = self.unmatched.unwrap_or(config.weights.unmatched);
+        config.weights.repair = self.repair.unwrap_or(config.weights.repair);
     }
 }
 

@@ -126,6 +126,8 @@ impl LossReport {
         a.traversability_max += w * b.traversability_max;
         a.diversity += w * b.diversity;
         a.contact += w * b.contact;
+        a.unmatched += w * b.unmatched;
+        a.repair += w * b.repair;
     }
 }
 

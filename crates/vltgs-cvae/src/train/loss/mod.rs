@@ -40,6 +40,23 @@ pub struct LossWeights {
     /// which costs coverage in passages a metre wide. 0 (off) in runs that predate it.
     #[serde(default)]
     pub contact: f64,
+    /// Mean over the *unmatched* generated paths (those no ground-truth path chose as its
+    /// nearest) of the average Hausdorff distance to their nearest ground-truth path. Not in
+    /// MTG: coverage only pulls matched paths, so a frame with fewer label paths than `K`
+    /// (a blocked direction gets no label) leaves the rest to the diversity push, which drives
+    /// them into the blocked directions; on held-out frames the unmatched paths touched
+    /// obstacles at 2.6 times the rate of the matched ones. 0 (off) in runs that predate it.
+    #[serde(default)]
+    pub unmatched: f64,
+    /// Mean over the generated paths of the average Hausdorff distance from the same path kept
+    /// clear of the frame's geometric obstacles by `vltgs_candidates::keep_clear` (pushed off,
+    /// replanned round what it still touches; the map's distance field), the target held
+    /// fixed. Not in MTG: on held-out frames that step keeps coverage while it halves the
+    /// contacts, so its output is a target that moves a path off an obstacle without moving it
+    /// off its route. Paths the step would cut are left to the other terms. 0 (off) in runs
+    /// that predate it.
+    #[serde(default)]
+    pub repair: f64,
 }
 
 impl Default for LossWeights {
@@ -53,6 +70,8 @@ impl Default for LossWeights {
             traversability_max: 100.0,
             diversity: 10.0,
             contact: 0.0,
+            unmatched: 0.0,
+            repair: 0.0,
         }
     }
 }
@@ -92,6 +111,11 @@ pub struct WaypointTerms {
     pub diversity: f64,
     /// Mean contact penalty over the points along the paths ([`LossWeights::contact`]).
     pub contact: f64,
+    /// Mean over the unmatched paths of the average Hausdorff distance to the nearest
+    /// ground-truth path, metres ([`LossWeights::unmatched`]).
+    pub unmatched: f64,
+    /// Mean average Hausdorff distance to the cleared paths, metres ([`LossWeights::repair`]).
+    pub repair: f64,
 }
 
 impl WaypointTerms {
@@ -103,6 +127,8 @@ impl WaypointTerms {
             + w.traversability_max * self.traversability_max
             + w.diversity * self.diversity
             + w.contact * self.contact
+            + w.unmatched * self.unmatched
+            + w.repair * self.repair
     }
 }
 
@@ -335,6 +361,45 @@ pub fn waypoint_losses_with(
         t.contact = sum / count.max(1) as f64;
     }
 
+    // Unmatched paths: pulled towards their nearest ground-truth path, so that a path no label
+    // needs stays where labels go (free space) instead of wherever the diversity push sends it.
+    let unmatched: Vec<usize> = (0..generated.len()).filter(|k| !matched[*k]).collect();
+    if w.unmatched != 0.0 && !truth.is_empty() && !unmatched.is_empty() {
+        let nu = unmatched.len() as f64;
+        for &k in &unmatched {
+            let (d, g) = truth
+                .iter()
+                .map(|g| average_hausdorff(g, &generated[k]))
+                .min_by(|a, b| a.0.total_cmp(&b.0))
+                .expect("truth is not empty");
+            t.unmatched += d / nu;
+            for (j, gj) in g.iter().enumerate() {
+                acc(&mut grad, k, j, *gj, w.unmatched / nu);
+            }
+        }
+    }
+
+    // Repair: each path towards its cleared self (a fixed target, as a teacher's output). A
+    // path the step cannot take (non-finite, cut short) or leaves alone gets no pull here.
+    if w.repair != 0.0 && !generated.is_empty() {
+        let config = vltgs_candidates::ClearanceConfig::default();
+        let k_paths = generated.len() as f64;
+        for (k, path) in generated.iter().enumerate() {
+            let points: Vec<vltgs_core::Point2> = path.iter().map(|p| vltgs_core::Point2::new(p[0], p[1])).collect();
+            let Ok(p) = Path2::new(points) else { continue };
+            let Ok(out) = vltgs_candidates::keep_clear(&[p], |q| field.sample(q.x, q.y).0, &config) else { continue };
+            if out.cut > 0 || out.paths.len() != 1 || out.moved == 0 {
+                continue;
+            }
+            let target: Vec<[f64; 2]> = out.paths[0].points().iter().map(|q| [q.x, q.y]).collect();
+            let (d, g) = average_hausdorff(&target, path);
+            t.repair += d / k_paths;
+            for (j, gj) in g.iter().enumerate() {
+                acc(&mut grad, k, j, *gj, w.repair / k_paths);
+            }
+        }
+    }
+
     // Diversity: push every unmatched path away from the others (index-aligned mean distance).
     let pairs: Vec<(usize, usize)> = (0..generated.len())
         .flat_map(|i| (i + 1..generated.len()).map(move |j| (i, j)))
@@ -376,123 +441,4 @@ pub fn xy(path: &Path2) -> Vec<[f64; 2]> {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use vltgs_core::{ClassTable, GridMap, Pose2, SemanticClass};
-
-    fn field() -> DistanceField {
-        // 20 x 20 m, a 2 m block at (8..10, -1..1).
-        let (w, h) = (200, 200);
-        let mut cells = vec![SemanticClass::Sidewalk.id(); w * h];
-        for iy in 90..110 {
-            for ix in 120..140 {
-                cells[iy * w + ix] = SemanticClass::Obstacle.id();
-            }
-        }
-        let map = GridMap::from_cells(0.1, Pose2::new(-4.0, -10.0, 0.0), w, h, cells, ClassTable::geometric()).unwrap();
-        DistanceField::from_map(&map)
-    }
-
-    fn line(k: f64, n: usize) -> Vec<[f64; 2]> {
-        (1..=n).map(|i| [i as f64 * 0.6, k * i as f64 * 0.1]).collect()
-    }
-
-    #[test]
-    fn gradients_match_finite_differences() {
-        let f = field();
-        let w = LossWeights::default();
-        let generated: Vec<Vec<[f64; 2]>> = [-2.0, -0.7, 0.3, 1.1, 2.5].iter().map(|k| line(*k, 16)).collect();
-        // Not mirror images of each other: equal matched distances would tie the max, where the
-        // loss has no derivative.
-        let truth = vec![line(0.9, 16), line(-1.6, 16)];
-        let probes = [(0, 3, 0), (1, 15, 1), (2, 7, 0), (3, 10, 1), (4, 0, 0), (2, 15, 1)];
-        assert_gradients_match(&generated, &truth, &f, &w, &probes);
-    }
-
-    /// Central finite differences of the weighted loss against the analytic gradient at the
-    /// `(path, step, axis)` probes.
-    fn assert_gradients_match(
-        generated: &[Vec<[f64; 2]>],
-        truth: &[Vec<[f64; 2]>],
-        f: &DistanceField,
-        w: &LossWeights,
-        probes: &[(usize, usize, usize)],
-    ) {
-        let (_, grad) = waypoint_losses(generated, truth, f, w);
-        let total = |g: &[Vec<[f64; 2]>]| waypoint_losses(g, truth, f, w).0.weighted(w);
-        let e = 1e-6;
-        for &(k, j, c) in probes {
-            let mut plus = generated.to_vec();
-            plus[k][j][c] += e;
-            let mut minus = generated.to_vec();
-            minus[k][j][c] -= e;
-            let num = (total(&plus) - total(&minus)) / (2.0 * e);
-            let ana = grad[k][j][c];
-            assert!((num - ana).abs() <= 1e-3 * (1.0 + num.abs()), "path {k} step {j} axis {c}: {num} vs {ana}");
-        }
-    }
-
-    #[test]
-    fn penalty_is_continuous_and_pushes_out_of_obstacles() {
-        let (a, _) = traversability_penalty(TRAVERSABILITY_KNEE_M - 1e-9);
-        let (b, _) = traversability_penalty(TRAVERSABILITY_KNEE_M + 1e-9);
-        assert!((a - b).abs() < 1e-6);
-        let (inside, slope) = traversability_penalty(-0.3);
-        assert!(inside > a && slope < 0.0);
-        assert_eq!(traversability_penalty(2.0).1, 0.0);
-    }
-
-    #[test]
-    fn average_hausdorff_of_identical_paths_is_zero_and_symmetric() {
-        let a = line(0.5, 16);
-        let b = line(-0.5, 16);
-        assert!(average_hausdorff(&a, &a).0 < 1e-12);
-        assert!((average_hausdorff(&a, &b).0 - average_hausdorff(&b, &a).0).abs() < 1e-12);
-    }
-
-    #[test]
-    fn contact_gradients_match_finite_differences_between_waypoints() {
-        let f = field();
-        let w = LossWeights { contact: 1e3, ..LossWeights::default() };
-        // Waypoints 1.2 m apart straddle the block's corner at (8, 1): the waypoints sit clear
-        // of it while the segment between them passes within the margin.
-        let near: Vec<[f64; 2]> = (1..=8).map(|i| [i as f64 * 1.2, 1.3 + 0.02 * i as f64]).collect();
-        let generated = vec![near.clone(), line(2.5, 16)];
-        let truth = vec![line(0.9, 16)];
-        let (t, _) = waypoint_losses(&generated, &truth, &f, &w);
-        assert!(t.contact > 0.0);
-        assert_gradients_match(&generated, &truth, &f, &w, &[(0, 5, 1), (0, 6, 1), (0, 6, 0), (0, 0, 1)]);
-        // Off by default: the terms of earlier runs are unchanged.
-        let (t0, _) = waypoint_losses(&generated, &truth, &f, &LossWeights::default());
-        assert_eq!(t0.contact, 0.0);
-    }
-
-    #[test]
-    fn contact_penalty_is_zero_beyond_the_margin_and_grows_inside() {
-        assert_eq!(contact_penalty(CONTACT_MARGIN_M + 0.01), (0.0, 0.0));
-        let (a, da) = contact_penalty(0.3);
-        let (b, db) = contact_penalty(-0.1);
-        assert!(a > 0.0 && b > a && da < 0.0 && db < da);
-    }
-
-    #[test]
-    fn diversity_pushes_an_unmatched_twin_away() {
-        let f = field();
-        let w = LossWeights {
-            coverage: 0.0,
-            coverage_end: 0.0,
-            traversability_mean: 0.0,
-            traversability_max: 0.0,
-            ..LossWeights::default()
-        };
-        let a = line(0.0, 16);
-        let mut b = a.clone();
-        for p in &mut b {
-            p[1] += 0.2;
-        }
-        let (t, grad) = waypoint_losses(&[a.clone(), b], &[a], &f, &w);
-        assert!(t.diversity > 0.5);
-        // descending the gradient moves path 1 further left (+y), away from path 0
-        assert!(grad[1].iter().all(|g| g[1] < 0.0));
-    }
-}
+mod tests;
