@@ -9,30 +9,11 @@
 //! the embedded ones). `DATA_DIR` is a `vltgs dataset` output of the current recipe.
 
 use anyhow::{Context, Result};
-use vltgs::core::{Path2, Point2, Twist2};
+use vltgs::core::{Path2, Twist2};
 use vltgs::cvae::Generator;
-use vltgs::cvae::train::{DistanceField, TrainingSample, average_hausdorff, decode_shard, frame_obstacles};
-
-/// The validation's contact rule (`vltgs_cvae::train::EvalOptions::default()`).
-const HALF_WIDTH_M: f64 = 0.34;
-const STEP_M: f64 = 0.25;
-const COVERAGE_M: f64 = 1.0;
-
-/// `(arc length, point)` every `step` metres along `path` from the robot's origin.
-fn arc(path: &Path2, step: f64) -> Vec<(f64, Point2)> {
-    let mut pts = vec![Point2::origin()];
-    pts.extend(path.points().iter().copied());
-    let (mut out, mut done, mut next) = (Vec::new(), 0.0, step);
-    for w in pts.windows(2) {
-        let seg = (w[1] - w[0]).norm();
-        while seg > 0.0 && next <= done + seg {
-            out.push((next, w[0] + (w[1] - w[0]) * ((next - done) / seg)));
-            next += step;
-        }
-        done += seg;
-    }
-    out
-}
+use vltgs::cvae::train::{
+    DistanceField, EvalOptions, TrainingSample, arc_points, average_hausdorff, decode_shard, frame_obstacles,
+};
 
 fn load(dir: &str) -> Result<Vec<TrainingSample>> {
     let mut files: Vec<_> = std::fs::read_dir(dir)
@@ -70,6 +51,8 @@ fn main() -> Result<()> {
         None => Generator::embedded()?,
     };
     let samples = load(data)?;
+    // The validation's rules (`vltgs train --eval`).
+    let opts = EvalOptions::default();
     let obstacles = frame_obstacles(&samples)?;
     let mut generated = Vec::new();
     for chunk in samples.chunks(16) {
@@ -91,14 +74,15 @@ fn main() -> Result<()> {
                 .enumerate()
                 .map(|(i, p)| (i, average_hausdorff(&t, &xy(p)).0))
                 .min_by(|a, b| a.1.total_cmp(&b.1));
-            if let Some((i, _)) = best.filter(|(_, d)| *d <= COVERAGE_M) {
+            if let Some((i, _)) = best.filter(|(_, d)| *d <= opts.coverage_threshold_m) {
                 is_matched[i] = true;
             }
         }
         for (path, m) in paths.iter().zip(&is_matched) {
             let count = if *m { &mut matched } else { &mut unmatched };
-            for (s, q) in arc(path, STEP_M) {
-                let hit = field.sample(q.x, q.y).0 < HALF_WIDTH_M;
+            for (k, q) in arc_points(path, opts.contact_step_m).into_iter().enumerate() {
+                let s = (k + 1) as f64 * opts.contact_step_m;
+                let hit = field.sample(q.x, q.y).0 < opts.half_width_m;
                 count.probes += 1;
                 let bucket = &mut by_metre[(s as usize).min(11)];
                 bucket.probes += 1;

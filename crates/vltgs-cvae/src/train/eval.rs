@@ -291,8 +291,9 @@ pub fn lidar_obstacles(
 }
 
 /// Points along a path from the robot's origin (not included) every `step` metres, the path's
-/// last point included.
-fn arc_points(path: &Path2, step: f64) -> Vec<Point2> {
+/// last point included: where the obstacle contact is probed (the `k`-th point lies `(k + 1)
+/// step` metres along the path, the last one at the path's end).
+pub fn arc_points(path: &Path2, step: f64) -> Vec<Point2> {
     let mut pts = vec![Point2::origin()];
     pts.extend(path.points().iter().copied());
     let mut out = Vec::new();

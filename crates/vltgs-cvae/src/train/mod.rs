@@ -38,8 +38,8 @@ mod sample;
 mod trainer;
 
 pub use eval::{
-    EvalOptions, EvalReport, FramePaths, best_straight_fan, evaluate, evaluate_constant, evaluate_generator,
-    generate_with_swaps, lidar_obstacles, mean_paths, point_contact, straight_fan, swap_partner,
+    EvalOptions, EvalReport, FramePaths, arc_points, best_straight_fan, evaluate, evaluate_constant,
+    evaluate_generator, generate_with_swaps, lidar_obstacles, mean_paths, point_contact, straight_fan, swap_partner,
 };
 pub use field::DistanceField;
 pub use lidar::{OBSTACLE_CELL_M, OBSTACLE_HALF_EXTENT_M, cleared, frame_obstacles};
