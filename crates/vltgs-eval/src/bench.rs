@@ -188,6 +188,7 @@ fn record(
         offered: 0,
         score: None,
         best_candidate_traversability: None,
+        best_generated_traversability: None,
         failure: None,
         fallback: false,
         stop_score: None,
@@ -199,12 +200,13 @@ fn record(
         Ok(run) => {
             rec.candidates = run.set.len();
             rec.offered = run.offered.len();
-            rec.best_candidate_traversability = run
-                .offered
-                .iter()
-                .filter_map(|&k| score_path(&run.set.paths[k], &f.reference_path, &f.semantic_map).ok())
-                .map(|s| s.traversability)
-                .reduce(f64::max);
+            let best = |ks: &mut dyn Iterator<Item = usize>| {
+                ks.filter_map(|k| score_path(&run.set.paths[k], &f.reference_path, &f.semantic_map).ok())
+                    .map(|s| s.traversability)
+                    .reduce(f64::max)
+            };
+            rec.best_candidate_traversability = best(&mut run.offered.iter().copied());
+            rec.best_generated_traversability = best(&mut (0..run.set.paths.len()));
             let result = match &run.chosen {
                 Ok(c) => score_path(&c.path, &f.reference_path, &f.semantic_map).map_err(|e| {
                     let e = EvalError::from(e);
@@ -357,5 +359,6 @@ mod tests {
         let oracle = methods.iter().find(|m| m.selector == SelectorKind::Oracle).unwrap();
         let r = record(oracle, &blind, 0, run_method(oracle, &blind, &outputs, None, 0)).unwrap().0;
         assert_eq!(r.best_candidate_traversability, Some(0.0));
+        assert_eq!(r.best_generated_traversability, Some(0.0));
     }
 }

@@ -73,6 +73,9 @@ pub struct FrameRecord {
     /// The best semantic traversability among the offered candidates (each scored as the
     /// chosen path is): what a perfect selector could reach.
     pub best_candidate_traversability: Option<f64>,
+    /// The same over every candidate generated, offered or not (for image rows, those outside
+    /// the camera's view too): the generator's ceiling before the camera's field of view.
+    pub best_generated_traversability: Option<f64>,
     /// Why it failed.
     pub failure: Option<Failure>,
     /// Whether the live loop would have driven a fallback (the shortest-to-goal candidate)
@@ -126,6 +129,8 @@ pub struct Cell {
     /// Share of the frames (failed ones without candidates count as misses) whose offered
     /// candidates hold a path of at least [`CANDIDATE_CEILING_TRAVERSABILITY`].
     pub good_candidate_share: f64,
+    /// The same share over every candidate generated, offered or not.
+    pub good_generated_share: f64,
 }
 
 /// The traversability a candidate must reach for [`Cell::good_candidate_share`] (0.95).
@@ -249,10 +254,10 @@ fn cell(method: &str, scenario: &'static str, mine: &[&FrameRecord]) -> Cell {
     }
     let with_set: Vec<&&FrameRecord> = mine.iter().filter(|r| r.candidates > 0).collect();
     let mean = |v: Vec<f64>| Summary::of(&v).mean;
-    let good = mine
-        .iter()
-        .filter(|r| r.best_candidate_traversability.is_some_and(|b| b >= CANDIDATE_CEILING_TRAVERSABILITY))
-        .count();
+    let share = |best: fn(&FrameRecord) -> Option<f64>| {
+        let good = mine.iter().filter(|r| best(r).is_some_and(|b| b >= CANDIDATE_CEILING_TRAVERSABILITY)).count();
+        if mine.is_empty() { 0.0 } else { good as f64 / mine.len() as f64 }
+    };
     Cell {
         method: method.to_string(),
         scenario,
@@ -270,7 +275,8 @@ fn cell(method: &str, scenario: &'static str, mine: &[&FrameRecord]) -> Cell {
         compared_length_m: Summary::of(&answered.iter().map(|s| s.compared_length_m).collect::<Vec<_>>()),
         candidates_mean: mean(with_set.iter().map(|r| r.candidates as f64).collect()),
         offered_mean: mean(with_set.iter().map(|r| r.offered as f64).collect()),
-        good_candidate_share: if mine.is_empty() { 0.0 } else { good as f64 / mine.len() as f64 },
+        good_candidate_share: share(|r| r.best_candidate_traversability),
+        good_generated_share: share(|r| r.best_generated_traversability),
     }
 }
 

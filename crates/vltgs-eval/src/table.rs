@@ -143,12 +143,17 @@ pub fn markdown_table(report: &BenchReport) -> String {
     );
     let _ = writeln!(
         out,
-        "\n### Candidate sets: share of frames whose offered candidates hold a path of ≥ {:.0} % semantic traversability (what a perfect selector could pick)\n",
+        "\n### Candidate sets: share of frames whose offered candidates hold a path of ≥ {:.0} % semantic traversability (what a perfect selector could pick); in brackets, over every candidate generated, offered or not (for image rows, those outside the camera's view too)\n",
         100.0 * CANDIDATE_CEILING_TRAVERSABILITY
     );
     let mut generators = main.clone();
     generators.extend(report.generator_ablation.iter().filter(|n| !main.contains(n)).cloned());
-    per_scenario(report, &generators, |c| Some(format!("{:.0} %", 100.0 * c.good_candidate_share)), &mut out);
+    per_scenario(
+        report,
+        &generators,
+        |c| Some(format!("{:.0} % ({:.0} %)", 100.0 * c.good_candidate_share, 100.0 * c.good_generated_share)),
+        &mut out,
+    );
     if let Some(vltgs) = main.last().filter(|n| n.starts_with("VL-TGS")) {
         let _ = writeln!(
             out,

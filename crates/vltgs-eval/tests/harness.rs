@@ -122,6 +122,12 @@ fn with_the_same_candidates_the_oracle_is_never_worse_than_the_heuristic() {
         let generator = r.method.split('/').next().unwrap();
         let o = by_key[&(format!("{generator}/oracle"), r.scenario, r.seed, r.frame)];
         assert_eq!((r.candidates, r.offered), (o.candidates, o.offered), "same candidates for {r:?} and {o:?}");
+        // the generated set holds the offered one: its ceiling is never lower
+        for x in [r, o] {
+            if let Some(offered) = x.best_candidate_traversability {
+                assert!(x.best_generated_traversability.unwrap() >= offered, "{x:?}");
+            }
+        }
         let (Some(h), Some(os)) = (r.score, o.score) else {
             assert_eq!(r.score.is_none(), o.score.is_none());
             continue;
