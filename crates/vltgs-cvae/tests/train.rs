@@ -83,3 +83,17 @@ fn training_is_deterministic_resumable_and_learns() {
     let mut other = other;
     assert_ne!(run(&mut other, &samples, &fields, 1)[0], la[0], "another seed, another start");
 }
+
+#[test]
+fn a_negative_loss_weight_is_an_error_naming_it() {
+    let mut config = TrainConfig::new(MtgConfig::tiny());
+    config.weights.repair = -1.0;
+    let Err(e) = Trainer::new(config.clone()) else { panic!("a negative weight is refused") };
+    let e = e.to_string();
+    assert!(e.contains("repair") && e.contains("-1"), "{e}");
+    config.weights.repair = 0.0;
+    config.weights.contact = f64::NAN;
+    let Err(e) = Trainer::new(config) else { panic!("a NaN weight is refused") };
+    let e = e.to_string();
+    assert!(e.contains("contact"), "{e}");
+}

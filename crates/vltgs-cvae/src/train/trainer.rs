@@ -94,7 +94,7 @@ impl TrainConfig {
         if !(self.weight_decay >= 0.0 && self.weight_decay.is_finite()) {
             return bad("weight decay", "finite and >= 0", self.weight_decay);
         }
-        Ok(())
+        self.weights.validate()
     }
 }
 

@@ -76,6 +76,29 @@ impl Default for LossWeights {
     }
 }
 
+impl LossWeights {
+    /// Every weight finite and `>= 0` (a negative weight would train the network towards
+    /// what its term penalises); the error names the first that is not.
+    pub fn validate(&self) -> Result<(), crate::CvaeError> {
+        let named = [
+            ("loss weight vae_kl", self.vae_kl),
+            ("loss weight dlow_kl", self.dlow_kl),
+            ("loss weight coverage", self.coverage),
+            ("loss weight coverage_end", self.coverage_end),
+            ("loss weight traversability_mean", self.traversability_mean),
+            ("loss weight traversability_max", self.traversability_max),
+            ("loss weight diversity", self.diversity),
+            ("loss weight contact", self.contact),
+            ("loss weight unmatched", self.unmatched),
+            ("loss weight repair", self.repair),
+        ];
+        match named.into_iter().find(|(_, v)| !(v.is_finite() && *v >= 0.0)) {
+            Some((what, value)) => Err(crate::CvaeError::Parameter { what, expected: "finite and >= 0", value }),
+            None => Ok(()),
+        }
+    }
+}
+
 /// Below this distance (metres) the traversability loss continues linearly instead of MTG's
 /// clamp at 1e-4, which left waypoints inside obstacles without a gradient.
 pub const TRAVERSABILITY_KNEE_M: f64 = 0.05;
