@@ -9,27 +9,11 @@
 //! the embedded ones). `DATA_DIR` is a `vltgs dataset` output of the current recipe.
 
 use anyhow::{Context, Result};
-use vltgs::core::{Path2, Twist2};
+use vltgs::core::Path2;
 use vltgs::cvae::Generator;
 use vltgs::cvae::train::{
-    DistanceField, EvalOptions, TrainingSample, arc_points, average_hausdorff, decode_shard, frame_obstacles,
+    DistanceField, EvalOptions, arc_points, average_hausdorff, frame_obstacles, generate_all, read_dataset_dir,
 };
-
-fn load(dir: &str) -> Result<Vec<TrainingSample>> {
-    let mut files: Vec<_> = std::fs::read_dir(dir)
-        .with_context(|| format!("reading {dir}"))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "bin"))
-        .collect();
-    files.sort();
-    anyhow::ensure!(!files.is_empty(), "{dir} holds no dataset shards");
-    let mut samples = Vec::new();
-    for f in files {
-        let bytes = std::fs::read(&f).with_context(|| format!("reading {}", f.display()))?;
-        samples.extend(decode_shard(&bytes).with_context(|| format!("decoding {}", f.display()))?);
-    }
-    Ok(samples)
-}
 
 #[derive(Default)]
 struct Count {
@@ -50,16 +34,11 @@ fn main() -> Result<()> {
         Some(w) => Generator::load(w).with_context(|| format!("loading {w}"))?,
         None => Generator::embedded()?,
     };
-    let samples = load(data)?;
+    let samples = read_dataset_dir(data)?;
     // The validation's rules (`vltgs train --eval`).
     let opts = EvalOptions::default();
     let obstacles = frame_obstacles(&samples)?;
-    let mut generated = Vec::new();
-    for chunk in samples.chunks(16) {
-        let images: Vec<_> = chunk.iter().map(|s| s.image.clone()).collect();
-        let vels: Vec<&[Twist2]> = chunk.iter().map(|s| s.velocities.as_slice()).collect();
-        generated.extend(generator.generate_batch(&images, &vels)?);
-    }
+    let generated = generate_all(&generator, &samples)?;
     let (mut matched, mut unmatched) = (Count::default(), Count::default());
     let mut by_metre: Vec<Count> = (0..12).map(|_| Count::default()).collect();
     let mut seen = Count::default();

@@ -6,9 +6,8 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
-use rayon::prelude::*;
 use vltgs_cvae::train::dataset::{DatasetSpec, Split as SeedSplit, generate_split};
-use vltgs_cvae::train::{TrainingSample, decode_shard, encode_shard};
+use vltgs_cvae::train::{TrainingSample, encode_shard, read_dataset_dir};
 
 /// Which split: the scene seeds of the two never overlap.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -131,27 +130,5 @@ fn write_shard(dir: &Path, index: usize, samples: &[TrainingSample]) -> anyhow::
 
 /// Every sample of a dataset directory, in shard order.
 pub fn load(dir: &Path) -> anyhow::Result<Vec<TrainingSample>> {
-    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
-        .with_context(|| format!("reading the dataset directory {}", dir.display()))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "bin"))
-        .collect();
-    files.sort();
-    anyhow::ensure!(
-        !files.is_empty(),
-        "{} holds no dataset shards (shard-*.bin); run `vltgs dataset` first",
-        dir.display()
-    );
-    let shards: Vec<anyhow::Result<Vec<TrainingSample>>> = files
-        .par_iter()
-        .map(|f| {
-            let bytes = std::fs::read(f).with_context(|| format!("reading {}", f.display()))?;
-            decode_shard(&bytes).with_context(|| format!("decoding {}", f.display()))
-        })
-        .collect();
-    let mut out = Vec::new();
-    for s in shards {
-        out.extend(s?);
-    }
-    Ok(out)
+    Ok(read_dataset_dir(dir)?)
 }

@@ -4,6 +4,7 @@
 use vltgs_core::{ClassTable, GridMap, Path2, Pose2, SemanticClass, Twist2};
 use vltgs_cvae::train::{
     Checkpoint, DistanceField, SampleSource, TrainConfig, Trainer, TrainingSample, decode_shard, encode_shard,
+    read_dataset_dir,
 };
 use vltgs_cvae::{MtgConfig, RangeImage};
 
@@ -39,6 +40,21 @@ fn shards_round_trip_and_reject_damage() {
     assert!(max_err <= 0.005, "ranges are kept to 1 cm: {max_err}");
     assert!(decode_shard(&bytes[..bytes.len() - 7]).is_err());
     assert!(decode_shard(b"not a shard").is_err());
+}
+
+#[test]
+fn a_dataset_directory_reads_back_in_shard_order_and_bad_ones_are_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let empty = read_dataset_dir(dir.path()).unwrap_err().to_string();
+    assert!(empty.contains("no dataset shards") && empty.contains(&dir.path().display().to_string()), "{empty}");
+    std::fs::write(dir.path().join("shard-00001.bin"), encode_shard(&[sample(2, -0.5)]).unwrap()).unwrap();
+    std::fs::write(dir.path().join("shard-00000.bin"), encode_shard(&[sample(1, 0.5)]).unwrap()).unwrap();
+    std::fs::write(dir.path().join("meta.json"), "{}").unwrap();
+    let seeds: Vec<u64> = read_dataset_dir(dir.path()).unwrap().iter().map(|s| s.source.seed).collect();
+    assert_eq!(seeds, vec![1, 2]);
+    std::fs::write(dir.path().join("shard-00002.bin"), b"not a shard").unwrap();
+    let bad = read_dataset_dir(dir.path()).unwrap_err().to_string();
+    assert!(bad.contains("shard-00002.bin") && bad.contains("bad magic"), "{bad}");
 }
 
 fn run(trainer: &mut Trainer, samples: &[TrainingSample], fields: &[DistanceField], steps: usize) -> Vec<f64> {

@@ -200,13 +200,15 @@ fn record(
         Ok(run) => {
             rec.candidates = run.set.len();
             rec.offered = run.offered.len();
-            let best = |ks: &mut dyn Iterator<Item = usize>| {
-                ks.filter_map(|k| score_path(&run.set.paths[k], &f.reference_path, &f.semantic_map).ok())
-                    .map(|s| s.traversability)
-                    .reduce(f64::max)
-            };
-            rec.best_candidate_traversability = best(&mut run.offered.iter().copied());
-            rec.best_generated_traversability = best(&mut (0..run.set.paths.len()));
+            // each candidate scored once, as the chosen path is; the offered ones are a subset
+            let traversability: Vec<Option<f64>> = run
+                .set
+                .paths
+                .iter()
+                .map(|p| score_path(p, &f.reference_path, &f.semantic_map).ok().map(|s| s.traversability))
+                .collect();
+            rec.best_candidate_traversability = run.offered.iter().filter_map(|&k| traversability[k]).reduce(f64::max);
+            rec.best_generated_traversability = traversability.iter().flatten().copied().reduce(f64::max);
             let result = match &run.chosen {
                 Ok(c) => score_path(&c.path, &f.reference_path, &f.semantic_map).map_err(|e| {
                     let e = EvalError::from(e);

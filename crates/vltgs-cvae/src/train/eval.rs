@@ -152,6 +152,11 @@ pub fn swap_partner(i: usize, n: usize) -> usize {
 /// Candidate sets, one per frame.
 pub type FramePaths = Vec<Vec<Path2>>;
 
+/// The generator's paths for every frame, in batches of 16.
+pub fn generate_all(generator: &Generator, samples: &[TrainingSample]) -> Result<FramePaths, CvaeError> {
+    generate_mapped(generator, samples, |i| i)
+}
+
 /// The generator's paths for every frame, and for every frame with its scans swapped for
 /// [`swap_partner`]'s (velocities kept), in batches of 16.
 pub fn generate_with_swaps(
@@ -159,17 +164,24 @@ pub fn generate_with_swaps(
     samples: &[TrainingSample],
 ) -> Result<(FramePaths, FramePaths), CvaeError> {
     let n = samples.len();
-    let run = |image_of: &dyn Fn(usize) -> usize| -> Result<Vec<Vec<Path2>>, CvaeError> {
-        let mut out = Vec::with_capacity(n);
-        for start in (0..n).step_by(16) {
-            let idx: Vec<usize> = (start..(start + 16).min(n)).collect();
-            let images: Vec<_> = idx.iter().map(|&i| samples[image_of(i)].image.clone()).collect();
-            let vels: Vec<&[vltgs_core::Twist2]> = idx.iter().map(|&i| samples[i].velocities.as_slice()).collect();
-            out.extend(generator.generate_batch(&images, &vels)?);
-        }
-        Ok(out)
-    };
-    Ok((run(&|i| i)?, run(&|i| swap_partner(i, n))?))
+    Ok((generate_all(generator, samples)?, generate_mapped(generator, samples, |i| swap_partner(i, n))?))
+}
+
+/// Frame `i`'s paths from the scans of frame `image_of(i)` and frame `i`'s velocities.
+fn generate_mapped(
+    generator: &Generator,
+    samples: &[TrainingSample],
+    image_of: impl Fn(usize) -> usize,
+) -> Result<FramePaths, CvaeError> {
+    let n = samples.len();
+    let mut out = Vec::with_capacity(n);
+    for start in (0..n).step_by(16) {
+        let idx: Vec<usize> = (start..(start + 16).min(n)).collect();
+        let images: Vec<_> = idx.iter().map(|&i| samples[image_of(i)].image.clone()).collect();
+        let vels: Vec<&[vltgs_core::Twist2]> = idx.iter().map(|&i| samples[i].velocities.as_slice()).collect();
+        out.extend(generator.generate_batch(&images, &vels)?);
+    }
+    Ok(out)
 }
 
 /// Scores a generator on held-out frames, scan sensitivity included.

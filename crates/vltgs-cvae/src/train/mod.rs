@@ -39,7 +39,8 @@ mod trainer;
 
 pub use eval::{
     EvalOptions, EvalReport, FramePaths, arc_points, best_straight_fan, evaluate, evaluate_constant,
-    evaluate_generator, generate_with_swaps, lidar_obstacles, mean_paths, point_contact, straight_fan, swap_partner,
+    evaluate_generator, generate_all, generate_with_swaps, lidar_obstacles, mean_paths, point_contact, straight_fan,
+    swap_partner,
 };
 pub use field::DistanceField;
 pub use lidar::{OBSTACLE_CELL_M, OBSTACLE_HALF_EXTENT_M, cleared, frame_obstacles};
@@ -50,5 +51,5 @@ pub use loss::{
 };
 pub use report::{EvalRow, eval_markdown, evaluate_with_baselines};
 pub use run::{LOSS_COLUMNS, LossHistory, RunFiles, StepProgress, TrainOverrides};
-pub use sample::{SHARD_MAGIC, SampleSource, TrainingSample, decode_shard, encode_shard};
+pub use sample::{SHARD_MAGIC, SampleSource, TrainingSample, decode_shard, encode_shard, read_dataset_dir};
 pub use trainer::{Checkpoint, LossReport, TrainConfig, TrainState, Trainer};

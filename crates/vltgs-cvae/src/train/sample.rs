@@ -221,3 +221,36 @@ pub fn decode_shard(bytes: &[u8]) -> Result<Vec<TrainingSample>, CvaeError> {
     }
     Ok(out)
 }
+
+/// Every sample of a dataset directory (`vltgs dataset`'s `shard-*.bin` files), in shard order;
+/// the shards are decoded in parallel.
+///
+/// # Errors
+/// [`CvaeError::TrainingFile`] naming the directory when it cannot be listed or holds no shard,
+/// or the shard that cannot be read or decoded.
+pub fn read_dataset_dir(dir: impl AsRef<std::path::Path>) -> Result<Vec<TrainingSample>, CvaeError> {
+    use rayon::prelude::*;
+    let dir = dir.as_ref();
+    let error = |path: &std::path::Path, reason: String| CvaeError::TrainingFile { path: path.to_path_buf(), reason };
+    let mut files: Vec<std::path::PathBuf> = std::fs::read_dir(dir)
+        .map_err(|e| error(dir, format!("cannot read the dataset directory: {e}")))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "bin"))
+        .collect();
+    files.sort();
+    if files.is_empty() {
+        return Err(error(dir, "holds no dataset shards (shard-*.bin); run `vltgs dataset` first".into()));
+    }
+    let shards: Vec<Result<Vec<TrainingSample>, CvaeError>> = files
+        .par_iter()
+        .map(|f| {
+            let bytes = std::fs::read(f).map_err(|e| error(f, format!("cannot read: {e}")))?;
+            decode_shard(&bytes).map_err(|e| error(f, format!("cannot decode: {e}")))
+        })
+        .collect();
+    let mut out = Vec::new();
+    for s in shards {
+        out.extend(s?);
+    }
+    Ok(out)
+}

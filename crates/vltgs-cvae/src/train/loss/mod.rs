@@ -386,8 +386,8 @@ pub fn waypoint_losses_with(
 
     // Unmatched paths: pulled towards their nearest ground-truth path, so that a path no label
     // needs stays where labels go (free space) instead of wherever the diversity push sends it.
-    let unmatched: Vec<usize> = (0..generated.len()).filter(|k| !matched[*k]).collect();
-    if w.unmatched != 0.0 && !truth.is_empty() && !unmatched.is_empty() {
+    if w.unmatched != 0.0 && !truth.is_empty() {
+        let unmatched: Vec<usize> = (0..generated.len()).filter(|k| !matched[*k]).collect();
         let nu = unmatched.len() as f64;
         for &k in &unmatched {
             let (d, g) = truth
@@ -414,8 +414,7 @@ pub fn waypoint_losses_with(
             if out.cut > 0 || out.paths.len() != 1 || out.moved == 0 {
                 continue;
             }
-            let target: Vec<[f64; 2]> = out.paths[0].points().iter().map(|q| [q.x, q.y]).collect();
-            let (d, g) = average_hausdorff(&target, path);
+            let (d, g) = average_hausdorff(&xy(&out.paths[0]), path);
             t.repair += d / k_paths;
             for (j, gj) in g.iter().enumerate() {
                 acc(&mut grad, k, j, *gj, w.repair / k_paths);
