@@ -7,7 +7,8 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use vltgs_cvae::Generator;
 use vltgs_husky::bench_drive::{
-    BenchDrive, BenchDriveResults, DriveMethod, DriveSettings, RouteSpec, default_routes, route_picture, table_markdown,
+    BenchDrive, BenchDriveResults, DriveMethod, DriveSettings, OracleRanking, Protocol, RouteSpec,
+    cause_table_markdown, default_routes, route_picture, table_markdown,
 };
 use vltgs_husky::build_selector;
 
@@ -19,8 +20,9 @@ use super::demo::{VlmArgs, load_profile};
 20 Hz DWA and its selector as in `vltgs drive`. Methods: mtg (MTG: the current generation, all\n\
 candidates, shortest to goal), heuristic (VL-TGS with the shortest-to-goal selector), oracle\n\
 (VL-TGS with the ground-truth ceiling; reads the simulator's maps), and a VLM row when --vlm-model\n\
-is given. Writes DIR/table.md, DIR/results.json and DIR/routes/<route>-seed<n>.png (every method's\n\
-trace). docs/BENCHMARK.md explains.")]
+is given. Writes DIR/table.md, DIR/causes.md (every failure and non-arrival by cause),\n\
+DIR/results.json, DIR/traces/<route>-seed<n>-<method>.json (every decision) and\n\
+DIR/routes/<route>-seed<n>.png (every method's trace). docs/BENCHMARK.md explains.")]
 pub struct BenchDriveArgs {
     /// Output directory (created).
     #[arg(long)]
@@ -32,7 +34,7 @@ pub struct BenchDriveArgs {
     #[arg(long, default_value_t = 0)]
     first_seed: u64,
     /// Routes, comma-separated: a scenario (its whole route) or <scenario>-<metres>m (default:
-    /// campus-100m,flower_bed,curb,crosswalk,corner).
+    /// paper_route,campus-100m,flower_bed,curb,crosswalk,corner).
     #[arg(long, value_delimiter = ',')]
     routes: Option<Vec<String>>,
     /// Methods, comma-separated, of mtg, heuristic, oracle (a VLM row is added with --vlm-model).
@@ -41,6 +43,14 @@ pub struct BenchDriveArgs {
     /// Modelled selector latency, seconds of simulated time.
     #[arg(long, default_value_t = 2.0)]
     latency_s: f64,
+    /// How failures are counted: no-help (protocol a: counted, the drive goes on) or
+    /// interventions (protocol b, the paper's: an operator puts the robot back on the route).
+    #[arg(long, default_value = "no-help")]
+    protocol: String,
+    /// How the ground-truth oracle ranks: route (traversability, then progress along the
+    /// route) or frechet (traversability, then Fréchet distance: the oracle before issue 32).
+    #[arg(long, default_value = "route")]
+    oracle_ranking: String,
     /// A robot profile TOML (default: the Husky).
     #[arg(long)]
     profile: Option<PathBuf>,
@@ -95,7 +105,17 @@ pub fn run(args: &BenchDriveArgs) -> Result<()> {
     let methods = methods(args)?;
     let profile = load_profile(args.profile.as_ref())?;
     let generator = Arc::new(Generator::embedded().context("cannot load the embedded trajectory generator")?);
-    let settings = DriveSettings { latency_s: args.latency_s, ..DriveSettings::default() };
+    let protocol = match args.protocol.trim() {
+        "no-help" | "a" => Protocol::NoHelp,
+        "interventions" | "b" => Protocol::Interventions,
+        other => bail!("unknown --protocol {other:?} (no-help, interventions)"),
+    };
+    let oracle = match args.oracle_ranking.trim() {
+        "route" => OracleRanking::Route,
+        "frechet" => OracleRanking::Frechet,
+        other => bail!("unknown --oracle-ranking {other:?} (route, frechet)"),
+    };
+    let settings = DriveSettings { latency_s: args.latency_s, protocol, oracle, ..DriveSettings::default() };
     let bench = BenchDrive::new(profile, generator).with_settings(settings)?;
     println!("{} routes x {} methods = {} drives", routes.len(), methods.len(), routes.len() * methods.len());
     let runs = bench.run(&routes, &methods, |r| println!("{}", r.line()))?;
@@ -110,9 +130,21 @@ pub fn run(args: &BenchDriveArgs) -> Result<()> {
             route_picture(&world, &these)?.save(&path).with_context(|| format!("cannot write {}", path.display()))?;
         }
     }
+    let dir = args.out.join("traces");
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    for r in &runs {
+        let slug: String =
+            r.method.chars().map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '_' }).collect();
+        let path = dir.join(format!("{}-seed{}-{}.json", r.route, r.seed, slug.trim_matches('_')));
+        std::fs::write(&path, serde_json::to_string(&r.decision_trace)?)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    let causes = cause_table_markdown(&runs);
     let results = BenchDriveResults::new(*bench.settings(), routes, runs);
     let table = table_markdown(&results.summaries, bench.settings());
     std::fs::write(args.out.join("table.md"), &table).context("cannot write table.md")?;
+    std::fs::write(args.out.join("causes.md"), &causes).context("cannot write causes.md")?;
+    println!("{causes}");
     std::fs::write(args.out.join("results.json"), serde_json::to_string_pretty(&results)?)
         .context("cannot write results.json")?;
     println!("{table}");

@@ -24,7 +24,7 @@ as a GPS fix. Failures are what would need a person: collisions (the footprint o
 not geometrically traversable), leaving semantically traversable ground, stuck (< 0.2 m in 10 s)."
 )]
 pub struct DriveArgs {
-    /// Scenario: flower_bed, curb, crosswalk, corner or campus.
+    /// Scenario: flower_bed, curb, crosswalk, corner, campus or paper_route (about 100 m round a building).
     #[arg(long, default_value = "corner")]
     scenario: String,
     /// Seed of the procedural world.
@@ -101,7 +101,13 @@ pub fn run(args: &DriveArgs) -> Result<()> {
         Some(l) => l,
         None => &mut none,
     };
-    let options = DriveOptions { latency, max_time, goal_radius: args.goal_radius, offer: vltgs_husky::Offer::InView };
+    let options = DriveOptions {
+        latency,
+        max_time,
+        goal_radius: args.goal_radius,
+        offer: vltgs_husky::Offer::InView,
+        operator: false,
+    };
     let r = drive(world, &profile, generator, &selector, &options, sink)?;
     if let Some(l) = log {
         l.finish()?;

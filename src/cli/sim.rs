@@ -11,7 +11,7 @@ use vltgs_sim::{FrameOptions, ScenarioKind, WorldConfig};
 /camera/color/image_raw/compressed + /camera/color/camera_info, /gps/fix, /goal/fix, /reference_path.\n\
 Open the file in Foxglove, or play it with `ros2 bag play`.")]
 pub struct SimArgs {
-    /// Scenario: flower_bed, curb, crosswalk, corner or campus.
+    /// Scenario: flower_bed, curb, crosswalk, corner, campus or paper_route.
     #[arg(long, value_parser = parse_scenario)]
     scenario: ScenarioKind,
     /// Seed of the procedural world (the same seed gives the same scene).

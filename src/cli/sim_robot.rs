@@ -20,7 +20,7 @@ goal for a second, or after --max-time, and prints where the robot is. Ground tr
 simulator knows the world; `vltgs run` gets only the topics."
 )]
 pub struct SimRobotArgs {
-    /// Scenario: flower-bed, curb, crosswalk, corner or campus.
+    /// Scenario: flower-bed, curb, crosswalk, corner, campus or paper-route.
     #[arg(long, default_value = "campus")]
     scenario: String,
     /// World seed.

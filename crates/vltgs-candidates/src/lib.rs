@@ -82,6 +82,7 @@ mod clearance;
 mod dedup;
 mod error;
 mod order;
+pub mod planner;
 mod reroute;
 
 pub use buffer::{BufferConfig, CandidateBuffer, DEFAULT_GENERATIONS, DEFAULT_MAX_AGE_S, Pool, Source};

@@ -46,6 +46,17 @@ impl Footprint {
         Footprint::Rectangle { front: length / 2.0, rear: length / 2.0, half_width: width / 2.0 }
     }
 
+    /// Whether the point `(x, y)` (robot frame, metres) lies within the footprint grown by
+    /// `margin` metres on every side.
+    pub fn contains(&self, x: f64, y: f64, margin: f64) -> bool {
+        match *self {
+            Footprint::Rectangle { front, rear, half_width } => {
+                x <= front + margin && x >= -rear - margin && y.abs() <= half_width + margin
+            }
+            Footprint::Circle { radius } => x.hypot(y) <= radius + margin,
+        }
+    }
+
     /// Radius of the smallest origin-centred disc that holds the footprint, metres.
     pub fn circumradius(&self) -> f64 {
         match *self {

@@ -22,6 +22,7 @@ fn main() -> Result<()> {
         max_time: max,
         goal_radius: 1.0,
         offer: vltgs_husky::Offer::InView,
+        operator: false,
     };
     let r = drive(world, &profile, generator, &Heuristic, &options, &mut NoSink)?;
     println!(

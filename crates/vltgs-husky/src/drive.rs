@@ -26,6 +26,8 @@ pub struct DriveReport {
     pub arrived: bool,
     /// Failures, in order.
     pub failures: Vec<Failure>,
+    /// Operator interventions ([`DriveOptions::operator`]), one per failure.
+    pub interventions: usize,
     /// The loop's totals.
     pub loop_report: LoopReport,
     /// Wall-clock time of the run, seconds.
@@ -60,6 +62,9 @@ pub struct DriveOptions {
     /// Which candidates the selector is offered (the live loop's [`Offer::InView`] unless the
     /// selector ignores the image).
     pub offer: Offer,
+    /// An operator puts the robot back on the reference route after each failure
+    /// ([`crate::sim::Intervention`], the paper's protocol).
+    pub operator: bool,
 }
 
 /// Drives `world` from its start to its goal (given to the loop as a GPS fix) with `selector`.
@@ -72,10 +77,14 @@ pub fn drive(
     sink: &mut dyn LoopSink,
 ) -> Result<DriveReport, HuskyError> {
     let started = Instant::now();
-    let route_m = Path2::new(world.reference_path_world(&world.start_pose().translation())?)?.length();
     let goal = GoalResolver::new(Goal::Gps(world.goal_fix()));
     let mut goal = goal;
+    let route = world.reference_path_world(&world.start_pose().translation())?;
+    let route_m = Path2::new(route.clone())?.length();
     let mut robot = SimRobot::new(world, profile.dwa.footprint, options.goal_radius);
+    if options.operator {
+        robot = robot.with_operator(route);
+    }
     let mut perception = Perception::new(generator, profile, PromptTemplate::default())?.with_offer(options.offer);
     let mut controller = Controller::new(profile)?;
     let config =
@@ -87,6 +96,7 @@ pub fn drive(
         time_s: robot.arrived_at().unwrap_or(loop_report.duration_s),
         arrived: robot.arrived_at().is_some(),
         failures: robot.failures().to_vec(),
+        interventions: robot.interventions().len(),
         loop_report,
         wall_s: started.elapsed().as_secs_f64(),
         trace: robot.trace().to_vec(),

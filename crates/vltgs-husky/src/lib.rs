@@ -21,12 +21,12 @@ mod selection;
 pub mod sim;
 pub mod watchdog;
 
-pub use control::{Choice, ChoiceSource, Controller, Outcome, resolve};
+pub use control::{Choice, ChoiceSource, Controller, Outcome, RecoveryPhase, Replan, resolve};
 pub use error::HuskyError;
-pub use perception::{Goal, GoalResolver, Offer, Perception, Prepared, SensorFrame, TrajectoryGenerator};
+pub use perception::{Generation, Goal, GoalResolver, Offer, Perception, Prepared, SensorFrame, TrajectoryGenerator};
 pub use profile::{
-    CameraProfile, CandidateProfile, DwaProfile, LidarModel, LidarProfile, Profile, SelectorProfile, SelectorProvider,
-    TopicProfile, WatchdogProfile,
+    CameraProfile, CandidateProfile, DwaProfile, LidarModel, LidarProfile, PlannerProfile, Profile, SelectorProfile,
+    SelectorProvider, TopicProfile, WatchdogProfile,
 };
 pub use robot::{ReplayRobot, Robot, Sensed};
 pub use runner::{

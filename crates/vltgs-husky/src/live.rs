@@ -173,6 +173,7 @@ impl LiveInputs {
             arrivals: self.arrivals,
             dropped: std::mem::take(&mut self.dropped),
             stop_requested: false,
+            relocated: false,
         }
     }
 

@@ -14,6 +14,7 @@
 //! | `/vltgs/latency/selector`, `/vltgs/latency/generator` | `std_msgs/Float64`, seconds | each decision |
 //! | `/cmd_vel` (the profile's topic) | `geometry_msgs/Twist` or `TwistStamped` | each control cycle |
 //! | `/vltgs/fault` | `std_msgs/String`: `stop: CAUSE` when a watchdog brakes the robot, `clear: CAUSE` when it resumes | each fault |
+//! | `/vltgs/recovery` | `std_msgs/String`: `start: PHASE` (back up, spin towards the goal) or `end: PHASE (planning afresh)` when progress stalled | each phase change |
 //! | `/vltgs/dropped` | `std_msgs/String`: `TOPIC: N dropped (TOTAL in all): REASON` | at most once a second per topic |
 //!
 //! Stamps are `start_ns` plus the loop's time. Candidates and paths are stamped with their
@@ -43,6 +44,7 @@ pub struct DecisionLog {
     stamped: bool,
     decisions: usize,
     camera_frame: String,
+    recovery: Option<crate::control::RecoveryPhase>,
 }
 
 impl std::fmt::Debug for DecisionLog {
@@ -77,6 +79,7 @@ impl DecisionLog {
             stamped,
             decisions: 0,
             camera_frame: CAMERA_FRAME.into(),
+            recovery: None,
         })
     }
 
@@ -165,6 +168,15 @@ impl LoopSink for DecisionLog {
 
     fn tick(&mut self, r: &TickRecord) -> Result<(), HuskyError> {
         let t = secs_ns(self.start_ns, r.now_s);
+        if r.recovery != self.recovery {
+            let text = match r.recovery {
+                Some(now) => format!("start: {}", now.name()),
+                None => format!("end: {} (planning afresh)", self.recovery.map_or("recovery", |was| was.name())),
+            };
+            tracing::info!("recovery {text}");
+            self.recovery = r.recovery;
+            self.w()?.write("/vltgs/recovery", t, &StringMsg { data: text })?;
+        }
         let topic = self.command_topic.clone();
         if self.stamped {
             let msg = TwistStamped::from_twist2(&r.command, Header::new(t, BASE_FRAME));

@@ -8,7 +8,7 @@ use image::RgbImage;
 use vltgs_candidates::{Candidate, CandidateBuffer, ClearanceConfig, ShortlistConfig, keep_clear};
 use vltgs_core::{CandidateId, GeoFix, LocalTangentPlane, Path2, Point2, PointCloud, Pose2, Twist2};
 use vltgs_cvae::Generator;
-use vltgs_dwa::{Footprint, LidarFilter, ObstacleField};
+use vltgs_dwa::{Footprint, LidarFilter, ObstacleField, ObstacleMemory};
 use vltgs_overlay::{CameraModel, EncodedImage, InViewOverlay, Overlay, OverlayRenderer, encode_jpeg};
 use vltgs_vlm::{ImageData, PromptTemplate, SelectionQuery, VlmError};
 
@@ -212,19 +212,31 @@ pub struct Perception {
     last_generate_time: Duration,
     pool_period_s: f64,
     last_push_s: Option<f64>,
-    clearance: Option<Clearance>,
+    clearance: Option<ClearanceConfig>,
+    /// The DWA's obstacle rule (height band, mount) and footprint, for the fields of
+    /// [`Generation::field`].
+    obstacles: (LidarFilter, Footprint),
+    /// Obstacles of recent scans near the robot (`[planner] memory_s`), added to each field.
+    memory: Option<ObstacleMemory>,
 }
 
-/// The LiDAR clearance step: its settings and the obstacle field it rebuilds on each scan.
+/// One frame's generation: the paths and the obstacles of the newest scan they were checked
+/// against.
 #[derive(Debug, Clone)]
-struct Clearance {
-    config: ClearanceConfig,
-    filter: LidarFilter,
-    footprint: Footprint,
-    field: ObstacleField,
+pub struct Generation {
+    /// The frame's stamp, seconds.
+    pub stamp_s: f64,
+    /// Odometry at the frame: the paths and the field are in this robot frame.
+    pub odom_from_robot: Pose2,
+    /// The generator's paths (after the clearance step when it is on), robot frame.
+    pub paths: Vec<Path2>,
+    /// The obstacles of the newest scan by the DWA's rule, robot frame, 16 m around.
+    pub field: Arc<ObstacleField>,
+    /// Generator time (and clearance step).
+    pub generate_time: Duration,
 }
 
-/// Half the side of the clearance step's obstacle square, metres: past the 12 m reach of a
+/// Half the side of each generation's obstacle square, metres: past the 12 m reach of a
 /// generated path plus its clearance.
 const CLEARANCE_HALF_EXTENT_M: f64 = 16.0;
 
@@ -252,6 +264,9 @@ impl Perception {
             pool_period_s: profile.candidates.pool_period_s,
             last_push_s: None,
             clearance: None,
+            obstacles: (profile.dwa_config().lidar, profile.dwa_config().footprint),
+            memory: (profile.planner.memory_s > 0.0)
+                .then(|| ObstacleMemory::new(profile.planner.memory_s, profile.planner.memory_radius_m, 0.1)),
         }
         .with_clearance(profile.clearance_config(), profile)
     }
@@ -261,19 +276,12 @@ impl Perception {
     /// network's paths as they come), with the obstacle rule of the profile's DWA (height
     /// band, mount).
     pub fn with_clearance(mut self, config: Option<ClearanceConfig>, profile: &Profile) -> Result<Self, HuskyError> {
-        self.clearance = match config {
-            None => None,
-            Some(config) => {
-                config.validate()?;
-                let dwa = profile.dwa_config();
-                Some(Clearance {
-                    config,
-                    filter: dwa.lidar,
-                    footprint: dwa.footprint,
-                    field: ObstacleField::new(CLEARANCE_HALF_EXTENT_M, 0.1)?,
-                })
-            }
-        };
+        if let Some(c) = &config {
+            c.validate()?;
+        }
+        let dwa = profile.dwa_config();
+        self.obstacles = (dwa.lidar, dwa.footprint);
+        self.clearance = config;
         Ok(self)
     }
 
@@ -300,6 +308,9 @@ impl Perception {
     pub fn reset(&mut self) {
         self.buffer.clear();
         self.last_push_s = None;
+        if let Some(m) = &mut self.memory {
+            m.clear();
+        }
     }
 
     /// Whether a frame stamped `stamp_s` should be generated on and pooled although no
@@ -309,9 +320,10 @@ impl Perception {
         self.pool_period_s > 0.0 && self.last_push_s.is_some_and(|t| stamp_s - t >= self.pool_period_s - 1e-9)
     }
 
-    /// Runs the generator on the frame, keeps its paths clear of the newest scan's obstacles
-    /// (when the clearance step is on) and pools them; gives those paths (robot frame).
-    pub fn push(&mut self, frame: &SensorFrame) -> Result<&[Path2], HuskyError> {
+    /// Runs the generator on the frame and keeps its paths clear of the newest scan's
+    /// obstacles (when the clearance step is on); gives the paths with the obstacle field of
+    /// the newest scan, for the fast planner. Nothing is pooled ([`Perception::pool`]).
+    pub fn generate(&mut self, frame: &SensorFrame) -> Result<Generation, HuskyError> {
         let (n_scans, n_velocities) = self.generator.inputs();
         if frame.scans.len() < n_scans || frame.velocities.len() < n_velocities {
             return Err(HuskyError::Recording {
@@ -330,15 +342,52 @@ impl Perception {
         let velocities = &frame.velocities[frame.velocities.len() - n_velocities..];
         let start = Instant::now();
         let mut paths = self.generator.generate(&scans, velocities)?;
-        if let (Some(c), Some(newest)) = (&mut self.clearance, scans.last()) {
-            c.field.rebuild_from_cloud(newest, &c.filter, &c.footprint);
-            let field = &c.field;
-            paths = keep_clear(&paths, |p| field.interpolated_distance_at(p.x, p.y), &c.config)?.paths;
+        let mut field = ObstacleField::new(CLEARANCE_HALF_EXTENT_M, 0.1)?;
+        if let Some(newest) = scans.last() {
+            field.rebuild_from_cloud(newest, &self.obstacles.0, &self.obstacles.1);
+        }
+        if let Some(memory) = &mut self.memory {
+            // What the newest scan no longer sees near the robot (a curb under its lowest beam).
+            memory.insert(frame.stamp_s, frame.odom_from_robot, field.points());
+            let footprint = self.obstacles.1;
+            let near: Vec<Point2> = memory
+                .near(frame.stamp_s, frame.odom_from_robot)
+                .into_iter()
+                .filter(|p| !footprint.contains(p.x, p.y, 0.05))
+                .collect();
+            if !near.is_empty() {
+                let mut all = field.points().to_vec();
+                all.extend(near);
+                field.rebuild_from_points(&all);
+            }
+        }
+        if let Some(c) = &self.clearance {
+            paths = keep_clear(&paths, |p| field.interpolated_distance_at(p.x, p.y), c)?.paths;
         }
         self.last_generate_time = start.elapsed();
-        self.buffer.push(frame.stamp_s, frame.odom_from_robot, paths.clone())?;
-        self.last_push_s = Some(frame.stamp_s);
-        self.last_generated = paths;
+        Ok(Generation {
+            stamp_s: frame.stamp_s,
+            odom_from_robot: frame.odom_from_robot,
+            paths,
+            field: Arc::new(field),
+            generate_time: self.last_generate_time,
+        })
+    }
+
+    /// Pools `generation` (Algorithm 1's candidate buffer).
+    pub fn pool(&mut self, generation: &Generation) -> Result<(), HuskyError> {
+        self.buffer.push(generation.stamp_s, generation.odom_from_robot, generation.paths.clone())?;
+        self.last_push_s = Some(generation.stamp_s);
+        self.last_generated = generation.paths.clone();
+        self.last_generate_time = generation.generate_time;
+        Ok(())
+    }
+
+    /// [`Perception::generate`] and [`Perception::pool`] in one; gives the pooled paths (robot
+    /// frame).
+    pub fn push(&mut self, frame: &SensorFrame) -> Result<&[Path2], HuskyError> {
+        let generation = self.generate(frame)?;
+        self.pool(&generation)?;
         Ok(&self.last_generated)
     }
 

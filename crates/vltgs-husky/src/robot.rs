@@ -30,6 +30,9 @@ pub struct Sensed {
     /// The operator asked to stop (Ctrl-C, an e-stop button): the loop ends at once, with a
     /// stop.
     pub stop_requested: bool,
+    /// The robot was put somewhere else since the last call (an operator's intervention in
+    /// the simulator): the loop forgets its pooled candidates, tracked path and pick.
+    pub relocated: bool,
 }
 
 /// A robot: the loop reads it and drives it. `now_s` is the loop's clock in seconds from the
@@ -178,6 +181,7 @@ impl Robot for ReplayRobot {
             arrivals: self.arrivals,
             dropped: Vec::new(),
             stop_requested: false,
+            relocated: false,
         })
     }
 

@@ -66,7 +66,28 @@ pub struct SimRobot {
     progress_mark: (f64, Point2),
     arrived_at: Option<f64>,
     trace: Vec<Point2>,
+    /// The route an operator puts the robot back on after each failure (protocol b), if any.
+    operator_route: Option<Vec<Point2>>,
+    interventions: Vec<Intervention>,
+    relocated: bool,
 }
+
+/// An operator's intervention (the paper's real-robot protocol): after a failure the robot is
+/// put back on the reference route, [`INTERVENTION_AHEAD_M`] past the point nearest to where it
+/// failed, facing along the route, and the drive goes on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Intervention {
+    /// Loop time, seconds.
+    pub at_s: f64,
+    /// The failure it answered.
+    pub failure: Failure,
+    /// Where the robot was put (world frame).
+    pub to: Pose2,
+}
+
+/// How far past the nearest route point the operator puts the robot, metres: on the spot
+/// itself the same obstacle or edge would often fail it again at once.
+pub const INTERVENTION_AHEAD_M: f64 = 1.0;
 
 impl SimRobot {
     /// The robot at the world's start pose, arriving with the world's approach velocities; a
@@ -93,7 +114,62 @@ impl SimRobot {
             progress_mark: (0.0, pose.translation()),
             arrived_at: None,
             trace: vec![pose.translation()],
+            operator_route: None,
+            interventions: Vec::new(),
+            relocated: false,
         }
+    }
+
+    /// With an operator: after each failure the robot is put back on `route` (world frame, the
+    /// reference route from start to goal) and the drive goes on ([`Intervention`]).
+    pub fn with_operator(mut self, route: Vec<Point2>) -> Self {
+        self.operator_route = (route.len() >= 2).then_some(route);
+        self
+    }
+
+    /// The operator's interventions so far.
+    pub fn interventions(&self) -> &[Intervention] {
+        &self.interventions
+    }
+
+    fn intervene(&mut self, failure: Failure) {
+        let Some(route) = &self.operator_route else { return };
+        let here = self.pose.translation();
+        let mut walked = 0.0;
+        let (mut best_s, mut best_d) = (0.0, f64::INFINITY);
+        for w in route.windows(2) {
+            let ab = w[1] - w[0];
+            let len = ab.norm();
+            let t = if len > 1e-12 { ((here - w[0]).dot(&ab) / (len * len)).clamp(0.0, 1.0) } else { 0.0 };
+            let d = (w[0] + ab * t - here).norm();
+            if d < best_d {
+                (best_s, best_d) = (walked + t * len, d);
+            }
+            walked += len;
+        }
+        let target = (best_s + INTERVENTION_AHEAD_M).min(walked);
+        let (mut s, mut to) = (0.0, self.pose);
+        for w in route.windows(2) {
+            let ab = w[1] - w[0];
+            let len = ab.norm();
+            if len > 1e-12 && s + len >= target - 1e-9 {
+                let p = w[0] + ab * ((target - s) / len).clamp(0.0, 1.0);
+                to = Pose2::new(p.x, p.y, ab.y.atan2(ab.x));
+                break;
+            }
+            s += len;
+        }
+        self.interventions.push(Intervention { at_s: self.now_s, failure, to });
+        self.pose = to;
+        self.command = Twist2::ZERO;
+        // What the sensors held describes the place before: start afresh, standing still.
+        self.scans.clear();
+        self.velocities.iter_mut().for_each(|v| *v = Twist2::ZERO);
+        self.in_collision = false;
+        self.off_ground = false;
+        self.stuck = false;
+        self.progress_mark = (self.now_s, to.translation());
+        self.relocated = true;
     }
 
     /// The world.
@@ -141,6 +217,15 @@ impl SimRobot {
     }
 
     fn check(&mut self) {
+        let before = self.failures.len();
+        self.check_failures();
+        if self.failures.len() > before && self.arrived_at.is_none() {
+            let failure = self.failures[before];
+            self.intervene(failure);
+        }
+    }
+
+    fn check_failures(&mut self) {
         let here = self.pose.translation();
         let hit = self.footprint_points().any(|p| !self.world.is_geometrically_traversable(&p));
         if hit && !self.in_collision {
@@ -219,6 +304,7 @@ impl Robot for SimRobot {
             },
             dropped: Vec::new(),
             stop_requested: false,
+            relocated: std::mem::take(&mut self.relocated),
         })
     }
 

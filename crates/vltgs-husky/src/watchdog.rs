@@ -150,6 +150,8 @@ pub struct Tick {
     pub halt: bool,
     /// The operator asked to stop.
     pub stop_requested: bool,
+    /// The robot was put somewhere else ([`Sensed::relocated`]).
+    pub relocated: bool,
 }
 
 /// Watches the inputs of one run: see the module docs.
@@ -234,6 +236,7 @@ impl Watchdog {
         sink: &mut dyn LoopSink,
     ) -> Result<Tick, HuskyError> {
         let mut stop_requested = false;
+        let mut relocated = false;
         let (frame, finished) = match sensed {
             Ok(s) => {
                 for d in &s.dropped {
@@ -241,7 +244,9 @@ impl Watchdog {
                 }
                 self.arrivals.merge(&s.arrivals);
                 self.odom = s.odom_from_robot;
-                if s.scan.is_some() {
+                relocated = s.relocated;
+                if s.scan.is_some() || relocated {
+                    // After a relocation the last scan shows another place.
                     self.scan = s.scan;
                 }
                 stop_requested = s.stop_requested;
@@ -295,6 +300,7 @@ impl Watchdog {
             finished,
             halt: self.active.is_some(),
             stop_requested,
+            relocated,
         })
     }
 

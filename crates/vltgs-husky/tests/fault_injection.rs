@@ -396,8 +396,9 @@ fn a_hung_selector_is_given_up_on_and_the_robot_tracks_on() {
     assert_eq!(report.abandoned, 1);
     let d = run.rec.decisions.first().expect("a decision for the hung question");
     assert!(d.result.as_ref().is_err_and(|e| e.contains("did not return")), "{:?}", d.result);
-    // Budget 0.5 s + 1 s grace: the heuristic took over and the robot drove.
-    assert!(matches!(d.outcome, Outcome::Fallback { .. }), "{:?}", d.outcome);
+    // Budget 0.5 s + 1 s grace: decided without the selector (the fast planner was already
+    // tracking a path, so it is kept; without one the heuristic takes over) and the robot drove.
+    assert!(matches!(d.outcome, Outcome::Kept { .. } | Outcome::Fallback { .. }), "{:?}", d.outcome);
     // (The selector's clock starts a little before the loop's: its times read a few ms late.)
     let gave_up = d.applied_at_s - run.asked[0];
     assert!((1.4..2.2).contains(&gave_up), "gave up {gave_up:.3} s after the question (at {:.2} s)", d.applied_at_s);

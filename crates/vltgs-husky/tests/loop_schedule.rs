@@ -46,7 +46,10 @@ fn run(selector: Fake, seconds: f64) -> (Collect, vltgs_husky::LoopReport) {
 }
 
 fn run_on(selector: Fake, seconds: f64, without_images: bool) -> (Collect, vltgs_husky::LoopReport) {
-    let profile = Profile::husky();
+    // The selector's answers as such: without the fast planner, which would track a path of its
+    // own before the first answer (its tests: `control::fast`, `tests/sim_loop.rs`).
+    let mut profile = Profile::husky();
+    profile.planner.enabled = false;
     let scene = scene();
     let generator = Arc::new(vltgs_cvae::Generator::embedded().expect("embedded weights"));
     let perception = Perception::new(generator, &profile, Default::default()).unwrap();

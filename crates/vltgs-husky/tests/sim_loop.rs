@@ -53,10 +53,10 @@ fn the_simulated_robot_moves_under_the_loops_commands() {
         assert_eq!(s[0], d.prepared.stamp_s);
         assert!(s[0] - s[1] >= 1.5 - 1e-9, "pooled generations {:.2} s apart", s[0] - s[1]);
     }
-    // Nothing tracked before the first answer, then always something; the robot moved.
-    let first = rec.decisions[0].applied_at_s;
-    assert!(rec.ticks.iter().filter(|t| t.now_s < first).all(|t| t.tracking.is_none()));
-    assert!(rec.ticks.iter().filter(|t| t.now_s >= first).all(|t| t.tracking.is_some()));
+    // The fast planner tracks a path from the first frame on (0.2 s), before any answer; the
+    // robot moved.
+    assert!(rec.ticks.iter().filter(|t| t.now_s >= 0.2 + 1e-9).all(|t| t.tracking.is_some()));
+    assert!(report.switches >= 1, "the planner chose a path");
     assert!(robot.distance() > 0.5, "drove {:.2} m", robot.distance());
     assert!((robot.pose().translation() - start).norm() > 0.5);
 }

@@ -47,7 +47,7 @@ pub enum SimError {
         reason: &'static str,
     },
     /// A scenario name that is not one of [`crate::ScenarioKind::NAMED`].
-    #[error("unknown scenario {name:?} (flower_bed, curb, crosswalk, corner or campus)")]
+    #[error("unknown scenario {name:?} (flower_bed, curb, crosswalk, corner, campus or paper_route)")]
     UnknownScenario {
         /// The name given.
         name: String,

@@ -30,8 +30,9 @@
 //!   steps with ramps at crossings; flower beds have ≤ 0.15 m borders and irregular plants;
 //!   grass is flush with the pavement. The world frame is ENU (x east, y north, z up), metres,
 //!   around [`WorldConfig::geo_origin`].
-//! - **Scenarios** ([`generate`], [`ScenarioKind`]): flower bed, curb, crosswalk, corner and a
-//!   mixed campus; parameters drawn from the seed, or set by hand (`*Params::build`).
+//! - **Scenarios** ([`generate`], [`ScenarioKind`]): flower bed, curb, crosswalk, corner, a
+//!   mixed campus and the paper's ~100 m real-robot route round a building
+//!   ([`PaperRouteParams`]); parameters drawn from the seed, or set by hand (`*Params::build`).
 //! - **Sensors**: [`Vlp16`] (16 rings -15..+15°, 1800 columns, 100 m, σ = 2 cm, dropouts,
 //!   per-point ring and time, sweep motion), [`Camera`] (the workspace's one camera model, `vltgs_core::camera`,
 //!   the D435i-on-Husky preset at 640x360 by default; sun shading with shadows;
@@ -75,8 +76,8 @@ pub use layout::{Building, Layout, Obstacle, ObstacleKind, Patch, Rect, offset_p
 pub use lidar::{LidarScan, Vlp16};
 pub use raster::STEP_THRESHOLD;
 pub use scenarios::{
-    CampusParams, CornerParams, CrosswalkParams, CurbParams, FlowerBedParams, TRAINING_SEED_START, classes_on_segment,
-    generate,
+    CampusParams, CornerParams, CrosswalkParams, CurbParams, FlowerBedParams, PaperRouteElements, PaperRouteParams,
+    TRAINING_SEED_START, classes_on_segment, generate,
 };
 pub use texture::Material;
 pub use topdown::{MapLayer, class_colour, render_frame, render_map, render_map_layers, render_range_image};

@@ -25,6 +25,9 @@ pub enum ScenarioKind {
     Corner,
     /// A campus mixing all elements (training data).
     Campus,
+    /// The paper's real-robot route (its Fig. 1): ~100 m round a building past a flower bed, a
+    /// curb, the building's corner and a zebra crossing ([`crate::PaperRouteParams`]).
+    PaperRoute,
     /// A world built from a hand-made [`Layout`].
     Custom,
 }
@@ -35,12 +38,13 @@ impl ScenarioKind {
         [ScenarioKind::FlowerBed, ScenarioKind::Curb, ScenarioKind::Crosswalk, ScenarioKind::Corner];
 
     /// Every scenario with a generator (all but [`ScenarioKind::Custom`]).
-    pub const NAMED: [ScenarioKind; 5] = [
+    pub const NAMED: [ScenarioKind; 6] = [
         ScenarioKind::FlowerBed,
         ScenarioKind::Curb,
         ScenarioKind::Crosswalk,
         ScenarioKind::Corner,
         ScenarioKind::Campus,
+        ScenarioKind::PaperRoute,
     ];
 
     /// A lower-case name, e.g. `"flower_bed"`.
@@ -51,6 +55,7 @@ impl ScenarioKind {
             ScenarioKind::Crosswalk => "crosswalk",
             ScenarioKind::Corner => "corner",
             ScenarioKind::Campus => "campus",
+            ScenarioKind::PaperRoute => "paper_route",
             ScenarioKind::Custom => "custom",
         }
     }

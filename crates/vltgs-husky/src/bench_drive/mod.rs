@@ -32,6 +32,7 @@
 mod oracle;
 mod picture;
 mod summary;
+mod trace;
 
 use std::sync::Arc;
 use std::time::Duration;
@@ -42,13 +43,15 @@ use vltgs_core::Point2;
 use vltgs_sim::{ScenarioKind, World, WorldConfig};
 use vltgs_vlm::{Heuristic, Selector};
 
-pub use oracle::GroundTruthOracle;
+pub use oracle::{GroundTruthOracle, TRAVERSABILITY_TOLERANCE, route_pick};
+
 pub use picture::route_picture;
-pub use summary::{MethodSummary, Stat, summarise, table_markdown};
+pub use summary::{MethodSummary, Stat, cause_table_markdown, summarise, table_markdown};
+pub use trace::{Cause, CauseRecord, DecisionTrace, DriveFacts, PROGRESS_MARGIN_M, StatusCounts, TraceSink, classify};
 
 use crate::drive::{DriveOptions, DriveReport, cut_route, drive};
 use crate::perception::{Offer, TrajectoryGenerator};
-use crate::runner::{FrameSelector, NoSink};
+use crate::runner::FrameSelector;
 use crate::sim::Failure;
 use crate::{HuskyError, Profile};
 
@@ -103,13 +106,16 @@ impl RouteSpec {
     }
 }
 
-/// The default routes, for each seed: the longest route the simulator has, the campus's (cut
-/// at 100 m, the paper's route length; its worlds' routes are 40-70 m, so most are driven
-/// whole), then one route per benchmark scenario (its whole route, 25-30 m). The simulator's
-/// corner worlds are too small for the paper's 100 m route behind a building: their routes
-/// go round the corner in about 25 m.
+/// The default routes, for each seed: the paper's route (`paper_route`: about 100 m round a
+/// building past a flower bed, a curb, the building's corner and a zebra crossing, the
+/// paper's Fig. 1), the campus world's longest route (cut at 100 m; its worlds' routes are
+/// 40-70 m, so most are driven whole), then one route per benchmark scenario (its whole route,
+/// 20-32 m).
 pub fn default_routes(seeds: &[u64]) -> Vec<RouteSpec> {
     let mut routes = Vec::new();
+    for &seed in seeds {
+        routes.push(RouteSpec { name: "paper_route".into(), scenario: ScenarioKind::PaperRoute, seed, length_m: None });
+    }
     for &seed in seeds {
         routes.push(RouteSpec {
             name: "campus-100m".into(),
@@ -192,12 +198,48 @@ pub struct DriveSettings {
     pub time_factor: f64,
     /// See `time_factor`, seconds.
     pub time_margin_s: f64,
+    /// How failures are counted.
+    pub protocol: Protocol,
+    /// How the ground-truth oracle ranks the candidates.
+    pub oracle: OracleRanking,
+}
+
+/// How failures are counted (both are in docs/BENCHMARK.md's Table II).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Protocol {
+    /// (a) No help: a failure is counted and the drive goes on from where it is.
+    #[default]
+    NoHelp,
+    /// (b) The paper's: after each failure an operator puts the robot back on the reference
+    /// route ([`crate::sim::Intervention`]); every failure is one intervention.
+    Interventions,
+}
+
+/// How [`GroundTruthOracle`] ranks.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OracleRanking {
+    /// Traversability, then progress along the remaining route ([`route_pick`]).
+    #[default]
+    Route,
+    /// Traversability, then Fréchet distance to the route (Table I's
+    /// [`vltgs_metrics::oracle_pick`]; the closed-loop oracle before issue 32).
+    Frechet,
 }
 
 impl Default for DriveSettings {
-    /// 2 s latency (the paper's VLM: 2-4 s), 1 m goal radius, 3 x the route at top speed + 30 s.
+    /// 2 s latency (the paper's VLM: 2-4 s), 1 m goal radius, 3 x the route at top speed + 30 s,
+    /// no help, the route-progress oracle.
     fn default() -> Self {
-        DriveSettings { latency_s: 2.0, goal_radius_m: 1.0, time_factor: 3.0, time_margin_s: 30.0 }
+        DriveSettings {
+            latency_s: 2.0,
+            goal_radius_m: 1.0,
+            time_factor: 3.0,
+            time_margin_s: 30.0,
+            protocol: Protocol::NoHelp,
+            oracle: OracleRanking::Route,
+        }
     }
 }
 
@@ -260,11 +302,25 @@ pub struct DriveRun {
     pub decisions: usize,
     /// Heuristic fallbacks (no usable answer).
     pub fallbacks: usize,
+    /// Operator interventions (protocol b; 0 without help).
+    pub interventions: usize,
+    /// Recoveries the loop started (progress stalled).
+    pub recoveries: usize,
+    /// Paths the fast planner switched to.
+    pub switches: usize,
     /// Wall-clock time of the drive, seconds.
     pub wall_s: f64,
+    /// Every failure and the non-arrival, with its cause ([`classify`]).
+    pub causes: Vec<CauseRecord>,
+    /// Control cycles per DWA status.
+    pub statuses: StatusCounts,
     /// Positions driven through, world frame, one per LiDAR period (not in the JSON).
     #[serde(skip)]
     pub trace: Vec<Point2>,
+    /// Every selection as the loop saw it (not in `results.json`: `vltgs bench-drive` writes
+    /// one file per drive).
+    #[serde(skip)]
+    pub decision_trace: Vec<DecisionTrace>,
 }
 
 impl DriveRun {
@@ -291,7 +347,7 @@ impl DriveRun {
 }
 
 /// The arc length, from the route's start, of the point of the polyline `route` closest to `p`.
-fn progress_along(route: &[Point2], p: &Point2) -> f64 {
+pub(crate) fn progress_along(route: &[Point2], p: &Point2) -> f64 {
     let (mut best, mut best_d, mut walked) = (0.0, f64::INFINITY, 0.0);
     for w in route.windows(2) {
         let (a, b) = (w[0], w[1]);
@@ -431,7 +487,7 @@ impl BenchDrive {
             }
             DriveMethod::VltgsHeuristic => &Heuristic,
             DriveMethod::VltgsOracle => {
-                oracle = GroundTruthOracle::new(world.clone());
+                oracle = GroundTruthOracle::new(world.clone()).with_ranking(self.settings.oracle);
                 &oracle
             }
             DriveMethod::Selector { selector, .. } => selector,
@@ -443,13 +499,29 @@ impl BenchDrive {
             max_time,
             goal_radius: s.goal_radius_m,
             offer,
+            operator: s.protocol == Protocol::Interventions,
         };
         // The reference route from the start, for completion: planned before the world moves
         // into the drive, rather than keeping a copy of the whole world to plan it after.
         let start = world.start_pose().translation();
         let reference = world.reference_path_world(&start)?;
-        let report = drive(world, &profile, self.generator.clone(), selector, &options, &mut NoSink)?;
-        Ok(scored(route, method, route_m, &reference, start, report))
+        let goal = world.goal();
+        let mut sink = TraceSink::new(profile.camera_model()?.intrinsics().hfov());
+        let report = drive(world, &profile, self.generator.clone(), selector, &options, &mut sink)?;
+        let facts = DriveFacts {
+            sink: &sink,
+            failures: &report.failures,
+            arrived: report.arrived,
+            trace: &report.trace,
+            goal,
+            end_s: report.loop_report.duration_s,
+        };
+        let causes = classify(&facts);
+        let mut run = scored(route, method, route_m, &reference, start, report);
+        run.causes = causes;
+        run.statuses = sink.status_counts();
+        run.decision_trace = sink.decisions;
+        Ok(run)
     }
 }
 
@@ -483,7 +555,13 @@ fn scored(
         failures: FailureCounts::of(&r.failures, r.arrived),
         decisions: r.loop_report.decisions,
         fallbacks: r.loop_report.fallbacks,
+        interventions: r.interventions,
+        recoveries: r.loop_report.recoveries,
+        switches: r.loop_report.switches,
         wall_s: r.wall_s,
+        causes: Vec::new(),
+        statuses: StatusCounts::default(),
         trace: r.trace,
+        decision_trace: Vec::new(),
     }
 }

@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 
 use serde::Serialize;
 
-use super::{DriveRun, DriveSettings};
+use super::{Cause, DriveRun, DriveSettings};
 
 /// Mean and sample standard deviation of some runs (`n` of them; std 0 for one run).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
@@ -67,6 +67,10 @@ pub struct MethodSummary {
     pub route_m: Stat,
     /// Heuristic fallbacks per run (no usable answer from the selector).
     pub fallbacks: Stat,
+    /// Operator interventions per run (protocol b).
+    pub interventions: Stat,
+    /// Recoveries per run.
+    pub recoveries: Stat,
 }
 
 fn summary_of(route: &str, method: &str, runs: &[&DriveRun]) -> MethodSummary {
@@ -87,6 +91,8 @@ fn summary_of(route: &str, method: &str, runs: &[&DriveRun]) -> MethodSummary {
         time_s: Stat::of(arrived.iter().map(|r| r.time_s)),
         route_m: per(&|r| r.route_m),
         fallbacks: per(&|r| r.fallbacks as f64),
+        interventions: per(&|r| r.interventions as f64),
+        recoveries: per(&|r| r.recoveries as f64),
     }
 }
 
@@ -121,19 +127,27 @@ pub fn table_markdown(summaries: &[MethodSummary], settings: &DriveSettings) -> 
     let mut t = String::new();
     let _ = writeln!(
         t,
-        "Closed loop in the simulator: each method drives each route from start to goal (20 Hz DWA; selector answers applied {:.1} s after their frame; goal radius {:.1} m; time limit {:.0} x route / top speed + {:.0} s). Failures per run (mean ± std over the runs): collision (footprint on ground that is not geometrically traversable), off (centre off semantically traversable ground), stuck (< 0.2 m in 10 s), timeout (no arrival). Distance and time over the runs that arrived. Odometry is the simulator's true pose for every method. Only rows marked *oracle: ground truth* read the simulator's maps.\n",
-        settings.latency_s, settings.goal_radius_m, settings.time_factor, settings.time_margin_s
+        "Closed loop in the simulator, {}: each method drives each route from start to goal (20 Hz DWA; selector answers applied {:.1} s after their frame; goal radius {:.1} m; time limit {:.0} x route / top speed + {:.0} s). Failures per run (mean ± std over the runs): collision (footprint on ground that is not geometrically traversable), off (centre off semantically traversable ground), stuck (< 0.2 m in 10 s), timeout (no arrival). Distance and time over the runs that arrived. Odometry is the simulator's true pose for every method. Only rows marked *oracle: ground truth* read the simulator's maps.\n",
+        match settings.protocol {
+            super::Protocol::NoHelp => "protocol (a), no help (a failure is counted and the drive goes on)",
+            super::Protocol::Interventions =>
+                "protocol (b), the paper's (after each failure a simulated operator puts the robot back on the reference route, 1 m past the nearest point, facing along it: interventions = failures other than timeouts)",
+        },
+        settings.latency_s,
+        settings.goal_radius_m,
+        settings.time_factor,
+        settings.time_margin_s
     );
     let _ = writeln!(
         t,
-        "| route | method | arrived | completion | failures | collision | off | stuck | timeout | distance (m) | time (s) | fallbacks |"
+        "| route | method | arrived | completion | failures | collision | off | stuck | timeout | interventions | recoveries | distance (m) | time (s) | fallbacks |"
     );
-    let _ = writeln!(t, "|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(t, "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for s in summaries {
         let completion = Stat { mean: 100.0 * s.completion.mean, std: 100.0 * s.completion.std, ..s.completion };
         let _ = writeln!(
             t,
-            "| {} ({:.0} m) | {} | {}/{} | {} % | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} ({:.0} m) | {} | {}/{} | {} % | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             s.route,
             s.route_m.mean,
             s.method,
@@ -145,10 +159,51 @@ pub fn table_markdown(summaries: &[MethodSummary], settings: &DriveSettings) -> 
             s.off_traversable.cell(2),
             s.stuck.cell(2),
             s.timeout.cell(2),
+            s.interventions.cell(2),
+            s.recoveries.cell(2),
             s.distance_m.cell(1),
             s.time_s.cell(1),
             s.fallbacks.cell(1)
         );
+    }
+    t
+}
+
+/// Every failure and non-arrival by cause, one row per method over all its runs: failure
+/// events (collision, off, stuck) and non-arrivals counted apart, as `failures / non-arrivals`.
+pub fn cause_table_markdown(runs: &[DriveRun]) -> String {
+    let mut methods: Vec<&str> = Vec::new();
+    for r in runs {
+        if !methods.contains(&r.method.as_str()) {
+            methods.push(&r.method);
+        }
+    }
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "Causes (failure events / non-arrivals), summed over the runs; the classification reads the drive's trace, DWA status and the world's goal (an analysis, not what a robot knows).\n"
+    );
+    let _ = write!(t, "| method | runs | not arrived |");
+    for c in Cause::ALL {
+        let _ = write!(t, " {} |", c.name());
+    }
+    let _ = writeln!(t);
+    let _ = writeln!(t, "|---|---|---|{}", "---|".repeat(Cause::ALL.len()));
+    for m in methods {
+        let these: Vec<&DriveRun> = runs.iter().filter(|r| r.method == m).collect();
+        let missed = these.iter().filter(|r| !r.arrived).count();
+        let _ = write!(t, "| {m} | {} | {missed} |", these.len());
+        for c in Cause::ALL {
+            let of = |no_arrival: bool| {
+                these
+                    .iter()
+                    .flat_map(|r| &r.causes)
+                    .filter(|x| x.cause == c && (x.event == "no_arrival") == no_arrival)
+                    .count()
+            };
+            let _ = write!(t, " {} / {} |", of(false), of(true));
+        }
+        let _ = writeln!(t);
     }
     t
 }
@@ -172,8 +227,14 @@ mod tests {
             failures: FailureCounts { collision: collisions, timeout: usize::from(!arrived), ..Default::default() },
             decisions: 3,
             fallbacks: 0,
+            interventions: 0,
+            recoveries: 0,
+            switches: 0,
             wall_s: 0.1,
+            causes: Vec::new(),
+            statuses: Default::default(),
             trace: Vec::new(),
+            decision_trace: Vec::new(),
         }
     }
 
@@ -206,5 +267,6 @@ mod tests {
         let table = table_markdown(&s, &DriveSettings::default());
         assert!(table.contains("| b (20 m) | m2 | 0/1 | 50 ± 0 % |"), "{table}");
         assert!(table.contains("| – | – |"), "no arrival, no distance: {table}");
+        assert!(table.contains("protocol (a)"), "{table}");
     }
 }

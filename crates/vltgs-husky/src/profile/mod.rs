@@ -18,11 +18,13 @@ use crate::HuskyError;
 
 mod candidates;
 mod lidar;
+mod planner;
 mod provider;
 mod validate;
 
 pub use candidates::CandidateProfile;
 pub use lidar::{LidarModel, LidarProfile};
+pub use planner::PlannerProfile;
 pub use provider::SelectorProvider;
 
 /// A robot profile. [`Default`] is [`Profile::husky`].
@@ -45,6 +47,8 @@ pub struct Profile {
     pub candidates: CandidateProfile,
     /// How old each input may be before the loop stops trusting it.
     pub watchdog: WatchdogProfile,
+    /// The fast planner between the selector and the DWA, the approach and the recovery.
+    pub planner: PlannerProfile,
 }
 
 /// A pinhole camera (plumb_bob distortion) and its mount on `base_link`.
@@ -257,6 +261,7 @@ impl Profile {
             selector: SelectorProfile::default(),
             candidates: CandidateProfile::default(),
             watchdog: WatchdogProfile::default(),
+            planner: PlannerProfile::default(),
         }
     }
 

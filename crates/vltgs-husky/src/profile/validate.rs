@@ -36,6 +36,7 @@ impl Profile {
         check("camera.pitch_down_deg", c.pitch_down_deg, c.pitch_down_deg.abs() < 90.0, "in (-90, 90) degrees")?;
         check("camera.yaw_deg", c.yaw_deg, c.yaw_deg.abs() <= 180.0, "in [-180, 180] degrees")?;
         self.validate_lidar()?;
+        self.validate_planner()?;
         check(
             "camera.overlay_max_width",
             c.overlay_max_width as f64,

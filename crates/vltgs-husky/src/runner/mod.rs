@@ -99,6 +99,8 @@ pub struct TickRecord {
     pub status: TrackStatus,
     /// Id of the candidate tracked, if any.
     pub tracking: Option<vltgs_core::CandidateId>,
+    /// The recovery phase running, if any (its command is `command`).
+    pub recovery: Option<crate::control::RecoveryPhase>,
     /// Time the cycle's work took (sense, DWA, command).
     pub work: Duration,
 }
@@ -194,6 +196,10 @@ pub struct LoopReport {
     /// Selections abandoned because the selector did not answer by its deadline and a grace
     /// period (a hung selector; the loop tracked on, without asking again until it returned).
     pub abandoned: usize,
+    /// Times the fast planner switched to another path ([`crate::Controller::replan`]).
+    pub switches: usize,
+    /// Recoveries started (progress stalled).
+    pub recoveries: usize,
     /// A frame put the goal within [`LoopConfig::arrival_radius_m`].
     pub arrived: bool,
     /// The run ended because the operator asked ([`crate::Sensed::stop_requested`]).
@@ -278,7 +284,7 @@ fn control_tick(
         controller.halt()?
     } else {
         let empty = PointCloud::default();
-        controller.tick(tick.odom_from_robot, tick.scan.as_deref().unwrap_or(&empty))?
+        controller.tick(now_s, tick.odom_from_robot, tick.scan.as_deref().unwrap_or(&empty))?
     };
     let command = status.command();
     robot.command(now_s, command)?;

@@ -6,14 +6,14 @@ use std::sync::mpsc::{self, TryRecvError};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use vltgs_core::Twist2;
+use vltgs_core::{Point2, Twist2};
 use vltgs_vlm::{AsyncSelection, Selector, VlmError};
 
 use super::jitter::JitterMeter;
 use super::{Guard, LoopConfig, LoopReport, LoopSink, TickRecord, control_tick, decide, stop_after};
 use crate::HuskyError;
-use crate::control::Controller;
-use crate::perception::{GoalResolver, Perception, Prepared, SensorFrame};
+use crate::control::{Controller, Replan};
+use crate::perception::{Generation, GoalResolver, Perception, Prepared, SensorFrame};
 use crate::robot::Robot;
 
 /// A selection is abandoned this long after its budget: a selector that ignores its deadline
@@ -21,6 +21,8 @@ use crate::robot::Robot;
 const ABANDON_GRACE: Duration = Duration::from_secs(1);
 
 enum FromPerception {
+    /// A frame's generation and the goal in its robot frame, for the fast planner.
+    Generated(Box<Generation>, Point2),
     Prepared(Box<Prepared>),
     /// Preparing a query failed.
     Failed(f64, HuskyError),
@@ -49,7 +51,8 @@ pub fn run_realtime(
         let mut worker = AsyncSelection::spawn(selector);
         let (frame_tx, frame_rx) = mpsc::channel::<(SensorFrame, bool)>();
         let (prep_tx, prep_rx) = mpsc::channel::<FromPerception>();
-        let mut perception_thread = Some(spawn_perception(perception, goal, frame_rx, prep_tx)?);
+        let planning = controller.plans();
+        let mut perception_thread = Some(spawn_perception(perception, goal, planning, frame_rx, prep_tx)?);
         let mut jitter = JitterMeter::new();
         let period = config.period.as_secs_f64();
 
@@ -81,6 +84,11 @@ pub fn run_realtime(
                 Ok(None) => break Ok(()),
                 Err(e) => break Err(e),
             };
+            if tick.relocated
+                && let Err(e) = controller.reset()
+            {
+                break Err(e);
+            }
             if let Some(mut frame) = tick.frame.clone() {
                 let ask = want_query && !asked;
                 if ask && frame.image.is_none() {
@@ -107,6 +115,11 @@ pub fn run_realtime(
                     }
                 };
                 match msg {
+                    FromPerception::Generated(g, goal) => match controller.replan(&g, goal, now_s) {
+                        Ok(Replan::Switched { .. }) => report.switches += 1,
+                        Ok(_) => {}
+                        Err(e) => sink.perception_error(g.stamp_s, &e),
+                    },
                     FromPerception::Prepared(p) => {
                         asked = false;
                         if let Some(why) = p.unaskable() {
@@ -178,6 +191,7 @@ pub fn run_realtime(
                 command,
                 status,
                 tracking: controller.current().map(|c| c.id),
+                recovery: controller.recovery(),
                 work: tick_start.elapsed(),
             };
             if let Err(e) = sink.tick(&record) {
@@ -211,14 +225,17 @@ pub fn run_realtime(
         }
         report.jitter = jitter.summary();
         guard.totals(&mut report);
+        report.recoveries = controller.recoveries();
         result.map(|()| report)
     })
 }
 
-/// The perception thread: generation and pooling only when a selection cycle starts.
+/// The perception thread: generation on every frame when the fast planner runs (`planning`),
+/// else only when a selection cycle starts; pooling when a cycle starts.
 fn spawn_perception(
     mut perception: Perception,
     mut goal: GoalResolver,
+    planning: bool,
     frame_rx: mpsc::Receiver<(SensorFrame, bool)>,
     prep_tx: mpsc::Sender<FromPerception>,
 ) -> Result<JoinHandle<()>, HuskyError> {
@@ -234,20 +251,39 @@ fn spawn_perception(
                 // Algorithm 1 pools the generations of consecutive *selection cycles*: a frame
                 // enters the candidate buffer only when a cycle starts (a query is wanted), so
                 // the t pooled generations are one selector answer apart, not one LiDAR frame.
+                let pool_due = perception.pool_due(frame.stamp_s);
+                if !(want_query || planning || pool_due) {
+                    continue;
+                }
+                let generated = goal.in_robot_frame(&frame).and_then(|g| Ok((perception.generate(&frame)?, g)));
+                let (generation, g) = match generated {
+                    Ok(x) => x,
+                    Err(e) => {
+                        let msg = if want_query {
+                            FromPerception::Failed(frame.stamp_s, e)
+                        } else {
+                            FromPerception::PoolFailed(frame.stamp_s, e)
+                        };
+                        if prep_tx.send(msg).is_err() {
+                            break;
+                        }
+                        continue;
+                    }
+                };
+                if planning && prep_tx.send(FromPerception::Generated(Box::new(generation.clone()), g)).is_err() {
+                    break;
+                }
                 if !want_query {
                     // A profile may pool more often than once per cycle (`candidates.pool_period_s`).
-                    if perception.pool_due(frame.stamp_s)
-                        && let Err(e) = perception.push(&frame)
+                    if pool_due
+                        && let Err(e) = perception.pool(&generation)
                         && prep_tx.send(FromPerception::PoolFailed(frame.stamp_s, e)).is_err()
                     {
                         break;
                     }
                     continue;
                 }
-                let result = goal.in_robot_frame(&frame).and_then(|g| {
-                    perception.push(&frame)?;
-                    perception.prepare(&frame, g)
-                });
+                let result = perception.pool(&generation).and_then(|()| perception.prepare(&frame, g));
                 let msg = match result {
                     Ok(p) => FromPerception::Prepared(Box::new(p)),
                     Err(e) => FromPerception::Failed(frame.stamp_s, e),

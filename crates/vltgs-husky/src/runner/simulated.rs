@@ -10,7 +10,7 @@ use vltgs_vlm::{Selection, Selector, VlmError};
 
 use super::{Guard, LoopConfig, LoopReport, LoopSink, TickRecord, control_tick, decide, stop_after};
 use crate::HuskyError;
-use crate::control::Controller;
+use crate::control::{Controller, Replan};
 use crate::perception::{GoalResolver, Perception, Prepared};
 use crate::robot::Robot;
 
@@ -59,17 +59,36 @@ pub fn run_simulated(
                 Ok(None) => break Ok(()),
                 Err(e) => break Err(e),
             };
+            if tick.relocated {
+                // An operator put the robot elsewhere: what was pooled, tracked or asked is about
+                // another place.
+                perception.reset();
+                pending = None;
+                if let Err(e) = controller.reset() {
+                    break Err(e);
+                }
+            }
             if let Some(mut frame) = tick.frame.clone() {
-                // A generation enters the pool only when a selection cycle starts (Algorithm 1).
+                let planning = controller.plans();
                 let result = goal.in_robot_frame(&frame).and_then(|g| {
-                    if pending.is_some() {
-                        // A profile may pool more often than once per cycle.
+                    let cycle_starts = pending.is_none();
+                    if !(planning || cycle_starts || perception.pool_due(frame.stamp_s)) {
+                        return Ok(None);
+                    }
+                    // With the planner on, every LiDAR frame is generated on and re-scored.
+                    let generation = perception.generate(&frame)?;
+                    if planning && let Replan::Switched { .. } = controller.replan(&generation, g, now_s)? {
+                        report.switches += 1;
+                    }
+                    // A generation enters the pool only when a selection cycle starts (Algorithm 1),
+                    // or as often as the profile's `candidates.pool_period_s` asks.
+                    if !cycle_starts {
                         if perception.pool_due(frame.stamp_s) {
-                            perception.push(&frame)?;
+                            perception.pool(&generation)?;
                         }
                         return Ok(None);
                     }
-                    perception.push(&frame)?;
+                    perception.pool(&generation)?;
                     if frame.image.is_none() {
                         frame.image = robot.camera_image()?;
                         frame.image_stamp_s = frame.image.as_ref().map(|_| frame.stamp_s);
@@ -111,6 +130,7 @@ pub fn run_simulated(
                 command,
                 status,
                 tracking: controller.current().map(|c| c.id),
+                recovery: controller.recovery(),
                 work: work.elapsed(),
             }) {
                 break Err(e);
@@ -125,6 +145,7 @@ pub fn run_simulated(
             k += 1;
         };
         guard.totals(&mut report);
+        report.recoveries = controller.recoveries();
         result.map(|()| report)
     })
 }

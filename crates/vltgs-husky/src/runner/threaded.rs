@@ -164,6 +164,7 @@ mod tests {
             now_s,
             command: Twist2::ZERO,
             status: TrackStatus::Idle { command: Twist2::ZERO },
+            recovery: None,
             tracking: None,
             work: Duration::ZERO,
         }

@@ -1,4 +1,5 @@
-//! Seeded generators for the paper's four benchmark scenarios and a mixed campus.
+//! Seeded generators for the paper's four benchmark scenarios, a mixed campus and the paper's
+//! ~100 m real-robot route round a building.
 //!
 //! Every generator draws its parameters from a `ChaCha8Rng` seeded with the seed, builds a
 //! [`Layout`], picks a start pose (`world_from_robot`, the robot facing roughly +x from near the
@@ -7,10 +8,12 @@
 
 mod bench;
 mod campus;
+mod paper_route;
 mod parts;
 
 pub use bench::{CornerParams, CrosswalkParams, CurbParams, FlowerBedParams};
 pub use campus::CampusParams;
+pub use paper_route::{PaperRouteElements, PaperRouteParams};
 
 use crate::config::WorldConfig;
 use crate::error::SimError;
@@ -40,6 +43,7 @@ pub fn generate(kind: ScenarioKind, seed: u64, config: &WorldConfig) -> Result<W
         ScenarioKind::Crosswalk => CrosswalkParams::random(&mut rng).build(seed, config),
         ScenarioKind::Corner => CornerParams::random(&mut rng).build(seed, config),
         ScenarioKind::Campus => CampusParams::random(&mut rng).build(seed, config),
+        ScenarioKind::PaperRoute => PaperRouteParams::random(&mut rng).build(seed, config),
         ScenarioKind::Custom => {
             Err(SimError::Generation { scenario: "custom", reason: "custom worlds are built with World::from_layout" })
         }

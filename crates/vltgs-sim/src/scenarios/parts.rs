@@ -5,7 +5,7 @@ use crate::layout::{Building, Layout, Obstacle, ObstacleKind, Patch, Rect};
 use crate::texture::Material;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
-use vltgs_core::{Point2, SemanticClass as C};
+use vltgs_core::{Point2, Pose2, SemanticClass as C};
 
 /// Width of a curb stone's top, metres.
 pub const CURB_WIDTH: f64 = 0.15;
@@ -103,6 +103,26 @@ impl Street {
             l.patch(Rect::aabb(verge_a, self.y_min, verge_b, self.y_max), C::Grass, Material::Grass, self.curb_h);
         }
     }
+}
+
+/// Adds what `draw` puts into a layout of its own (`local` frame), moved by `world_from_local`:
+/// the one way to lay a part that is drawn along one axis (a [`Street`] runs along y) in any
+/// direction. Patch slopes run along their rectangle's length axis, so they turn with it.
+pub fn place(l: &mut Layout, world_from_local: &Pose2, draw: impl FnOnce(&mut Layout)) {
+    let mut local = Layout::new(l.min, l.max, l.background_class, l.background_material);
+    draw(&mut local);
+    let moved = |r: Rect| Rect {
+        center: world_from_local.transform_point(&r.center),
+        yaw: r.yaw + world_from_local.theta,
+        ..r
+    };
+    l.patches.extend(local.patches.into_iter().map(|p| Patch { rect: moved(p.rect), ..p }));
+    l.buildings.extend(local.buildings.into_iter().map(|b| Building { rect: moved(b.rect), ..b }));
+    l.obstacles.extend(local.obstacles.into_iter().map(|o| Obstacle {
+        position: world_from_local.transform_point(&o.position),
+        yaw: o.yaw + world_from_local.theta,
+        ..o
+    }));
 }
 
 /// A rectangular flower bed: mulch with irregular plants and flowers inside a low border.
@@ -235,4 +255,33 @@ pub fn building(l: &mut Layout, rng: &mut ChaCha8Rng, rect: Rect) {
         height: rng.random_range(9.0..16.0),
         facade: facades[rng.random_range(0..facades.len())],
     });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn place_turns_and_moves_everything_it_draws() {
+        let mut l = Layout::new(Point2::new(-10.0, -10.0), Point2::new(10.0, 10.0), C::Grass, Material::Grass);
+        let world_from_local = Pose2::new(1.0, 2.0, std::f64::consts::FRAC_PI_2);
+        place(&mut l, &world_from_local, |local| {
+            local.patches.push(Patch {
+                slope: 0.1,
+                ..Patch::flat(Rect::aabb(2.0, 0.0, 4.0, 1.0), C::Road, Material::Asphalt, 0.0)
+            });
+            pole(local, Point2::new(3.0, 0.0), 0.0);
+            let mut rng = <ChaCha8Rng as rand::SeedableRng>::seed_from_u64(1);
+            building(local, &mut rng, Rect::aabb(-1.0, -1.0, 1.0, 3.0));
+        });
+        // local (x, y) → world (1 - y, 2 + x)
+        let p = &l.patches[0];
+        assert!((p.rect.center - Point2::new(0.5, 5.0)).norm() < 1e-12, "{:?}", p.rect.center);
+        assert!((p.rect.yaw - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        assert_eq!((p.rect.half_length, p.rect.half_width, p.slope), (1.0, 0.5, 0.1));
+        // the patch now runs along world y: its far end is 2 m north of its near end
+        assert!(p.rect.contains(&Point2::new(0.5, 5.9)) && !p.rect.contains(&Point2::new(1.9, 5.0)));
+        assert!((l.obstacles[0].position - Point2::new(1.0, 5.0)).norm() < 1e-12);
+        assert!((l.buildings[0].rect.center - Point2::new(0.0, 2.0)).norm() < 1e-12);
+    }
 }

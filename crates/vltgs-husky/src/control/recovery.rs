@@ -1,0 +1,178 @@
+//! Recovery when progress stalls (stuck at an obstacle, boxed in, to and fro): back up when the
+//! way back is clear, turn in place towards the goal, then plan afresh without the path and
+//! the pick that led there (nav2's behaviour server does the same with spin, back up, wait).
+
+use serde::Serialize;
+use vltgs_core::{Pose2, Twist2};
+
+use super::Controller;
+
+/// A recovery behaviour's phase, as the tick records and the decision log name it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RecoveryPhase {
+    /// Backing up.
+    BackUp,
+    /// Turning in place towards the goal.
+    Spin,
+}
+
+impl RecoveryPhase {
+    /// The name in logs.
+    pub fn name(self) -> &'static str {
+        match self {
+            RecoveryPhase::BackUp => "back up",
+            RecoveryPhase::Spin => "spin towards the goal",
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Recovery {
+    pub(super) phase: RecoveryPhase,
+    until_s: f64,
+}
+
+/// Backing-up speed, m/s.
+const BACKUP_SPEED: f64 = 0.25;
+/// Turning rate in place, rad/s.
+const SPIN_RATE: f64 = 0.6;
+/// The spin ends once the goal is within this bearing, radians.
+const SPIN_DONE_RAD: f64 = 0.3;
+
+impl Controller {
+    /// The recovery's command this cycle, if one runs (or starts now). Watches the motion:
+    /// less than `stall_m` in `stall_s` with a goal more than 1.5 m away starts one.
+    pub(super) fn recover(&mut self, now_s: f64, odom_from_robot: Pose2) -> Option<Twist2> {
+        let p = self.planner;
+        if p.stall_s <= 0.0 {
+            return None;
+        }
+        let here = odom_from_robot.translation();
+        let goal = self.goal_odom.map(|g| odom_from_robot.inverse() * g);
+        if let Some(r) = self.recovery {
+            let turn = goal.map_or(0.0, |g| g.y.atan2(g.x));
+            let done = now_s >= r.until_s || (r.phase == RecoveryPhase::Spin && turn.abs() < SPIN_DONE_RAD);
+            if !done {
+                return Some(match r.phase {
+                    RecoveryPhase::BackUp => Twist2::new(-BACKUP_SPEED, 0.0),
+                    RecoveryPhase::Spin => Twist2::new(0.0, SPIN_RATE.copysign(turn)),
+                });
+            }
+            if r.phase == RecoveryPhase::BackUp && p.spin_s > 0.0 {
+                self.recovery = Some(Recovery { phase: RecoveryPhase::Spin, until_s: now_s + p.spin_s });
+                return self.recover(now_s, odom_from_robot);
+            }
+            // Done: plan afresh, without the path and the pick that led into the stall.
+            self.recovery = None;
+            self.current = None;
+            self.advice = None;
+            self.stall_mark = Some((now_s, here));
+            return None;
+        }
+        let (since, at) = *self.stall_mark.get_or_insert((now_s, here));
+        if (here - at).norm() >= p.stall_m {
+            self.stall_mark = Some((now_s, here));
+            return None;
+        }
+        let far = goal.is_some_and(|g| g.coords.norm() > 1.5);
+        if now_s - since < p.stall_s || !far || (self.current.is_none() && self.advice.is_none()) {
+            return None;
+        }
+        self.recoveries += 1;
+        self.tracker.clear_path();
+        let phase = if p.backup_m > 0.0 && self.rear_clear() {
+            Recovery { phase: RecoveryPhase::BackUp, until_s: now_s + p.backup_m / BACKUP_SPEED }
+        } else {
+            Recovery { phase: RecoveryPhase::Spin, until_s: now_s + p.spin_s }
+        };
+        self.recovery = Some(phase);
+        self.recover(now_s, odom_from_robot)
+    }
+
+    /// Whether the last scan shows nothing within 0.3 m of the strip the footprint backs into.
+    fn rear_clear(&self) -> bool {
+        let field = self.tracker.obstacles();
+        let (rear, half_width) = self.rear_extent;
+        let reach = rear + self.planner.backup_m + 0.2;
+        let mut x = rear;
+        while x <= reach {
+            for y in [-half_width, 0.0, half_width] {
+                if field.distance_at(-x, y) < 0.3 {
+                    return false;
+                }
+            }
+            x += 0.1;
+        }
+        true
+    }
+
+    /// The recovery phase running, if any.
+    pub fn recovery(&self) -> Option<RecoveryPhase> {
+        self.recovery.map(|r| r.phase)
+    }
+
+    /// Recoveries started so far.
+    pub fn recoveries(&self) -> usize {
+        self.recoveries
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Profile;
+    use crate::control::Choice;
+    use vltgs_core::{Path2, Point2, PointCloud};
+
+    #[test]
+    fn a_stall_backs_up_spins_towards_the_goal_then_plans_afresh() {
+        let profile = Profile::husky();
+        let mut c = Controller::new(&profile).unwrap();
+        let path = Path2::from_xy(&[(1.0, 0.0), (2.0, 0.0), (5.0, 0.0)]).unwrap();
+        let choice = Choice::picked(path);
+        c.apply(&choice).unwrap();
+        // The goal is to the left; the robot never moves (pinned against something).
+        c.goal_odom = Some(Point2::new(0.0, 20.0));
+        let empty = PointCloud::default();
+        let mut phases = Vec::new();
+        let mut commands = Vec::new();
+        for k in 0..400 {
+            let now = k as f64 * 0.05;
+            let status = c.tick(now, Pose2::IDENTITY, &empty).unwrap();
+            phases.push(c.recovery());
+            commands.push(status.command());
+        }
+        let p = profile.planner;
+        let start = phases.iter().position(Option::is_some).expect("a recovery started");
+        assert!((start as f64 * 0.05 - p.stall_s).abs() < 0.11, "started at {start}");
+        assert_eq!(phases[start], Some(RecoveryPhase::BackUp));
+        assert!(commands[start].v < 0.0 && commands[start].omega == 0.0);
+        let spin = phases.iter().position(|x| *x == Some(RecoveryPhase::Spin)).expect("then a spin");
+        assert!(commands[spin].omega > 0.0, "towards the goal on the left: {:?}", commands[spin]);
+        let end = spin + phases[spin..].iter().position(Option::is_none).expect("the recovery ended");
+        assert!(((end - start) as f64 * 0.05 - (p.backup_m / BACKUP_SPEED + p.spin_s)).abs() < 0.11);
+        assert!(c.current().is_none() && c.advice().is_none(), "it plans afresh");
+        assert_eq!(c.recoveries(), 1, "with nothing tracked or picked since, no second one");
+        assert!(commands[start - 1].v > 0.0, "it was driving the path before");
+    }
+
+    #[test]
+    fn no_recovery_without_a_goal_or_with_stall_s_zero() {
+        let mut profile = Profile::husky();
+        let empty = PointCloud::default();
+        let mut c = Controller::new(&profile).unwrap();
+        for k in 0..300 {
+            c.tick(k as f64 * 0.05, Pose2::IDENTITY, &empty).unwrap();
+        }
+        assert_eq!(c.recoveries(), 0, "nothing to do, nothing to recover from");
+        profile.planner.stall_s = 0.0;
+        let mut c = Controller::new(&profile).unwrap();
+        c.goal_odom = Some(Point2::new(10.0, 0.0));
+        c.advice = c.current.clone();
+        for k in 0..300 {
+            c.tick(k as f64 * 0.05, Pose2::IDENTITY, &empty).unwrap();
+        }
+        assert_eq!(c.recoveries(), 0);
+    }
+}
