@@ -19,7 +19,8 @@ fn close(a: f64, b: &Value, tolerance: f64) -> bool {
     b.as_f64().is_some_and(|b| (a - b).abs() <= tolerance * (1.0 + b.abs()))
 }
 
-fn check(run: &str, selector: SelectorKind) {
+/// `metres_tolerance` (relative, as [`close`]) bounds the Fréchet and compared-length figures.
+fn check(run: &str, selector: SelectorKind, metres_tolerance: f64) {
     let json = published(run);
     assert_eq!(json["selector"], selector.as_str());
     assert_eq!(json["weights"], "embedded", "the published run uses the shipped weights");
@@ -69,8 +70,8 @@ fn check(run: &str, selector: SelectorKind) {
                 let q = &p["score"];
                 assert!(
                     close(s.traversability, &q["traversability"], 1e-9)
-                        && close(s.frechet_m, &q["frechet_m"], 1e-4)
-                        && close(s.compared_length_m, &q["compared_length_m"], 1e-4),
+                        && close(s.frechet_m, &q["frechet_m"], metres_tolerance)
+                        && close(s.compared_length_m, &q["compared_length_m"], metres_tolerance),
                     "{run}: {r:?} against {p}"
                 );
             }
@@ -81,8 +82,8 @@ fn check(run: &str, selector: SelectorKind) {
 
 #[test]
 fn the_published_heuristic_and_oracle_tables_rerun_to_the_same_numbers() {
-    check("bench-nav-heuristic", SelectorKind::Heuristic);
-    check("bench-nav-oracle", SelectorKind::Oracle);
+    check("bench-nav-heuristic", SelectorKind::Heuristic, 1e-4);
+    check("bench-nav-oracle", SelectorKind::Oracle, 1e-4);
 }
 
 #[test]
@@ -90,6 +91,9 @@ fn the_published_tables_with_the_lidar_clearance_step_rerun_to_the_same_numbers(
     for run in ["bench-nav-heuristic-clearance", "bench-nav-oracle-clearance"] {
         assert_eq!(published(run)["lidar_clearance"], true, "{run} was run with --clearance");
     }
-    check("bench-nav-heuristic-clearance", SelectorKind::Heuristic);
-    check("bench-nav-oracle-clearance", SelectorKind::Oracle);
+    // The clearance step's grid search can turn an f32 ulp of the network's output into another
+    // cell of its way round an obstacle: on another CPU a path moved by ~1.5 cm (Fréchet 9.0041
+    // against 8.9895 m published, 21 Dec 2026), so its metres are compared to 0.3 %.
+    check("bench-nav-heuristic-clearance", SelectorKind::Heuristic, 3e-3);
+    check("bench-nav-oracle-clearance", SelectorKind::Oracle, 3e-3);
 }
