@@ -27,3 +27,38 @@ fn candidates_on_the_real_campus_scan_avoid_its_obstacles() {
     println!("obstacle contact: generator {:.1} %, straight fan ±40° {:.1} %", 100.0 * ours, 100.0 * fan);
     assert!(ours < fan, "generator {ours:.3} vs fan {fan:.3}");
 }
+
+/// The loop's step detector (`vltgs_dwa::StepFilter`) on the real scan: a real VLP-16's noise
+/// and a real sidewalk's texture must not turn the ground into steps. The sensor sits about
+/// 1.0 m up (see above); the figures are printed for the README.
+#[test]
+fn the_step_detector_keeps_few_ground_returns_of_the_real_scan() {
+    use vltgs::core::Pose2;
+    use vltgs::dwa::{DwaConfig, ObstacleField, StepFilter};
+    let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/realdata/vlp16_outdoor_campus/1621940222454757.pcd");
+    if !path.exists() {
+        println!("skipping: {} not found (real data is optional)", path.display());
+        return;
+    }
+    let cloud = vltgs::io::pcd::Pcd::read(&path).unwrap().to_point_cloud().unwrap();
+    let config = DwaConfig::husky();
+    let filter = config.lidar.mounted(Pose2::IDENTITY, 1.0, [0.0, 0.0]);
+    let mut field = ObstacleField::new(12.0, 0.1).unwrap();
+    field.rebuild_from_cloud(&cloud, &vltgs::dwa::LidarFilter { steps: StepFilter::OFF, ..filter }, &config.footprint);
+    let band = field.stats();
+    field.rebuild_from_cloud(&cloud, &filter, &config.footprint);
+    let steps = field.stats();
+    let ground = band.outside_height_band;
+    println!(
+        "real scan: {} returns, {} below or above the band, {} kept by the band, {} step edges ({:.2} % of those)",
+        band.input,
+        ground,
+        band.kept,
+        steps.step_edges,
+        100.0 * steps.step_edges as f64 / ground.max(1) as f64
+    );
+    assert_eq!(steps.kept, band.kept + steps.step_edges, "edges are tested within 10 m, inside the grid");
+    assert!(steps.step_edges > 0, "a real sidewalk scene has curbs and kerbs: {steps:?}");
+    assert!((steps.step_edges as f64) < 0.05 * ground as f64, "{steps:?}");
+}

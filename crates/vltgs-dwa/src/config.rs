@@ -2,7 +2,7 @@
 
 use vltgs_core::Pose2;
 
-use crate::DwaError;
+use crate::{DwaError, StepFilter};
 
 /// Velocity and acceleration limits of a unicycle (differential/skid-steer) base.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -106,6 +106,9 @@ pub struct LidarFilter {
     /// A 3° pitch puts ground returns 10 m away half a metre off the ground, so a tilted
     /// sensor left unlevelled fills the field with false obstacles.
     pub mount_roll_pitch: [f64; 2],
+    /// Steps among the ground returns (curbs seen from the top or lower than `min_height`):
+    /// their higher edge is kept as an obstacle ([`StepFilter`]; [`StepFilter::OFF`]: none).
+    pub steps: StepFilter,
 }
 
 impl LidarFilter {
@@ -231,6 +234,7 @@ impl DwaConfig {
                 max_height: 1.2,
                 drop_self_returns: true,
                 mount_roll_pitch: [0.0, 0.0],
+                steps: StepFilter::default(),
             },
         }
     }
@@ -273,6 +277,7 @@ impl DwaConfig {
                 max_height: 10.0,
                 drop_self_returns: false,
                 mount_roll_pitch: [0.0, 0.0],
+                steps: StepFilter::OFF,
             },
         }
     }
@@ -346,7 +351,7 @@ impl DwaConfig {
         if f.max_height <= f.min_height {
             return Err(bad("lidar.max_height", "> lidar.min_height", f.max_height));
         }
-        Ok(())
+        f.steps.validate()
     }
 
     /// Half the side of the square obstacle grid around the robot, metres: anything farther

@@ -42,6 +42,9 @@ pub struct FieldStats {
     pub kept: usize,
     /// Points outside the height band (ground returns, overhangs).
     pub outside_height_band: usize,
+    /// Ground returns kept anyway as the higher edge of a step ([`crate::StepFilter`]); not
+    /// in `outside_height_band`, in `kept` unless outside the grid.
+    pub step_edges: usize,
     /// Points inside the footprint at the current pose (the robot's own body).
     pub self_returns: usize,
     /// Points outside the grid (too far to matter this cycle).
@@ -56,6 +59,8 @@ struct Scratch {
     fill: Vec<u32>,
     block_boxes: Vec<[f64; 4]>,
     staged: Vec<Point2>,
+    samples: Vec<crate::step::Sample>,
+    is_step: Vec<bool>,
     dt: DistanceTransform,
 }
 
@@ -148,6 +153,17 @@ impl ObstacleField {
     /// Rebuilds from the points `stage` pushes (robot frame, metres; the vector comes empty),
     /// with the counts it returns (`kept` and `out_of_grid` are filled in here). How a LiDAR
     /// scan is staged lives in `lidar.rs`, so that this module knows nothing of footprints.
+    /// Takes the LiDAR scratch buffers (given back with [`Self::put_lidar_scratch`]) so that
+    /// a rebuild from a cloud allocates nothing once warm.
+    pub(crate) fn take_lidar_scratch(&mut self) -> (Vec<crate::step::Sample>, Vec<bool>) {
+        (std::mem::take(&mut self.scratch.samples), std::mem::take(&mut self.scratch.is_step))
+    }
+
+    pub(crate) fn put_lidar_scratch(&mut self, samples: Vec<crate::step::Sample>, is_step: Vec<bool>) {
+        self.scratch.samples = samples;
+        self.scratch.is_step = is_step;
+    }
+
     pub(crate) fn rebuild_staged(&mut self, stage: impl FnOnce(&mut Vec<Point2>) -> FieldStats) {
         let mut staged = std::mem::take(&mut self.scratch.staged);
         staged.clear();

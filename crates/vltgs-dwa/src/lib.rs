@@ -11,6 +11,7 @@ mod memory;
 mod path;
 mod planner;
 mod rollout;
+mod step;
 mod tracker;
 mod window;
 
@@ -23,5 +24,6 @@ pub use memory::ObstacleMemory;
 pub use path::{LocalPath, Nearest};
 pub use planner::{CriticScore, Decision, DwaPlanner, RolloutSet, ScoredRollout, Verdict};
 pub use rollout::Rollout;
+pub use step::StepFilter;
 pub use tracker::{PathTracker, TrackStatus};
 pub use window::DynamicWindow;

@@ -6,6 +6,7 @@
 use vltgs_core::{Point2, PointCloud, Pose2};
 
 use crate::footprint::Shape;
+use crate::step::{Sample, mark_steps};
 use crate::{FieldStats, Footprint, LidarFilter, ObstacleField};
 
 impl ObstacleField {
@@ -22,36 +23,181 @@ impl ObstacleField {
         let level = roll != 0.0 || pitch != 0.0;
         let (sr, cr) = roll.sin_cos();
         let (sp, cp) = pitch.sin_cos();
+        let (mut samples, mut is_step) = self.take_lidar_scratch();
+        samples.clear();
+        // Step detection needs every return's ring; a cloud without them gets the band only.
+        let steps = filter.steps.is_on() && cloud.points().iter().all(|p| p.ring.is_some());
         self.rebuild_staged(|staged| {
             let mut stats = FieldStats { input: cloud.len(), ..FieldStats::default() };
             for p in cloud.points() {
-                let (mut x, mut y, mut z) = (p.x as f64, p.y as f64, p.z as f64);
+                let (sx, sy, sz) = (p.x as f64, p.y as f64, p.z as f64);
+                let (mut x, mut y, mut z) = (sx, sy, sz);
                 if level {
                     // Rx(roll), then Ry(pitch): the sensor frame into the level frame.
                     let (y1, z1) = (cr * y - sr * z, sr * y + cr * z);
                     (x, y, z) = (cp * x + sp * z1, y1, -sp * x + cp * z1);
                 }
                 let z = z + filter.lidar_height;
-                if !(z >= filter.min_height && z <= filter.max_height) {
-                    stats.outside_height_band += 1;
+                let q = Point2::new(c * x - s * y + m.x, s * x + c * y + m.y);
+                let in_band = z >= filter.min_height && z <= filter.max_height;
+                if steps && q.x.is_finite() && q.y.is_finite() && z.is_finite() {
+                    let range_xy = sx.hypot(sy);
+                    samples.push(Sample {
+                        x: q.x,
+                        y: q.y,
+                        z,
+                        range_xy,
+                        azimuth: sy.atan2(sx),
+                        elevation: sz.atan2(range_xy),
+                        ring: p.ring.unwrap_or(0),
+                        ground: z < filter.min_height,
+                    });
+                }
+                if !in_band {
                     continue;
                 }
-                let q = Point2::new(c * x - s * y + m.x, s * x + c * y + m.y);
                 if filter.drop_self_returns && shape.contains_local(q.x, q.y) {
                     stats.self_returns += 1;
                     continue;
                 }
                 staged.push(q);
             }
+            stats.outside_height_band = cloud.len() - staged.len() - stats.self_returns;
+            if steps {
+                mark_steps(&samples, &filter.steps, &mut is_step);
+                for (sample, _) in samples.iter().zip(&is_step).filter(|(_, step)| **step) {
+                    if filter.drop_self_returns && shape.contains_local(sample.x, sample.y) {
+                        continue;
+                    }
+                    staged.push(Point2::new(sample.x, sample.y));
+                    stats.step_edges += 1;
+                    stats.outside_height_band -= 1;
+                }
+            }
             stats
         });
+        self.put_lidar_scratch(samples, is_step);
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::StepFilter;
     use vltgs_core::LidarPoint;
+
+    /// A VLP-16 0.7 m up over the ground `height(x, y)` (relative to the ground under the
+    /// robot), 0.2° firings, rays marched in 1 cm steps; returns within 15 m, with rings.
+    fn ring_scan(height: impl Fn(f64, f64) -> f64) -> PointCloud {
+        let mut points = Vec::new();
+        for ring in 0..16u16 {
+            let elevation = (-15.0 + 2.0 * ring as f64).to_radians();
+            if elevation >= 0.0 {
+                continue;
+            }
+            for col in 0..1800 {
+                let azimuth = (col as f64 * 0.2).to_radians();
+                let (dir_xy, dir_z) = (elevation.cos(), elevation.sin());
+                let mut t = 0.5;
+                while t < 15.0 / dir_xy {
+                    let (x, y) = (t * dir_xy * azimuth.cos(), t * dir_xy * azimuth.sin());
+                    let z = 0.7 + t * dir_z;
+                    if z <= height(x, y) {
+                        let mut p = LidarPoint::xyz(x as f32, y as f32, (z - 0.7) as f32);
+                        p.ring = Some(ring);
+                        points.push(p);
+                        break;
+                    }
+                    t += 0.01;
+                }
+            }
+        }
+        PointCloud::new(points)
+    }
+
+    fn step_filter() -> LidarFilter {
+        LidarFilter {
+            robot_from_lidar: Pose2::IDENTITY,
+            lidar_height: 0.7,
+            min_height: 0.15,
+            max_height: 1.2,
+            drop_self_returns: true,
+            mount_roll_pitch: [0.0, 0.0],
+            steps: StepFilter::default(),
+        }
+    }
+
+    fn rebuilt(cloud: &PointCloud, filter: &LidarFilter) -> ObstacleField {
+        let mut f = ObstacleField::new(12.0, 0.1).unwrap();
+        f.rebuild_from_cloud(cloud, filter, &Footprint::rectangle(0.99, 0.67));
+        f
+    }
+
+    #[test]
+    fn flat_ground_and_a_ramp_hold_no_step() {
+        let flat = rebuilt(&ring_scan(|_, _| 0.0), &step_filter());
+        assert_eq!((flat.stats().kept, flat.stats().step_edges), (0, 0));
+        // 1:8 up from 3 m ahead, the steepest wheelchair ramp
+        let ramp = rebuilt(&ring_scan(|x, _| ((x - 3.0) / 8.0).clamp(0.0, 0.14)), &step_filter());
+        assert_eq!(ramp.stats().step_edges, 0, "{:?}", ramp.stats());
+    }
+
+    #[test]
+    fn a_drop_ahead_is_kept_at_its_upper_edge() {
+        // The sidewalk ends 3.55 m ahead; the road lies 0.15 m below it. One scan sees the edge
+        // where a ring crosses it: the -11° ring (3.6 m out) 0.6 m to either side of straight
+        // ahead, the rings beyond farther out.
+        let cloud = ring_scan(|x, _| if x > 3.55 { -0.15 } else { 0.0 });
+        let band_only = rebuilt(&cloud, &LidarFilter { steps: StepFilter::OFF, ..step_filter() });
+        assert_eq!(band_only.stats().kept, 0, "the band alone sees nothing");
+        let f = rebuilt(&cloud, &step_filter());
+        let s = f.stats();
+        assert!(s.step_edges >= 4, "{s:?}");
+        assert_eq!(s.kept, s.step_edges);
+        // Every edge is on the sidewalk side, at or before the drop, and the drop straight
+        // ahead is found within a metre of it.
+        for p in f.points() {
+            assert!((3.3..=3.56).contains(&p.x), "{p:?} not at the edge");
+        }
+        assert!(f.points().iter().any(|p| p.y.abs() < 0.7), "{:?}", f.points());
+    }
+
+    #[test]
+    fn a_curb_lower_than_the_band_is_kept_and_a_shuffled_cloud_gives_the_same() {
+        // A 0.12 m curb 1.5 m to the left (under the band's 0.15 m floor), as from the road.
+        let cloud = ring_scan(|_, y| if y > 1.5 { 0.12 } else { 0.0 });
+        let f = rebuilt(&cloud, &step_filter());
+        assert!(f.stats().step_edges > 50, "{:?}", f.stats());
+        for p in f.points() {
+            assert!(p.y >= 1.49, "{p:?} on the road");
+        }
+        // Neither the order of the returns nor the driver's ring numbers matter.
+        let mut shuffled: Vec<LidarPoint> = cloud.points().to_vec();
+        shuffled.reverse();
+        for p in &mut shuffled {
+            p.ring = p.ring.map(|r| (r * 7) % 16);
+        }
+        let g = rebuilt(&PointCloud::new(shuffled), &step_filter());
+        assert_eq!(g.stats().step_edges, f.stats().step_edges);
+        // Without ring numbers the detector does not run.
+        let no_rings: Vec<LidarPoint> = cloud.points().iter().map(|p| LidarPoint { ring: None, ..*p }).collect();
+        assert_eq!(rebuilt(&PointCloud::new(no_rings), &step_filter()).stats().step_edges, 0);
+    }
+
+    #[test]
+    fn the_step_filter_is_range_checked() {
+        for bad in [
+            StepFilter { min_step: -0.1, ..StepFilter::default() },
+            StepFilter { max_slope: 0.0, ..StepFilter::default() },
+            StepFilter { max_gap: f64::NAN, ..StepFilter::default() },
+            StepFilter { max_range: 1e3, ..StepFilter::default() },
+        ] {
+            let mut config = crate::DwaConfig::husky();
+            config.lidar.steps = bad;
+            let e = config.validate().unwrap_err().to_string();
+            assert!(e.contains("lidar.steps."), "{e}");
+        }
+    }
 
     #[test]
     fn cloud_filter_drops_ground_overhangs_self_returns_and_far_points() {
@@ -62,6 +208,7 @@ mod tests {
             max_height: 1.2,
             drop_self_returns: true,
             mount_roll_pitch: [0.0, 0.0],
+            steps: StepFilter::OFF,
         };
         let cloud = PointCloud::new(vec![
             LidarPoint::xyz(0.0, -2.0, 0.0),  // 2 m ahead of the robot after the 90° mount: kept
@@ -89,6 +236,7 @@ mod tests {
             max_height: 1.2,
             drop_self_returns: false,
             mount_roll_pitch: [0.0, pitch],
+            steps: StepFilter::OFF,
         };
         // A ground return 8 m ahead and a post's return 6 m ahead 0.5 m up, both expressed in
         // the tilted sensor frame (the inverse rotation Ry(-pitch) of the level vectors).

@@ -3,7 +3,7 @@
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use vltgs_core::{Path2, Point2, PointCloud};
-use vltgs_dwa::{DwaConfig, ObstacleField};
+use vltgs_dwa::{DwaConfig, ObstacleField, StepFilter};
 use vltgs_sim::Vlp16;
 
 use crate::methods::{CandidateGenerator, CandidateSet, CvaeOutputs};
@@ -26,7 +26,10 @@ pub fn lidar_obstacles(obs: &Observation<'_>) -> Result<ObstacleField, EvalError
 pub fn lidar_obstacles_of(cloud: Option<&PointCloud>, lidar: &Vlp16) -> Result<ObstacleField, EvalError> {
     let config = DwaConfig::husky();
     let [pitch, roll] = lidar.robot_from_lidar_pitch_roll;
-    let filter = config.lidar.mounted(lidar.robot_from_lidar(), lidar.robot_from_lidar_xyz[2], [roll, pitch]);
+    let mut filter = config.lidar.mounted(lidar.robot_from_lidar(), lidar.robot_from_lidar_xyz[2], [roll, pitch]);
+    // The height band only: the shipped weights and the published offline tables were made
+    // before the loop's step detector (docs/BENCHMARK.md, Table II), and are kept comparable.
+    filter.steps = StepFilter::OFF;
     let mut field = ObstacleField::new(OBSTACLE_FIELD_HALF_EXTENT_M, 0.1)?;
     if let Some(cloud) = cloud {
         field.rebuild_from_cloud(cloud, &filter, &config.footprint);

@@ -181,7 +181,9 @@ fn with_an_operator_every_failure_is_an_intervention_and_the_robot_is_put_back_o
             ..DriveSettings::default()
         })
         .unwrap();
-    let routes = [RouteSpec::parse("curb", 6).unwrap()];
+    // corner seed 5: the heuristic cuts the corner over the lawn once (grass is flush with the
+    // walk, so nothing geometric shows it)
+    let routes = [RouteSpec::parse("corner", 5).unwrap()];
     let runs = bench.run(&routes, &[DriveMethod::VltgsHeuristic], |_| {}).unwrap();
     let r = &runs[0];
     let failures = r.failures.collision + r.failures.off_traversable + r.failures.stuck;

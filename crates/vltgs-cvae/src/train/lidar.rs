@@ -13,7 +13,7 @@ use std::collections::BTreeMap;
 use rayon::prelude::*;
 use vltgs_candidates::{ClearanceConfig, keep_clear};
 use vltgs_core::{Path2, Point2};
-use vltgs_dwa::{DwaConfig, ObstacleField};
+use vltgs_dwa::{DwaConfig, ObstacleField, StepFilter};
 use vltgs_sim::{FrameOptions, World};
 
 use super::dataset::{DatasetSpec, scene_world};
@@ -103,7 +103,10 @@ fn frame_points(
     let lidar = &frame.lidar;
     let config = DwaConfig::husky();
     let [pitch, roll] = lidar.robot_from_lidar_pitch_roll;
-    let filter = config.lidar.mounted(lidar.robot_from_lidar(), lidar.robot_from_lidar_xyz[2], [roll, pitch]);
+    let mut filter = config.lidar.mounted(lidar.robot_from_lidar(), lidar.robot_from_lidar_xyz[2], [roll, pitch]);
+    // The height band only: the shipped weights and the published offline tables were made
+    // before the loop's step detector (docs/BENCHMARK.md, Table II), and are kept comparable.
+    filter.steps = StepFilter::OFF;
     let mut field = obstacle_field()?;
     if let Some(scan) = frame.scans.last() {
         field.rebuild_from_cloud(&scan.cloud, &filter, &config.footprint);

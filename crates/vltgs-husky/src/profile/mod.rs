@@ -95,6 +95,10 @@ pub struct DwaProfile {
     pub safety_margin: f64,
     /// Rollout horizon, seconds.
     pub horizon_s: f64,
+    /// Smallest jump between neighbouring ground returns that is a step (a curb seen from its
+    /// top, or one lower than the height band's floor), metres; its higher edge becomes an
+    /// obstacle (`vltgs_dwa::StepFilter`). 0 turns step detection off.
+    pub step_m: f64,
 }
 
 /// ROS 2 topics, and how `cmd_vel` is typed.
@@ -216,6 +220,7 @@ impl Default for DwaProfile {
             footprint: [length, width],
             safety_margin: d.safety_margin,
             horizon_s: d.horizon,
+            step_m: d.lidar.steps.min_step,
         }
     }
 }
@@ -310,6 +315,7 @@ impl Profile {
         c.control_period = 1.0 / d.rate_hz;
         let roll_pitch = [self.lidar.roll_deg.to_radians(), self.lidar.pitch_deg.to_radians()];
         c.lidar = c.lidar.mounted(self.robot_from_lidar(), self.lidar.xyz[2], roll_pitch);
+        c.lidar.steps.min_step = d.step_m;
         c
     }
 
@@ -421,6 +427,8 @@ mod tests {
             ("dwa", "alpha", "1e20"),
             ("dwa", "safety_margin", "1e20"),
             ("dwa", "horizon_s", "1e20"),
+            ("dwa", "step_m", "2.0"),
+            ("dwa", "step_m", "-0.1"),
             ("selector", "deadline_s", "1e20"),
             ("selector", "max_answer_age_s", "1e20"),
             ("candidates", "max_age_s", "1e20"),

@@ -24,6 +24,7 @@ impl Profile {
             check("dwa.footprint", v, v > 0.0 && v < 10.0, "[length, width], each in (0, 10) m")?;
         }
         check("dwa.safety_margin", d.safety_margin, (0.0..=5.0).contains(&d.safety_margin), "0..=5 m")?;
+        check("dwa.step_m", d.step_m, (0.0..=1.0).contains(&d.step_m), "0..=1 m (0: no step detection)")?;
         check("dwa.horizon_s", d.horizon_s, d.horizon_s > 0.0 && d.horizon_s <= 20.0, "0 < horizon <= 20 s")?;
         let c = &self.camera;
         check("camera.width", c.width as f64, c.width > 0 && c.width <= 8192, "1..=8192 px")?;
