@@ -113,7 +113,9 @@ impl HttpSelector {
             .timeout(None)
             // A redirect would carry the key headers to wherever the server points.
             .redirect(reqwest::redirect::Policy::none());
-        if !options.use_system_proxy {
+        // A request to this machine never goes through a proxy: a proxy on the way would read
+        // the key (sent in clear over http://) and nothing on loopback needs one.
+        if !options.use_system_proxy || provider::is_loopback_url(&config.base_url) {
             builder = builder.no_proxy();
         }
         let client = builder.build().map_err(|e| VlmError::InvalidConfig {

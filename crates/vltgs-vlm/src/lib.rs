@@ -57,7 +57,11 @@
 //! # What the client promises
 //! - **Keys go only where they were meant.** An [`ApiKey`] never prints. A config with a key
 //!   validates only for `https://` or for `http://` to a loopback address (`localhost`,
-//!   `127.0.0.0/8`, `[::1]`). [`api_key_for`] attaches an environment key (`OPENAI_API_KEY`...)
+//!   `127.0.0.0/8`, `[::1]`), the host read by the parser that sends the request (the WHATWG
+//!   `url` crate reqwest uses: a backslash, user info, percent-encoding or a hex IPv4 is read
+//!   the same by the rule and the request; [`provider::is_loopback_url`]). A request to this
+//!   machine never goes through a proxy (`HTTP_PROXY` and its kin are bypassed for loopback
+//!   base URLs), so no proxy sees a key sent over plain http. [`api_key_for`] attaches an environment key (`OPENAI_API_KEY`...)
 //!   only for the provider's public endpoint, or when its variable is named. Redirects are never
 //!   followed, so no key header reaches a second host. Keys are scrubbed from every error and log.
 //! - **Deadlines hold.** Every attempt, retry wait and `Retry-After` is capped by the selection's

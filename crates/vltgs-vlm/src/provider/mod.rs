@@ -134,25 +134,33 @@ impl fmt::Debug for ApiKey {
     }
 }
 
-/// The host of an `http(s)://` URL, without user info, port or IPv6 brackets, lower case.
-fn url_host(url: &str) -> Option<String> {
-    let rest = url.split_once("://")?.1;
-    let authority = rest.split(['/', '?', '#']).next()?;
-    let host_port = authority.rsplit_once('@').map_or(authority, |(_, h)| h);
-    let host =
-        if let Some(v6) = host_port.strip_prefix('[') { v6.split_once(']')?.0 } else { host_port.split(':').next()? };
-    (!host.is_empty()).then(|| host.to_ascii_lowercase())
+/// Whether `url` is `http(s)://` to this machine: `localhost` (or a name under `.localhost`,
+/// with or without the root's trailing dot), `127.0.0.0/8` or `[::1]`. The host is read by the
+/// WHATWG parser that reqwest sends the request with (the `url` crate), so a backslash, user
+/// info, percent-encoding, IDNA or an IPv4 spelled in hex is read here as it is there.
+pub fn is_loopback_url(url: &str) -> bool {
+    let Ok(parsed) = url::Url::parse(url.trim()) else { return false };
+    if !matches!(parsed.scheme(), "http" | "https") {
+        return false;
+    }
+    match parsed.host() {
+        Some(url::Host::Domain(d)) => {
+            let d = d.strip_suffix('.').unwrap_or(d).to_ascii_lowercase();
+            d == "localhost" || d.ends_with(".localhost")
+        }
+        Some(url::Host::Ipv4(ip)) => ip.is_loopback(),
+        Some(url::Host::Ipv6(ip)) => ip.is_loopback(),
+        None => false,
+    }
 }
 
-/// Whether a key may be sent to `url`: https anywhere, http only to this machine.
+/// Whether a key may be sent to `url`: https anywhere, http only to this machine (as the
+/// request's parser reads the URL).
 fn key_may_travel_to(url: &str) -> bool {
-    if url.get(..8).is_some_and(|s| s.eq_ignore_ascii_case("https://")) {
-        return true;
-    }
-    match url_host(url) {
-        Some(host) if host == "localhost" || host.ends_with(".localhost") => true,
-        Some(host) => host.parse::<std::net::IpAddr>().is_ok_and(|ip| ip.is_loopback()),
-        None => false,
+    match url::Url::parse(url.trim()) {
+        Ok(parsed) if parsed.scheme() == "https" => parsed.host().is_some(),
+        Ok(parsed) if parsed.scheme() == "http" => is_loopback_url(url),
+        _ => false,
     }
 }
 

@@ -292,6 +292,11 @@ fn a_key_travels_only_over_https_or_to_this_machine() {
         "http://127.8.9.10",
         "http://[::1]:8000/v1",
         "http://user@localhost:8000",
+        // as the request's parser reads them: hex and short IPv4, a trailing dot, upper case
+        "http://0x7f.1:9/v1",
+        "http://localhost.:8000/v1",
+        "http://LOCALHOST:8000/v1",
+        "http://[0:0:0:0:0:0:0:1]/v1",
     ] {
         let c = ProviderConfig::new(ProviderKind::OpenAi, "m").with_base_url(url).with_api_key(key());
         assert!(c.validate().is_ok(), "{url}");
@@ -303,6 +308,13 @@ fn a_key_travels_only_over_https_or_to_this_machine() {
         "http://127.0.0.1.nip.io",
         "http://localhost@evil.com/v1",
         "http://[::2]/v1",
+        // issue 34: a backslash ends the host for the WHATWG parser that sends the request,
+        // so this goes to example.invalid; the hand-made host rule read 127.0.0.1
+        "http://example.invalid\\@127.0.0.1:9/v1",
+        "http://example.invalid\\.localhost/v1",
+        "http://evil.com#@127.0.0.1/v1",
+        "http://evil.com?@127.0.0.1/v1",
+        "http://127.0.0.1%2eevil.com/v1",
     ] {
         let c = ProviderConfig::new(ProviderKind::OpenAi, "m").with_base_url(url).with_api_key(key());
         match c.validate() {
@@ -390,4 +402,36 @@ fn token_counts_are_read_where_each_api_reports_them() {
     }
     let bare = parse_response(ProviderKind::OpenAi, br#"{"choices":[{"message":{"content":"[1]"}}]}"#).unwrap();
     assert_eq!(bare.usage, None);
+}
+
+proptest::proptest! {
+    /// For any URL string (built from the pieces that confuse hand-made parsers): when the rule
+    /// lets a key travel over plain http, the host the request's parser (reqwest sends with
+    /// `url::Url`) connects to is this machine.
+    #[test]
+    fn the_host_the_rule_approves_is_the_host_the_request_goes_to(
+        parts in proptest::collection::vec(proptest::sample::select(vec![
+            "127.0.0.1", "localhost", "[::1]", "evil.com", "example.invalid", "@", ":", "/", "\\", "%2e",
+            "%40", ".", "#", "?", "9", "0x7f", "user", "[", "]", "\t", " ", "LOCALHOST", "xn--",
+        ]), 1..8),
+        scheme in proptest::sample::select(vec!["http://", "HTTP://", "http:/", "http:\\\\", "https://"]),
+    ) {
+        let url = format!("{scheme}{}", parts.concat());
+        let config = ProviderConfig::new(ProviderKind::OpenAi, "m").with_base_url(url.clone()).with_api_key(ApiKey::new(KEY).unwrap());
+        if config.validate().is_ok() {
+            let parsed = url::Url::parse(url.trim()).expect("an approved URL parses");
+            if parsed.scheme() == "http" {
+                let loopback = match parsed.host() {
+                    Some(url::Host::Domain(d)) => {
+                        let d = d.trim_end_matches('.').to_ascii_lowercase();
+                        d == "localhost" || d.ends_with(".localhost")
+                    }
+                    Some(url::Host::Ipv4(ip)) => ip.is_loopback(),
+                    Some(url::Host::Ipv6(ip)) => ip.is_loopback(),
+                    None => false,
+                };
+                proptest::prop_assert!(loopback, "{url:?} approved, goes to {:?}", parsed.host());
+            }
+        }
+    }
 }
