@@ -44,6 +44,10 @@ enum Fault {
     CameraGap,
     PerceptionPanic,
     SelectorHang,
+    /// One odometry message stamped 5 s ahead, then none until the fault ends.
+    OdometryAhead5s,
+    /// One stamped an hour ahead, then none.
+    OdometryAhead1h,
 }
 
 const FAULT_FROM_S: f64 = 2.0;
@@ -63,6 +67,7 @@ struct LiveSim {
     next_scan_s: f64,
     next_camera_s: f64,
     commands: Vec<(f64, Twist2)>,
+    sent_ahead: bool,
 }
 
 impl LiveSim {
@@ -98,6 +103,7 @@ impl LiveSim {
             next_scan_s: 0.0,
             next_camera_s: 0.0,
             commands: Vec::new(),
+            sent_ahead: false,
         };
         (robot, goal)
     }
@@ -116,7 +122,20 @@ impl Robot for LiveSim {
         // The robot follows the held command exactly.
         self.pose = self.pose.compose(&self.command.integrate((now_s - self.now_s).max(0.0)));
         self.now_s = now_s;
-        if !self.faulty(Fault::FrozenOdometry, now_s) {
+        let ahead_s = match self.fault {
+            Fault::OdometryAhead5s => 5.0,
+            Fault::OdometryAhead1h => 3600.0,
+            _ => 0.0,
+        };
+        if ahead_s > 0.0 && self.faulty(self.fault, now_s) {
+            // a driver on another clock (or a glitch): one message from the future, then silence
+            if !self.sent_ahead {
+                self.sent_ahead = true;
+                let odom =
+                    Odometry::from_planar(header(now_s + ahead_s, "odom"), "base_link", &self.pose, &self.command);
+                self.inputs.odometry(&odom, now_s);
+            }
+        } else if !self.faulty(Fault::FrozenOdometry, now_s) {
             let mut odom = Odometry::from_planar(header(now_s, "odom"), "base_link", &self.pose, &self.command);
             if self.faulty(Fault::NanOdometry, now_s) {
                 odom.pose.pose.position.x = f64::NAN; // an EKF that diverged
@@ -315,6 +334,16 @@ fn a_clean_run_drives_without_faults_and_on_time() {
 fn frozen_odometry_brakes_and_resumes() {
     let run = run(Fault::FrozenOdometry, 5.5);
     assert_brakes_and_resumes(&run, run.profile.watchdog.odometry_max_age_s, "odometry");
+}
+
+#[test]
+fn an_odometry_message_stamped_ahead_is_dropped_and_the_silence_after_it_brakes() {
+    for fault in [Fault::OdometryAhead5s, Fault::OdometryAhead1h] {
+        let run = run(fault, 5.5);
+        assert_brakes_and_resumes(&run, run.profile.watchdog.odometry_max_age_s, "odometry");
+        let records: Vec<_> = run.rec.drops.iter().filter(|d| d.topic == "/odometry/filtered").collect();
+        assert!(records.len() == 1 && records[0].reason.contains("ahead of its arrival"), "{fault:?}: {records:?}");
+    }
 }
 
 #[test]
