@@ -10,6 +10,9 @@
 //! - A **camera** image older than its maximum age is not shown to the selector: the heuristic
 //!   decides and the outcome says why (`Prepared::unaskable`). The robot keeps driving the
 //!   geometrically safe candidates.
+//! - A **perception thread** that holds a frame for [`WatchdogProfile::perception_max_wait_s`]
+//!   without an answer (wedged in the generator, the clearance search or the overlay) brakes
+//!   the robot until it answers; a dead one ends the run (below).
 //! - A braking fault that lasts [`WatchdogProfile::fault_timeout_s`] ends the run
 //!   ([`HuskyError::Fault`]); a fault that cannot clear (the perception thread died) ends it as
 //!   soon as the robot has stopped. Either way the last command is a zero twist.
@@ -166,6 +169,7 @@ pub struct Watchdog {
     permanent: Option<String>,
     dropped: BTreeMap<String, DropCount>,
     faults: usize,
+    perception_waiting_s: Option<f64>,
 }
 
 impl Watchdog {
@@ -181,7 +185,19 @@ impl Watchdog {
             permanent: None,
             dropped: BTreeMap::new(),
             faults: 0,
+            perception_waiting_s: None,
         }
+    }
+
+    /// A frame that wants an answer went to the perception thread at `now_s` (the wait starts
+    /// with the oldest unanswered one).
+    pub fn perception_sent(&mut self, now_s: f64) {
+        self.perception_waiting_s.get_or_insert(now_s);
+    }
+
+    /// The perception thread answered (anything: it is alive and not wedged).
+    pub fn perception_answered(&mut self) {
+        self.perception_waiting_s = None;
     }
 
     /// The inputs too old at `now_s`, each with its age (`None`: never received) and limit.
@@ -261,17 +277,24 @@ impl Watchdog {
         let cause = match &self.permanent {
             Some(p) => Some(p.clone()),
             None => {
-                let stale = self.stale(now_s);
-                (!stale.is_empty()).then(|| {
-                    stale
-                        .iter()
-                        .map(|(input, age, limit)| match age {
-                            Some(a) => format!("{input} {a:.2} s old (limit {limit:.2} s)"),
-                            None => format!("no {input} yet"),
-                        })
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                })
+                let mut causes: Vec<String> = self
+                    .stale(now_s)
+                    .iter()
+                    .map(|(input, age, limit)| match age {
+                        Some(a) => format!("{input} {a:.2} s old (limit {limit:.2} s)"),
+                        None => format!("no {input} yet"),
+                    })
+                    .collect();
+                let limit = self.limits.perception_max_wait_s;
+                if let Some(since) = self.perception_waiting_s
+                    && now_s - since > limit
+                {
+                    causes.push(format!(
+                        "perception thread {:.2} s without an answer (limit {limit:.2} s)",
+                        now_s - since
+                    ));
+                }
+                (!causes.is_empty()).then(|| causes.join(", "))
             }
         };
         match (&self.active, cause) {

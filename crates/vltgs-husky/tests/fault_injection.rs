@@ -48,6 +48,8 @@ enum Fault {
     OdometryAhead5s,
     /// One stamped an hour ahead, then none.
     OdometryAhead1h,
+    /// The generator blocks for 20 s at its first call 1.5 s or more after the run starts.
+    PerceptionHang,
 }
 
 const FAULT_FROM_S: f64 = 2.0;
@@ -176,6 +178,8 @@ impl Robot for LiveSim {
 #[derive(Debug)]
 struct Fan {
     panic_after: Option<usize>,
+    hang_from: Option<Instant>,
+    hung_at: Arc<Mutex<Option<Instant>>>,
     calls: std::sync::atomic::AtomicUsize,
 }
 
@@ -187,6 +191,10 @@ impl TrajectoryGenerator for Fan {
         let n = self.calls.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
         if self.panic_after.is_some_and(|k| n >= k) {
             panic!("injected generator panic");
+        }
+        if self.hang_from.is_some_and(|t| Instant::now() >= t) && self.hung_at.lock().unwrap().is_none() {
+            *self.hung_at.lock().unwrap() = Some(Instant::now());
+            std::thread::sleep(Duration::from_secs(20));
         }
         Ok((0..5)
             .map(|k| {
@@ -225,13 +233,24 @@ struct Run {
     commands: Vec<(f64, Twist2)>,
     asked: Vec<f64>,
     profile: Profile,
+    /// Loop seconds at which the generator hung (about: measured from the call of the loop).
+    hung_at_s: Option<f64>,
+    /// Wall time of the whole call, the exit included.
+    wall_s: f64,
 }
 
 fn run(fault: Fault, seconds: f64) -> Run {
     let _serial = SERIAL.lock().unwrap_or_else(|p| p.into_inner());
     let profile = Profile::husky();
     let (mut robot, goal) = LiveSim::new(fault, &profile);
-    let fan = Fan { panic_after: (fault == Fault::PerceptionPanic).then_some(8), calls: Default::default() };
+    let hung_at = Arc::new(Mutex::new(None));
+    let called = Instant::now();
+    let fan = Fan {
+        panic_after: (fault == Fault::PerceptionPanic).then_some(8),
+        hang_from: (fault == Fault::PerceptionHang).then(|| called + Duration::from_millis(1500)),
+        hung_at: hung_at.clone(),
+        calls: Default::default(),
+    };
     let perception = Perception::new(Arc::new(fan), &profile, Default::default()).unwrap();
     let mut controller = Controller::new(&profile).unwrap();
     let mut config = LoopConfig::from_profile(&profile, Duration::from_secs_f64(seconds));
@@ -240,8 +259,10 @@ fn run(fault: Fault, seconds: f64) -> Run {
     let selector = Counting { hang: fault == Fault::SelectorHang, asked: asked.clone(), start: Instant::now() };
     let mut rec = Collect::default();
     let result = run_realtime(&mut robot, perception, selector, goal, &mut controller, &config, &mut rec);
+    let wall_s = called.elapsed().as_secs_f64();
     let asked = asked.lock().unwrap().clone();
-    let run = Run { rec, result, commands: robot.commands, asked, profile };
+    let hung_at_s = hung_at.lock().unwrap().map(|t| t.duration_since(called).as_secs_f64());
+    let run = Run { rec, result, commands: robot.commands, asked, profile, hung_at_s, wall_s };
     run.print(fault);
     run
 }
@@ -344,6 +365,38 @@ fn an_odometry_message_stamped_ahead_is_dropped_and_the_silence_after_it_brakes(
         let records: Vec<_> = run.rec.drops.iter().filter(|d| d.topic == "/odometry/filtered").collect();
         assert!(records.len() == 1 && records[0].reason.contains("ahead of its arrival"), "{fault:?}: {records:?}");
     }
+}
+
+#[test]
+fn a_hung_perception_thread_brakes_and_the_stop_does_not_wait_for_it() {
+    let run = run(Fault::PerceptionHang, 5.0);
+    let report = run.report();
+    run.assert_ticks_on_time();
+    let hung = run.hung_at_s.expect("the generator hung");
+    let max_wait = run.profile.watchdog.perception_max_wait_s;
+    let fault = run.rec.faults.iter().find(|f| f.active).expect("a fault");
+    assert!(fault.cause.contains("perception thread"), "{}", fault.cause);
+    assert!(
+        fault.at_s <= hung + max_wait + 2.0 * run.period() + 0.05,
+        "fault at {:.2} s, hung at {hung:.2} s",
+        fault.at_s
+    );
+    let stop = run.time_to_stop(hung).expect("the robot stopped");
+    assert!(stop <= run.stopping_budget(max_wait), "stopped {stop:.2} s after the hang");
+    assert!(
+        run.commands.iter().filter(|(t, _)| *t >= hung + stop).all(|(_, c)| *c == Twist2::ZERO),
+        "moved while hung"
+    );
+    assert_eq!(report.faults, 1);
+    // The stop went out and the loop returned: it did not wait the 20 s for the thread.
+    assert_eq!(run.commands.last().map(|c| c.1), Some(Twist2::ZERO));
+    let limit = 5.0 + run.profile.watchdog.stop_repeat_s + 1.0 + 1.0;
+    assert!(run.wall_s < limit, "returned after {:.2} s", run.wall_s);
+    println!(
+        "hung at {hung:.2} s: fault after {:.2} s, stopped after {stop:.2} s, returned after {:.2} s",
+        fault.at_s - hung,
+        run.wall_s
+    );
 }
 
 #[test]

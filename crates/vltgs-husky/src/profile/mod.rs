@@ -158,6 +158,10 @@ pub struct WatchdogProfile {
     pub gps_max_age_s: f64,
     /// A braking fault that lasts this long ends the run (with a zero twist), seconds.
     pub fault_timeout_s: f64,
+    /// The perception thread holding a frame this long without an answer (wedged in the
+    /// generator, the clearance search or the overlay) brakes the robot until it answers,
+    /// seconds.
+    pub perception_max_wait_s: f64,
     /// How long the stop (zero twist) is repeated when the run ends, seconds (ROS 2 only:
     /// a best-effort subscriber may miss one message).
     pub stop_repeat_s: f64,
@@ -171,6 +175,7 @@ impl Default for WatchdogProfile {
             camera_max_age_s: 1.0,
             gps_max_age_s: 3.0,
             fault_timeout_s: 10.0,
+            perception_max_wait_s: 2.0,
             stop_repeat_s: 0.5,
         }
     }

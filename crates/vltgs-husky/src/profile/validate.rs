@@ -114,6 +114,12 @@ impl Profile {
             (0.5..=3600.0).contains(&w.fault_timeout_s),
             "0.5..=3600 s",
         )?;
+        check(
+            "watchdog.perception_max_wait_s",
+            w.perception_max_wait_s,
+            (0.1..=600.0).contains(&w.perception_max_wait_s),
+            "0.1..=600 s",
+        )?;
         check("watchdog.stop_repeat_s", w.stop_repeat_s, (0.0..=10.0).contains(&w.stop_repeat_s), "0..=10 s")?;
         for (key, topic) in [
             ("topics.lidar", &self.topics.lidar),

@@ -1,6 +1,7 @@
 //! The real-time schedule: the calling thread ticks the controller on absolute deadlines; the
 //! generator and the selector run on their own threads.
 
+use std::cell::RefCell;
 use std::sync::Arc;
 use std::sync::mpsc::{self, TryRecvError};
 use std::thread::JoinHandle;
@@ -47,7 +48,10 @@ pub fn run_realtime(
     sink: &mut dyn LoopSink,
 ) -> Result<LoopReport, HuskyError> {
     let mut guard = Guard::new(config, &goal);
-    stop_after(robot, config.watchdog.stop_repeat_s, move |robot, clock| {
+    let perception_slot: RefCell<Option<JoinHandle<()>>> = RefCell::new(None);
+    let slot = &perception_slot;
+    let result = stop_after(robot, config.watchdog.stop_repeat_s, move |robot, clock| {
+        let perception_slot = slot;
         let mut worker = AsyncSelection::spawn(selector);
         let (frame_tx, frame_rx) = mpsc::channel::<(SensorFrame, bool)>();
         let (prep_tx, prep_rx) = mpsc::channel::<FromPerception>();
@@ -101,6 +105,9 @@ pub fn run_realtime(
                     }
                 }
                 asked |= ask;
+                if ask || planning {
+                    guard.watchdog.perception_sent(now_s);
+                }
                 if frame_tx.send((frame, ask)).is_err() {
                     guard.watchdog.raise_permanent(perception_death(&mut perception_thread));
                 }
@@ -114,6 +121,7 @@ pub fn run_realtime(
                         break;
                     }
                 };
+                guard.watchdog.perception_answered();
                 match msg {
                     FromPerception::Generated(g, goal) => match controller.replan(&g, goal, now_s) {
                         Ok(Replan::Switched { .. }) => report.switches += 1,
@@ -219,16 +227,29 @@ pub fn run_realtime(
             k = next;
         };
         drop(frame_tx);
-        // The thread exits once its channel closes; it may be finishing one frame.
-        if let Some(t) = perception_thread {
-            let _ = t.join();
-        }
+        // Joined after the stop (below): the thread may be wedged.
+        *perception_slot.borrow_mut() = perception_thread;
         report.jitter = jitter.summary();
         guard.totals(&mut report);
         report.recoveries = controller.recoveries();
         result.map(|()| report)
-    })
+    });
+    // The stop is out; now the perception thread, which exits once its channel closes (it may
+    // be finishing a frame). A wedged one is left behind rather than waited on for ever.
+    if let Some(t) = perception_slot.into_inner() {
+        let waited = Instant::now();
+        while !t.is_finished() && waited.elapsed() < PERCEPTION_JOIN_GRACE {
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        if t.is_finished() {
+            let _ = t.join();
+        }
+    }
+    result
 }
+
+/// How long the loop waits for the perception thread after the stop before it leaves it.
+const PERCEPTION_JOIN_GRACE: Duration = Duration::from_secs(1);
 
 /// The perception thread: generation on every frame when the fast planner runs (`planning`),
 /// else only when a selection cycle starts; pooling when a cycle starts.
