@@ -62,7 +62,7 @@ fn with_origin(path: &Path2) -> Vec<Point2> {
 }
 
 fn save_png(img: &image::RgbImage, path: &Path) -> Result<(), HuskyError> {
-    img.save(path).map_err(|source| HuskyError::Image { path: path.to_path_buf(), source })
+    img.save(path).map_err(|cause| HuskyError::Image { path: path.to_path_buf(), cause })
 }
 
 /// Runs one scene: the first frame through generator, pool, overlay and `selector`; scores every

@@ -3,7 +3,12 @@
 use std::path::PathBuf;
 
 /// Everything that can go wrong while wiring and running the loop.
+///
+/// Each message is whole (it names the cause), so no variant also reports the cause as its
+/// `source()`: under `anyhow` and the like the cause would print twice. The wrapped error is
+/// still there to match on (`HuskyError::Vlm(e)`, `File { cause, .. }`).
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum HuskyError {
     /// The profile TOML does not parse, has an unknown key or a value of the wrong type.
     #[error("robot profile{}: {message}", source_name(.path))]
@@ -24,13 +29,12 @@ pub enum HuskyError {
         expected: &'static str,
     },
     /// A file could not be read or written.
-    #[error("{}: {source}", .path.display())]
+    #[error("{}: {cause}", .path.display())]
     File {
         /// The file.
         path: PathBuf,
         /// The cause.
-        #[source]
-        source: std::io::Error,
+        cause: std::io::Error,
     },
     /// A recording is missing something the loop needs.
     #[error("recording {what}: {reason}")]
@@ -55,31 +59,31 @@ pub enum HuskyError {
     Goal(String),
     /// The trajectory generator failed.
     #[error("trajectory generator: {0}")]
-    Cvae(#[from] vltgs_cvae::CvaeError),
+    Cvae(vltgs_cvae::CvaeError),
     /// Pooling or ordering candidates failed.
     #[error("candidates: {0}")]
-    Candidates(#[from] vltgs_candidates::CandidateError),
+    Candidates(vltgs_candidates::CandidateError),
     /// Drawing the overlay failed.
     #[error("overlay: {0}")]
-    Overlay(#[from] vltgs_overlay::OverlayError),
+    Overlay(vltgs_overlay::OverlayError),
     /// The selector failed (kept for logs: the loop falls back rather than stop).
     #[error("selector: {0}")]
-    Vlm(#[from] vltgs_vlm::VlmError),
+    Vlm(vltgs_vlm::VlmError),
     /// The controller rejected its input.
     #[error("DWA: {0}")]
-    Dwa(#[from] vltgs_dwa::DwaError),
+    Dwa(vltgs_dwa::DwaError),
     /// A recording could not be read or written.
     #[error("ROS 2 I/O: {0}")]
-    Io(#[from] vltgs_io::IoError),
+    Io(vltgs_io::IoError),
     /// The simulator refused a request.
     #[error("simulator: {0}")]
-    Sim(#[from] vltgs_sim::SimError),
+    Sim(vltgs_sim::SimError),
     /// A metric could not be computed.
     #[error("metrics: {0}")]
-    Metrics(#[from] vltgs_metrics::MetricsError),
+    Metrics(vltgs_metrics::MetricsError),
     /// Core geometry refused a value.
     #[error("geometry: {0}")]
-    Core(#[from] vltgs_core::CoreError),
+    Core(vltgs_core::CoreError),
     /// A live ROS 2 participant, topic, subscription or publication failed (feature `ros2`).
     #[error("ROS 2 {topic}: {reason}")]
     Ros2 {
@@ -98,14 +102,67 @@ pub enum HuskyError {
         seconds: f64,
     },
     /// An image could not be encoded or written.
-    #[error("image {}: {source}", .path.display())]
+    #[error("image {}: {cause}", .path.display())]
     Image {
         /// The file.
         path: PathBuf,
         /// The cause.
-        #[source]
-        source: image::ImageError,
+        cause: image::ImageError,
     },
+}
+
+impl From<vltgs_cvae::CvaeError> for HuskyError {
+    fn from(e: vltgs_cvae::CvaeError) -> Self {
+        HuskyError::Cvae(e)
+    }
+}
+
+impl From<vltgs_candidates::CandidateError> for HuskyError {
+    fn from(e: vltgs_candidates::CandidateError) -> Self {
+        HuskyError::Candidates(e)
+    }
+}
+
+impl From<vltgs_overlay::OverlayError> for HuskyError {
+    fn from(e: vltgs_overlay::OverlayError) -> Self {
+        HuskyError::Overlay(e)
+    }
+}
+
+impl From<vltgs_vlm::VlmError> for HuskyError {
+    fn from(e: vltgs_vlm::VlmError) -> Self {
+        HuskyError::Vlm(e)
+    }
+}
+
+impl From<vltgs_dwa::DwaError> for HuskyError {
+    fn from(e: vltgs_dwa::DwaError) -> Self {
+        HuskyError::Dwa(e)
+    }
+}
+
+impl From<vltgs_io::IoError> for HuskyError {
+    fn from(e: vltgs_io::IoError) -> Self {
+        HuskyError::Io(e)
+    }
+}
+
+impl From<vltgs_sim::SimError> for HuskyError {
+    fn from(e: vltgs_sim::SimError) -> Self {
+        HuskyError::Sim(e)
+    }
+}
+
+impl From<vltgs_metrics::MetricsError> for HuskyError {
+    fn from(e: vltgs_metrics::MetricsError) -> Self {
+        HuskyError::Metrics(e)
+    }
+}
+
+impl From<vltgs_core::CoreError> for HuskyError {
+    fn from(e: vltgs_core::CoreError) -> Self {
+        HuskyError::Core(e)
+    }
 }
 
 fn source_name(path: &Option<PathBuf>) -> String {
@@ -114,6 +171,22 @@ fn source_name(path: &Option<PathBuf>) -> String {
 
 impl HuskyError {
     pub(crate) fn file(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
-        HuskyError::File { path: path.into(), source }
+        HuskyError::File { path: path.into(), cause: source }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::error::Error as _;
+
+    #[test]
+    fn a_wrapped_cause_prints_once() {
+        let e: HuskyError = vltgs_dwa::DwaError::EmptyPath.into();
+        assert_eq!(e.to_string(), "DWA: the path to track has no waypoint");
+        assert!(e.source().is_none(), "the message holds the cause already");
+        let f = HuskyError::file("/nowhere/x", std::io::Error::new(std::io::ErrorKind::NotFound, "gone"));
+        assert_eq!(f.to_string(), "/nowhere/x: gone");
+        assert!(f.source().is_none());
     }
 }

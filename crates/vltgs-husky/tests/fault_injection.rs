@@ -440,7 +440,7 @@ fn a_camera_gap_stops_the_questions_not_the_robot() {
         .rec
         .decisions
         .iter()
-        .filter(|d| d.result.as_ref().is_err_and(|e| e.contains("selector was not asked")))
+        .filter(|d| d.result.as_ref().is_err_and(|e| e.to_string().contains("selector was not asked")))
         .collect();
     assert!(!unasked.is_empty(), "no decision without the camera");
     assert!(unasked.iter().all(|d| (1.95..3.75).contains(&d.prepared.stamp_s)), "{:?}", stamps(&unasked));
@@ -477,7 +477,13 @@ fn a_hung_selector_is_given_up_on_and_the_robot_tracks_on() {
     assert_eq!(run.asked.len(), 1, "one question, never answered: {:?}", run.asked);
     assert_eq!(report.abandoned, 1);
     let d = run.rec.decisions.first().expect("a decision for the hung question");
-    assert!(d.result.as_ref().is_err_and(|e| e.contains("did not return")), "{:?}", d.result);
+    assert!(
+        d.result
+            .as_ref()
+            .is_err_and(|e| matches!(e, VlmError::DeadlineExceeded { .. }) && e.to_string().contains("did not return")),
+        "{:?}",
+        d.result
+    );
     // Budget 0.5 s + 1 s grace: decided without the selector (the fast planner was already
     // tracking a path, so it is kept; without one the heuristic takes over) and the robot drove.
     assert!(matches!(d.outcome, Outcome::Kept { .. } | Outcome::Fallback { .. }), "{:?}", d.outcome);

@@ -124,6 +124,10 @@ fn without_a_camera_image_the_selector_is_not_asked_and_the_heuristic_drives() {
     assert!(reason.contains("no camera image"), "{reason}");
     assert_eq!(choice.source, ChoiceSource::Fallback);
     assert_eq!(Some(choice.id), first.prepared.heuristic_id());
-    assert!(rec.decisions.iter().all(|d| d.result.as_ref().is_err_and(|e| e.contains("selector was not asked"))));
+    assert!(
+        rec.decisions
+            .iter()
+            .all(|d| d.result.as_ref().is_err_and(|e| e.to_string().contains("selector was not asked")))
+    );
     assert!(report.fallbacks >= 1);
 }

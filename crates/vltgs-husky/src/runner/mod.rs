@@ -80,8 +80,9 @@ impl LoopConfig {
 pub struct DecisionRecord {
     /// What the selector was shown.
     pub prepared: Arc<Prepared>,
-    /// Its answer, or why there was none.
-    pub result: Result<Selection, String>,
+    /// Its answer, or why there was none (typed: a deadline, a transport error, a refusal
+    /// can be told apart and counted).
+    pub result: Result<Selection, VlmError>,
     /// What the answer did.
     pub outcome: Outcome,
     /// Loop time at which it was applied, seconds.
@@ -328,10 +329,5 @@ fn decide(
         controller.apply(c)?;
     }
     report.count(&outcome);
-    sink.decision(&DecisionRecord {
-        prepared: p,
-        result: result.map_err(|e| e.to_string()),
-        outcome,
-        applied_at_s: now_s,
-    })
+    sink.decision(&DecisionRecord { prepared: p, result, outcome, applied_at_s: now_s })
 }
