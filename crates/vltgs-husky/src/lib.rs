@@ -6,6 +6,7 @@ pub mod demo;
 pub mod drive;
 mod error;
 pub mod extrinsics;
+pub mod latest;
 pub mod live;
 pub mod log;
 pub mod msgs;

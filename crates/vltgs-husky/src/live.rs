@@ -9,10 +9,10 @@
 //! to it once, at the first message: `loop time = stamp - (first stamp - now_s at its
 //! arrival)`. Messages with a zero stamp are stamped with their arrival time. An input's age is
 //! measured from its newest valid message's stamp, so a driver that goes on publishing old data
-//! is as stale as one that stopped. A message stamped more than [`MAX_STAMP_AHEAD_S`] ahead of
-//! its arrival on the tied clock is dropped and counted: kept, one message from a driver on
-//! another clock (or a glitch) would make its input look fresh until the loop's clock caught up
-//! and hold that input's brake off.
+//! is as stale as one that stopped; but never from later than its arrival on the loop's own
+//! clock: one message stamped ahead (a driver on another clock, a glitch, or a tie made on a
+//! message that waited in a queue) would otherwise make its input look fresh until the loop's
+//! clock caught up, and hold that input's brake off.
 
 use std::sync::Arc;
 
@@ -28,10 +28,6 @@ use crate::watchdog::{Arrivals, Dropped};
 /// Odometry samples closer than this are not added to the velocity history (10 Hz, with slack
 /// for jitter).
 const ODOM_HISTORY_PERIOD_NS: u64 = 95_000_000;
-
-/// How far ahead of its arrival a message's stamp may lie on the tied clock, seconds: clock
-/// jitter and a driver stamping a scan at its end stay well under it.
-pub const MAX_STAMP_AHEAD_S: f64 = 0.5;
 
 /// The loop's view of a live robot's topics: see the module docs.
 #[derive(Debug)]
@@ -92,15 +88,10 @@ impl LiveInputs {
         (robot_ns as i128 - self.offset_ns.unwrap_or(0)) as f64 * 1e-9
     }
 
-    /// Whether a message on `topic` stamped `robot_ns` that arrived at `now_s` may be used:
-    /// not when it lies more than [`MAX_STAMP_AHEAD_S`] in the future (dropped and counted).
-    fn in_time(&mut self, topic: &str, robot_ns: u64, now_s: f64) -> bool {
-        let ahead = self.loop_s(robot_ns) - now_s.max(0.0);
-        if ahead > MAX_STAMP_AHEAD_S {
-            self.drop_message(topic, format!("stamped {ahead:.3} s ahead of its arrival (another clock?)"));
-            return false;
-        }
-        true
+    /// When a message stamped `robot_ns` that arrived at `now_s` counts as taken for the
+    /// watchdogs, loop seconds: its stamp, but no later than its arrival.
+    fn arrival_s(&self, robot_ns: u64, now_s: f64) -> f64 {
+        self.loop_s(robot_ns).min(now_s.max(0.0))
     }
 
     /// A message on `topic` could not be used (for transports whose own decoding fails).
@@ -113,13 +104,10 @@ impl LiveInputs {
         match msg.to_cloud() {
             Ok(cloud) => {
                 let t = self.robot_ns(msg.header.stamp.as_nanos(), now_s);
-                if !self.in_time(&self.topics.lidar.clone(), t, now_s) {
-                    return;
-                }
                 let cloud = Arc::new(cloud);
                 self.scan = Some(cloud.clone());
                 self.received[0] += 1;
-                self.arrivals.lidar_s = Some(self.loop_s(t));
+                self.arrivals.lidar_s = Some(self.arrival_s(t, now_s));
                 self.events.push(SensorEvent::Scan(Stamped::new(t, cloud)));
             }
             Err(e) => self.drop_message(&self.topics.lidar.clone(), e),
@@ -134,12 +122,9 @@ impl LiveInputs {
             Err(e) => return self.drop_message(&self.topics.odometry.clone(), e),
         };
         let t = self.robot_ns(msg.header.stamp.as_nanos(), now_s);
-        if !self.in_time(&self.topics.odometry.clone(), t, now_s) {
-            return;
-        }
         self.pose = sample.odom_from_robot;
         self.received[1] += 1;
-        self.arrivals.odometry_s = Some(self.loop_s(t));
+        self.arrivals.odometry_s = Some(self.arrival_s(t, now_s));
         if self.last_history_odom_ns.is_none_or(|last| t >= last + ODOM_HISTORY_PERIOD_NS) {
             self.last_history_odom_ns = Some(t);
             self.events.push(SensorEvent::Odometry(Stamped::new(t, sample)));
@@ -150,11 +135,8 @@ impl LiveInputs {
     /// decoded only if a frame uses it.
     pub fn camera(&mut self, stamp_ns: u64, image: CameraImage, now_s: f64) {
         let t = self.robot_ns(stamp_ns, now_s);
-        if !self.in_time(&self.topics.camera.clone(), t, now_s) {
-            return;
-        }
         self.received[2] += 1;
-        self.arrivals.camera_s = Some(self.loop_s(t));
+        self.arrivals.camera_s = Some(self.arrival_s(t, now_s));
         self.events.push(SensorEvent::Image(Stamped::new(t, Arc::new(image))));
     }
 
@@ -164,12 +146,9 @@ impl LiveInputs {
         match msg.to_geo_fix() {
             Ok(fix) => {
                 let t = self.robot_ns(msg.header.stamp.as_nanos(), now_s);
-                if !self.in_time(&self.topics.gps.clone(), t, now_s) {
-                    return;
-                }
                 self.received[3] += 1;
                 if let Some(fix) = fix {
-                    self.arrivals.gps_s = Some(self.loop_s(t));
+                    self.arrivals.gps_s = Some(self.arrival_s(t, now_s));
                     self.events.push(SensorEvent::Fix(Stamped::new(t, fix)));
                 }
             }

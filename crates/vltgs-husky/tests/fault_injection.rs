@@ -358,12 +358,10 @@ fn frozen_odometry_brakes_and_resumes() {
 }
 
 #[test]
-fn an_odometry_message_stamped_ahead_is_dropped_and_the_silence_after_it_brakes() {
+fn an_odometry_message_stamped_ahead_counts_from_its_arrival_and_the_silence_after_it_brakes() {
     for fault in [Fault::OdometryAhead5s, Fault::OdometryAhead1h] {
         let run = run(fault, 5.5);
         assert_brakes_and_resumes(&run, run.profile.watchdog.odometry_max_age_s, "odometry");
-        let records: Vec<_> = run.rec.drops.iter().filter(|d| d.topic == "/odometry/filtered").collect();
-        assert!(records.len() == 1 && records[0].reason.contains("ahead of its arrival"), "{fault:?}: {records:?}");
     }
 }
 

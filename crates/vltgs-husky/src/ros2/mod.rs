@@ -20,6 +20,10 @@
 //!   reuses the last pose and scan). Nothing is taken before the first `sense`, which tells
 //!   the loop's clock: the first cycle sees no data and brakes. `TwistStamped` commands
 //!   are stamped on the robot's clock (the system clock before the first message).
+//! - `cmd_vel` is written on a thread of its own through a latest-value slot
+//!   ([`crate::latest::LatestWriter`]): a reliable write blocks while a matched reader's window
+//!   is full, and the 20 Hz thread never waits on it; the next write is always the newest
+//!   command, so a stop is never queued behind older ones.
 //! - On every exit the loop calls [`Robot::stop`]: a zero twist is published every 50 ms for
 //!   the profile's `watchdog.stop_repeat_s`, since a best-effort subscriber may miss one.
 //!
@@ -42,6 +46,7 @@ use vltgs_core::{GeoFix, Twist2};
 use vltgs_io::msg::{CompressedImage, Header, Image, NavSatFix, Odometry, PointCloud2, Twist, TwistStamped};
 use vltgs_io::{CameraImage, RosMessage};
 
+use crate::latest::LatestWriter;
 use crate::live::LiveInputs;
 use crate::profile::TopicProfile;
 use crate::robot::{Robot, Sensed};
@@ -62,6 +67,12 @@ enum Camera {
 enum Command {
     Plain(Publisher<Twist>),
     Stamped(Publisher<TwistStamped>),
+}
+
+/// One `cmd_vel` message, made on the control thread, written by the command writer thread.
+enum Outgoing {
+    Plain(Twist),
+    Stamped(TwistStamped),
 }
 
 /// The sensor subscriptions, owned by the ingest thread.
@@ -89,7 +100,8 @@ pub struct Ros2Robot {
     // Entities live as long as the node and its context.
     node: Node,
     topics: TopicProfile,
-    command: Command,
+    command: LatestWriter<Outgoing>,
+    stamped: bool,
     shared: Arc<Shared>,
     ingest: Option<std::thread::JoinHandle<()>>,
     /// The last snapshot, for a `sense` that finds the ingest thread busy.
@@ -155,11 +167,19 @@ impl Ros2Robot {
             .reliability_reliable(WhenFull::DEFAULT)
             .durability(Durability::Volatile)
             .history(History::KeepLast { depth: 10 });
-        let command = if topics.command_stamped {
+        let publisher = if topics.command_stamped {
             Command::Stamped(advertise(&mut node, &topics.command, command_qos)?)
         } else {
             Command::Plain(advertise(&mut node, &topics.command, command_qos)?)
         };
+        // Writes happen on a thread of their own: a reliable write blocks while a reader's
+        // window is full, and the 20 Hz thread must not (the newest command, the stop last,
+        // is what gets written next).
+        let command = LatestWriter::spawn("cmd-vel", move |msg: Outgoing| match (&publisher, msg) {
+            (Command::Plain(p), Outgoing::Plain(m)) => p.publish(m).map_err(|e| format!("{e:?}")),
+            (Command::Stamped(p), Outgoing::Stamped(m)) => p.publish(m).map_err(|e| format!("{e:?}")),
+            _ => Err("a command of the other message type".to_string()),
+        })?;
         let subs = Subscriptions { topics: topics.clone(), lidar, odometry, camera, gps };
         let shared = Arc::new(Shared {
             inputs: Mutex::new(LiveInputs::new(&topics)),
@@ -175,6 +195,7 @@ impl Ros2Robot {
         };
         Ok(Ros2Robot {
             node,
+            stamped: topics.command_stamped,
             topics,
             command,
             shared,
@@ -300,25 +321,26 @@ impl Robot for Ros2Robot {
     }
 
     fn command(&mut self, now_s: f64, command: Twist2) -> Result<(), HuskyError> {
-        let failed = |e: String| HuskyError::Ros2 { topic: self.topics.command.clone(), reason: e };
-        match &self.command {
-            Command::Plain(p) => p.publish(Twist::from_twist2(&command)).map_err(|e| failed(format!("{e:?}"))),
-            Command::Stamped(p) => {
-                // On the robot's clock once it is known, the system clock before.
-                let stamp =
-                    self.robot_offset_ns.map(|offset| (now_s.max(0.0) * 1e9) as i128 + offset).unwrap_or_else(|| {
-                        std::time::SystemTime::now()
-                            .duration_since(std::time::UNIX_EPOCH)
-                            .map_or(0, |d| d.as_nanos() as i128)
-                    });
-                let header = Header::new(stamp.max(0) as u64, COMMAND_FRAME_ID);
-                p.publish(TwistStamped::from_twist2(&command, header)).map_err(|e| failed(format!("{e:?}")))
-            }
-        }
+        let msg = if self.stamped {
+            // On the robot's clock once it is known, the system clock before.
+            let stamp =
+                self.robot_offset_ns.map(|offset| (now_s.max(0.0) * 1e9) as i128 + offset).unwrap_or_else(|| {
+                    std::time::SystemTime::now()
+                        .duration_since(std::time::UNIX_EPOCH)
+                        .map_or(0, |d| d.as_nanos() as i128)
+                });
+            Outgoing::Stamped(TwistStamped::from_twist2(&command, Header::new(stamp.max(0) as u64, COMMAND_FRAME_ID)))
+        } else {
+            Outgoing::Plain(Twist::from_twist2(&command))
+        };
+        // Never waits on DDS; a write that failed since the last command is reported here.
+        self.command.put(msg).map_err(|reason| HuskyError::Ros2 { topic: self.topics.command.clone(), reason })
     }
 
     fn stop(&mut self, now_s: f64, repeat_s: f64) -> Result<(), HuskyError> {
-        // Best-effort subscribers may miss one message: repeat the stop every 50 ms.
+        // Best-effort subscribers may miss one message: repeat the stop every 50 ms. Each
+        // goes through the writer's slot, so a stalled reader delays it but no older command
+        // can follow it.
         let first = self.command(now_s, Twist2::ZERO);
         let start = std::time::Instant::now();
         let repeat = std::time::Duration::from_secs_f64(repeat_s.clamp(0.0, 10.0));
@@ -326,6 +348,8 @@ impl Robot for Ros2Robot {
             std::thread::sleep(std::time::Duration::from_millis(50));
             let _ = self.command(now_s + start.elapsed().as_secs_f64(), Twist2::ZERO);
         }
+        // Give the last stop time to leave (a blocked write gives up after 100 ms).
+        self.command.flush(std::time::Duration::from_millis(300));
         first
     }
 }
