@@ -12,11 +12,13 @@
 //! runs are serialised: each measures real-time behaviour and must not share the two cores with
 //! another.
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use image::RgbImage;
 use vltgs_core::{EnuPoint, GeoFix, LidarPoint, LocalTangentPlane, Path2, PointCloud, Pose2, Twist2};
+use vltgs_husky::latest::LatestWriter;
 use vltgs_husky::live::LiveInputs;
 use vltgs_husky::{
     Collect, Controller, DecisionRecord, Goal, GoalResolver, HuskyError, LoopConfig, LoopReport, Outcome, Perception,
@@ -50,6 +52,35 @@ enum Fault {
     OdometryAhead1h,
     /// The generator blocks for 20 s at its first call 1.5 s or more after the run starts.
     PerceptionHang,
+    /// The command topic's reader stops acknowledging: every write blocks 100 ms and fails
+    /// (RustDDS's reliable `WhenFull`), then it recovers.
+    StalledCommandReader,
+}
+
+/// The command writer of [`Fault::StalledCommandReader`]: the robot's `command` goes through
+/// the same latest-value writer as `Ros2Robot`'s, into a reader that stalls.
+struct StallingTransport {
+    writer: LatestWriter<(f64, Twist2)>,
+    stalled: Arc<AtomicBool>,
+    received: Arc<Mutex<Vec<(f64, Twist2)>>>,
+}
+
+impl StallingTransport {
+    fn new() -> Self {
+        let stalled = Arc::new(AtomicBool::new(false));
+        let received = Arc::new(Mutex::new(Vec::new()));
+        let (s, r) = (stalled.clone(), received.clone());
+        let writer = LatestWriter::spawn("test-cmd", move |(t, c): (f64, Twist2)| {
+            if s.load(Ordering::SeqCst) {
+                std::thread::sleep(Duration::from_millis(100));
+                return Err("the reader's window is full".to_string());
+            }
+            r.lock().unwrap().push((t, c));
+            Ok(())
+        })
+        .unwrap();
+        StallingTransport { writer, stalled, received }
+    }
 }
 
 const FAULT_FROM_S: f64 = 2.0;
@@ -70,6 +101,8 @@ struct LiveSim {
     next_camera_s: f64,
     commands: Vec<(f64, Twist2)>,
     sent_ahead: bool,
+    transport: Option<StallingTransport>,
+    slowest_command: Duration,
 }
 
 impl LiveSim {
@@ -106,6 +139,8 @@ impl LiveSim {
             next_camera_s: 0.0,
             commands: Vec::new(),
             sent_ahead: false,
+            transport: (fault == Fault::StalledCommandReader).then(StallingTransport::new),
+            slowest_command: Duration::ZERO,
         };
         (robot, goal)
     }
@@ -168,8 +203,15 @@ impl Robot for LiveSim {
     }
 
     fn command(&mut self, now_s: f64, command: Twist2) -> Result<(), HuskyError> {
+        let t = Instant::now();
         self.commands.push((now_s, command));
         self.command = command;
+        if let Some(transport) = &self.transport {
+            transport.stalled.store(self.faulty(Fault::StalledCommandReader, now_s), Ordering::SeqCst);
+            // A failed write is the transport's news; the loop drives on (the next put says).
+            let _ = transport.writer.put((now_s, command));
+        }
+        self.slowest_command = self.slowest_command.max(t.elapsed());
         Ok(())
     }
 }
@@ -237,6 +279,9 @@ struct Run {
     hung_at_s: Option<f64>,
     /// Wall time of the whole call, the exit included.
     wall_s: f64,
+    /// What a stalling reader received (Fault::StalledCommandReader).
+    received: Vec<(f64, Twist2)>,
+    slowest_command: Duration,
 }
 
 fn run(fault: Fault, seconds: f64) -> Run {
@@ -262,7 +307,13 @@ fn run(fault: Fault, seconds: f64) -> Run {
     let wall_s = called.elapsed().as_secs_f64();
     let asked = asked.lock().unwrap().clone();
     let hung_at_s = hung_at.lock().unwrap().map(|t| t.duration_since(called).as_secs_f64());
-    let run = Run { rec, result, commands: robot.commands, asked, profile, hung_at_s, wall_s };
+    let received = robot.transport.as_ref().map_or(Vec::new(), |t| {
+        t.writer.flush(Duration::from_secs(1));
+        t.received.lock().unwrap().clone()
+    });
+    let slowest_command = robot.slowest_command;
+    let run =
+        Run { rec, result, commands: robot.commands, asked, profile, hung_at_s, wall_s, received, slowest_command };
     run.print(fault);
     run
 }
@@ -394,6 +445,26 @@ fn a_hung_perception_thread_brakes_and_the_stop_does_not_wait_for_it() {
         "hung at {hung:.2} s: fault after {:.2} s, stopped after {stop:.2} s, returned after {:.2} s",
         fault.at_s - hung,
         run.wall_s
+    );
+}
+
+#[test]
+fn a_stalled_command_reader_holds_up_no_cycle_and_gets_the_stop_when_it_recovers() {
+    let run = run(Fault::StalledCommandReader, 5.0);
+    let report = run.report();
+    run.assert_ticks_on_time();
+    assert!(report.jitter.p99_s < run.period(), "{:?}", report.jitter);
+    assert!(run.slowest_command < Duration::from_millis(5), "a command took {:?}", run.slowest_command);
+    // Nothing reached the reader while it stalled; after, the newest commands, the stop last.
+    let during: Vec<_> = run.received.iter().filter(|(t, _)| (FAULT_FROM_S + 0.2..FAULT_UNTIL_S).contains(t)).collect();
+    assert!(during.is_empty(), "{during:?}");
+    assert!(run.received.iter().any(|(t, c)| *t >= FAULT_UNTIL_S && c.v > 0.05), "the reader got commands again");
+    assert_eq!(run.received.last().map(|c| c.1), Some(Twist2::ZERO), "the stop reached the reader");
+    println!(
+        "stalled reader: jitter p99 {:.1} ms, slowest command {:?}, {} commands received",
+        report.jitter.p99_s * 1e3,
+        run.slowest_command,
+        run.received.len()
     );
 }
 
