@@ -13,6 +13,7 @@ pub mod msgs;
 mod perception;
 pub mod plan;
 mod profile;
+mod records;
 mod robot;
 #[cfg(feature = "ros2")]
 pub mod ros2;

@@ -1,5 +1,6 @@
 //! Sources of sensor data and sinks of velocity commands behind one small trait.
 
+use std::fmt;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -9,7 +10,81 @@ use vltgs_io::{Recording, SyncConfig, TopicMap};
 
 use crate::HuskyError;
 use crate::perception::SensorFrame;
-use crate::watchdog::{Arrivals, Dropped};
+
+/// A watched input.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Input {
+    /// Wheel/IMU odometry.
+    Odometry,
+    /// The LiDAR.
+    Lidar,
+    /// The camera.
+    Camera,
+    /// The GNSS receiver.
+    Gps,
+}
+
+impl fmt::Display for Input {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Input::Odometry => "odometry",
+            Input::Lidar => "LiDAR",
+            Input::Camera => "camera",
+            Input::Gps => "GPS",
+        })
+    }
+}
+
+/// When the newest valid message of each input was taken, loop seconds (`None`: none yet).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Arrivals {
+    /// Odometry.
+    pub odometry_s: Option<f64>,
+    /// LiDAR scan.
+    pub lidar_s: Option<f64>,
+    /// Camera image.
+    pub camera_s: Option<f64>,
+    /// GNSS fix.
+    pub gps_s: Option<f64>,
+}
+
+impl Arrivals {
+    /// Every input fresh at `now_s` (sources that make their data on demand, as a simulator).
+    pub fn all_at(now_s: f64) -> Self {
+        Arrivals { odometry_s: Some(now_s), lidar_s: Some(now_s), camera_s: Some(now_s), gps_s: Some(now_s) }
+    }
+
+    /// The time of `input`'s newest message.
+    pub fn of(&self, input: Input) -> Option<f64> {
+        match input {
+            Input::Odometry => self.odometry_s,
+            Input::Lidar => self.lidar_s,
+            Input::Camera => self.camera_s,
+            Input::Gps => self.gps_s,
+        }
+    }
+
+    /// Keeps, per input, the newer of the two.
+    pub fn merge(&mut self, newer: &Arrivals) {
+        let max = |a: Option<f64>, b: Option<f64>| match (a, b) {
+            (Some(a), Some(b)) => Some(a.max(b)),
+            (a, b) => a.or(b),
+        };
+        self.odometry_s = max(self.odometry_s, newer.odometry_s);
+        self.lidar_s = max(self.lidar_s, newer.lidar_s);
+        self.camera_s = max(self.camera_s, newer.camera_s);
+        self.gps_s = max(self.gps_s, newer.gps_s);
+    }
+}
+
+/// A message a robot could not use (it did not decode, or held a non-finite value).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Dropped {
+    /// The topic (or `robot` for a failed `sense`).
+    pub topic: String,
+    /// Why it was dropped.
+    pub reason: String,
+}
 
 /// What a robot reports at one control cycle.
 #[derive(Debug, Clone, Default)]

@@ -20,115 +20,17 @@
 //!   per topic ([`DroppedRecord`], at most one record per topic per second), never fatal.
 
 use std::collections::BTreeMap;
-use std::fmt;
+
 use std::sync::Arc;
 
 use vltgs_core::{PointCloud, Pose2};
 
+use crate::HuskyError;
 use crate::profile::WatchdogProfile;
+use crate::records::LoopSink;
+pub use crate::records::{DroppedRecord, FaultRecord};
 use crate::robot::Sensed;
-use crate::{HuskyError, LoopSink};
-
-/// A watched input.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub enum Input {
-    /// Wheel/IMU odometry.
-    Odometry,
-    /// The LiDAR.
-    Lidar,
-    /// The camera.
-    Camera,
-    /// The GNSS receiver.
-    Gps,
-}
-
-impl fmt::Display for Input {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Input::Odometry => "odometry",
-            Input::Lidar => "LiDAR",
-            Input::Camera => "camera",
-            Input::Gps => "GPS",
-        })
-    }
-}
-
-/// When the newest valid message of each input was taken, loop seconds (`None`: none yet).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct Arrivals {
-    /// Odometry.
-    pub odometry_s: Option<f64>,
-    /// LiDAR scan.
-    pub lidar_s: Option<f64>,
-    /// Camera image.
-    pub camera_s: Option<f64>,
-    /// GNSS fix.
-    pub gps_s: Option<f64>,
-}
-
-impl Arrivals {
-    /// Every input fresh at `now_s` (sources that make their data on demand, as a simulator).
-    pub fn all_at(now_s: f64) -> Self {
-        Arrivals { odometry_s: Some(now_s), lidar_s: Some(now_s), camera_s: Some(now_s), gps_s: Some(now_s) }
-    }
-
-    /// The time of `input`'s newest message.
-    pub fn of(&self, input: Input) -> Option<f64> {
-        match input {
-            Input::Odometry => self.odometry_s,
-            Input::Lidar => self.lidar_s,
-            Input::Camera => self.camera_s,
-            Input::Gps => self.gps_s,
-        }
-    }
-
-    /// Keeps, per input, the newer of the two.
-    pub fn merge(&mut self, newer: &Arrivals) {
-        let max = |a: Option<f64>, b: Option<f64>| match (a, b) {
-            (Some(a), Some(b)) => Some(a.max(b)),
-            (a, b) => a.or(b),
-        };
-        self.odometry_s = max(self.odometry_s, newer.odometry_s);
-        self.lidar_s = max(self.lidar_s, newer.lidar_s);
-        self.camera_s = max(self.camera_s, newer.camera_s);
-        self.gps_s = max(self.gps_s, newer.gps_s);
-    }
-}
-
-/// A message a robot could not use (it did not decode, or held a non-finite value).
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Dropped {
-    /// The topic (or `robot` for a failed `sense`).
-    pub topic: String,
-    /// Why it was dropped.
-    pub reason: String,
-}
-
-/// A fault starting or clearing.
-#[derive(Debug, Clone, PartialEq)]
-pub struct FaultRecord {
-    /// Loop time, seconds.
-    pub at_s: f64,
-    /// What is wrong (every stale input, or the dead thread), or what was wrong when cleared.
-    pub cause: String,
-    /// `true` when the fault starts (the robot brakes), `false` when it clears.
-    pub active: bool,
-}
-
-/// Dropped messages of one topic since its last record (at most one record a second).
-#[derive(Debug, Clone, PartialEq)]
-pub struct DroppedRecord {
-    /// Loop time, seconds.
-    pub at_s: f64,
-    /// The topic.
-    pub topic: String,
-    /// Dropped since the last record of this topic.
-    pub count: u64,
-    /// Dropped on this topic since the start.
-    pub total: u64,
-    /// The newest reason.
-    pub reason: String,
-}
+pub use crate::robot::{Arrivals, Dropped, Input};
 
 #[derive(Debug)]
 struct DropCount {

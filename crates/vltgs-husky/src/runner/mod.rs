@@ -26,8 +26,10 @@ use crate::HuskyError;
 use crate::control::{Controller, Outcome, resolve};
 use crate::perception::{Goal, GoalResolver, Prepared};
 use crate::profile::WatchdogProfile;
+pub use crate::records::{Collect, DecisionRecord, LoopSink, NoSink, TickRecord};
+
 use crate::robot::Robot;
-use crate::watchdog::{DroppedRecord, FaultRecord, Tick, Watchdog};
+use crate::watchdog::{Tick, Watchdog};
 
 mod jitter;
 mod realtime;
@@ -74,101 +76,6 @@ impl LoopConfig {
         }
     }
 }
-
-/// One selection, from the frame to what it did.
-#[derive(Debug, Clone)]
-pub struct DecisionRecord {
-    /// What the selector was shown.
-    pub prepared: Arc<Prepared>,
-    /// Its answer, or why there was none (typed: a deadline, a transport error, a refusal
-    /// can be told apart and counted).
-    pub result: Result<Selection, VlmError>,
-    /// What the answer did.
-    pub outcome: Outcome,
-    /// Loop time at which it was applied, seconds.
-    pub applied_at_s: f64,
-}
-
-/// One control cycle.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TickRecord {
-    /// Loop time, seconds.
-    pub now_s: f64,
-    /// The command sent.
-    pub command: Twist2,
-    /// The tracker's status.
-    pub status: TrackStatus,
-    /// Id of the candidate tracked, if any.
-    pub tracking: Option<vltgs_core::CandidateId>,
-    /// The recovery phase running, if any (its command is `command`).
-    pub recovery: Option<crate::control::RecoveryPhase>,
-    /// Time the cycle's work took (sense, DWA, command).
-    pub work: Duration,
-}
-
-/// Observes a run (logs, pictures, checks). Every method has an empty default.
-pub trait LoopSink {
-    /// A selection came back (or failed) and was resolved.
-    fn decision(&mut self, _record: &DecisionRecord) -> Result<(), HuskyError> {
-        Ok(())
-    }
-    /// A control cycle ran.
-    fn tick(&mut self, _record: &TickRecord) -> Result<(), HuskyError> {
-        Ok(())
-    }
-    /// Perception failed on a frame (the loop goes on).
-    fn perception_error(&mut self, _stamp_s: f64, _error: &HuskyError) {}
-    /// A fault started (the robot brakes) or cleared ([`crate::watchdog`]).
-    fn fault(&mut self, _record: &FaultRecord) -> Result<(), HuskyError> {
-        Ok(())
-    }
-    /// Messages of one topic were dropped (at most one call per topic per second).
-    fn input_dropped(&mut self, _record: &DroppedRecord) -> Result<(), HuskyError> {
-        Ok(())
-    }
-}
-
-/// A sink that keeps every record in memory (tests, analyses of short runs).
-#[derive(Debug, Default, Clone)]
-pub struct Collect {
-    /// Every control cycle.
-    pub ticks: Vec<TickRecord>,
-    /// Every decision.
-    pub decisions: Vec<DecisionRecord>,
-    /// Every fault start and clearance.
-    pub faults: Vec<FaultRecord>,
-    /// Every drop record.
-    pub drops: Vec<DroppedRecord>,
-    /// Every perception error: the frame's stamp and the message.
-    pub perception_errors: Vec<(f64, String)>,
-}
-
-impl LoopSink for Collect {
-    fn decision(&mut self, record: &DecisionRecord) -> Result<(), HuskyError> {
-        self.decisions.push(record.clone());
-        Ok(())
-    }
-    fn tick(&mut self, record: &TickRecord) -> Result<(), HuskyError> {
-        self.ticks.push(*record);
-        Ok(())
-    }
-    fn perception_error(&mut self, stamp_s: f64, error: &HuskyError) {
-        self.perception_errors.push((stamp_s, error.to_string()));
-    }
-    fn fault(&mut self, record: &FaultRecord) -> Result<(), HuskyError> {
-        self.faults.push(record.clone());
-        Ok(())
-    }
-    fn input_dropped(&mut self, record: &DroppedRecord) -> Result<(), HuskyError> {
-        self.drops.push(record.clone());
-        Ok(())
-    }
-}
-
-/// A sink that keeps nothing.
-#[derive(Debug, Default)]
-pub struct NoSink;
-impl LoopSink for NoSink {}
 
 /// Totals of a run.
 #[derive(Debug, Clone, Default, PartialEq)]

@@ -5,9 +5,8 @@ use std::thread::JoinHandle;
 
 use crossbeam_channel::{Receiver, Sender, TrySendError};
 
-use super::{DecisionRecord, LoopSink, TickRecord};
 use crate::HuskyError;
-use crate::watchdog::{DroppedRecord, FaultRecord};
+use crate::records::{DecisionRecord, DroppedRecord, FaultRecord, LoopSink, TickRecord};
 
 enum Record {
     Decision(DecisionRecord),
