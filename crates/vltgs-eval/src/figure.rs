@@ -8,8 +8,8 @@ use vltgs_overlay::{GroundProjection, OverlayCamera};
 use vltgs_sim::{MapLayer, render_map_layers};
 
 use crate::EvalError;
-use crate::bench::FigureData;
 use crate::select::annotated_image;
+use crate::spec::FigureData;
 
 /// The colour of a method in figures (the paper's: MTG green, PIVOT cyan, CoNVOI purple, VL-TGS
 /// red; the human path yellow).

@@ -71,11 +71,12 @@ mod observation;
 pub mod protocol;
 mod score;
 mod select;
+mod spec;
 mod summary;
 mod table;
 pub mod vlm_eval;
 
-pub use bench::{BenchConfig, FigureData, MethodSpec, STOP_HORIZON_M, paper_methods, row_name, run_benchmark};
+pub use bench::{STOP_HORIZON_M, run_benchmark};
 pub use convoi::{ConvoiCells, OBSTACLE_FIELD_HALF_EXTENT_M, lidar_obstacles, lidar_obstacles_of};
 pub use error::EvalError;
 pub use figure::{REFERENCE_COLOUR, method_colour, render_figure};
@@ -89,6 +90,7 @@ pub use score::{Better, Summary, improvement_percent};
 pub use select::{
     CONVOI_PROMPT, Chosen, GroundTruth, SelectorKind, VlmSetup, annotated_image, choose, mark_ids, offered,
 };
+pub use spec::{BenchConfig, FigureData, MethodSpec, paper_methods, row_name};
 pub use summary::{BenchReport, CANDIDATE_CEILING_TRAVERSABILITY, Cell, Failure, FrameRecord, Improvement, MethodInfo};
 pub use table::markdown_table;
 /// The one scoring of the workspace, from `vltgs-metrics`.

@@ -7,8 +7,8 @@ use serde::Serialize;
 use vltgs_metrics::Score;
 use vltgs_vlm::VlmError;
 
-use crate::bench::{BenchConfig, FigureData, row_name};
 use crate::score::{Better, Summary, improvement_percent};
+use crate::spec::{BenchConfig, FigureData, row_name};
 use crate::{EvalError, SelectorKind};
 
 /// Why a method gave no path on a frame.
