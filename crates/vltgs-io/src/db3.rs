@@ -12,7 +12,7 @@ use std::sync::{Arc, Mutex};
 
 use rusqlite::{Connection, OpenFlags};
 
-use crate::recording::{ChannelInfo, Topic};
+use crate::message::{ChannelInfo, Topic};
 use crate::{IoError, Result};
 
 /// The first 16 bytes of every SQLite 3 database file.

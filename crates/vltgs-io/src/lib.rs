@@ -76,6 +76,7 @@ mod error;
 mod frames;
 pub mod import;
 pub mod kitti;
+mod message;
 pub mod msg;
 pub mod pcd;
 mod recording;

@@ -6,8 +6,9 @@ use std::sync::Arc;
 
 use vltgs_core::{Pose2, Twist2};
 
+use crate::message::Topic;
 use crate::msg::{Header, Odometry};
-use crate::recording::{RawMessage, Source, Topic};
+use crate::recording::Source;
 use crate::schema::MESSAGE_ENCODING;
 use crate::{IoError, Recording, Result, RosMessage, cdr};
 
@@ -59,21 +60,6 @@ impl Recording {
         });
         Ok(Self { source: Source::Overlay { base: Box::new(self), topic, messages } })
     }
-}
-
-/// Two message streams, each in time order, as one in time order (the first stream's message
-/// goes first on a tie). An error in the first stream is passed on where it comes.
-pub(crate) fn merge_by_time<'a>(
-    a: impl Iterator<Item = Result<RawMessage<'a>>>,
-    b: impl Iterator<Item = RawMessage<'a>>,
-) -> impl Iterator<Item = Result<RawMessage<'a>>> {
-    let mut a = a.peekable();
-    let mut b = b.peekable();
-    std::iter::from_fn(move || match (a.peek(), b.peek()) {
-        (Some(Ok(x)), Some(y)) if y.log_time_ns() < x.log_time_ns() => b.next().map(Ok),
-        (Some(_), _) => a.next(),
-        (None, _) => b.next().map(Ok),
-    })
 }
 
 #[cfg(test)]

@@ -1,7 +1,7 @@
 //! Which topic carries which sensor, with the Husky defaults and a fallback by message type.
 
+use crate::message::{ChannelInfo, same_type};
 use crate::msg::{CompressedImage, Image, NavSatFix, Odometry, PointCloud2, Twist, TwistStamped, VelodyneScan};
-use crate::recording::{ChannelInfo, same_type};
 use crate::{IoError, Result, RosMessage};
 
 /// Topic of the camera calibration (`sensor_msgs/CameraInfo`) in the recordings vltgs writes.

@@ -5,8 +5,8 @@ use nalgebra::{Isometry3, Quaternion as NaQuaternion, Translation3, UnitQuaterni
 use vltgs_core::Pose2;
 
 use super::{BASE_FRAME, ODOM_FRAME, TF_STATIC_TOPIC, TF_TOPIC, TfBuffer};
+use crate::message::same_type;
 use crate::msg::{Header, Quaternion, TFMessage, Transform, TransformStamped, Vector3};
-use crate::recording::same_type;
 use crate::{IoError, Recording, Result, RosMessage};
 
 impl Transform {
