@@ -20,6 +20,7 @@ pub use sensor::{
     CameraInfo, CompressedImage, Image, NavSatFix, NavSatStatus, PointCloud2, PointField, RegionOfInterest,
 };
 pub use tf::{TFMessage, Transform, TransformStamped};
+pub(crate) use velodyne::PACKET_BYTES as VELODYNE_PACKET_BYTES;
 pub use velodyne::{VelodynePacket, VelodyneScan};
 pub use viz::{ColorRGBA, Marker, MarkerArray, MeshFile, UVCoordinate};
 

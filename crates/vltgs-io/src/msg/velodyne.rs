@@ -5,8 +5,10 @@ use serde::{Deserialize, Serialize};
 use serde_big_array::BigArray;
 
 use super::{Header, Time, ros_message};
-use crate::velodyne::PACKET_BYTES;
 
+/// Bytes of a data packet's UDP payload, the size of `VelodynePacket::data` (re-exported as
+/// `velodyne::PACKET_BYTES`, where packets are decoded).
+pub(crate) const PACKET_BYTES: usize = 1206;
 /// `velodyne_msgs/msg/VelodynePacket`: one 1206-byte data packet and when it was received.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct VelodynePacket {

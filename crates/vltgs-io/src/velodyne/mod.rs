@@ -32,7 +32,7 @@ use vltgs_core::PointCloud;
 use crate::{IoError, Result};
 
 /// Bytes of a data packet's UDP payload.
-pub const PACKET_BYTES: usize = 1206;
+pub const PACKET_BYTES: usize = crate::msg::VELODYNE_PACKET_BYTES;
 /// Data blocks per packet.
 pub const BLOCKS: usize = 12;
 /// Bytes of one data block.
