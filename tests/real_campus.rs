@@ -7,15 +7,20 @@ use vltgs::core::Twist2;
 use vltgs::cvae::Generator;
 use vltgs::cvae::train::{lidar_obstacles, point_contact, straight_fan};
 
-#[test]
-fn candidates_on_the_real_campus_scan_avoid_its_obstacles() {
+/// The real scan, or `None` (with a message) when `../shared` is absent.
+fn real_scan() -> Option<vltgs::core::PointCloud> {
     let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../shared/realdata/vlp16_outdoor_campus/1621940222454757.pcd");
     if !path.exists() {
         println!("skipping: {} not found (real data is optional)", path.display());
-        return;
+        return None;
     }
-    let cloud = vltgs::io::pcd::Pcd::read(&path).unwrap().to_point_cloud().unwrap();
+    Some(vltgs::io::pcd::Pcd::read(&path).unwrap().to_point_cloud().unwrap())
+}
+
+#[test]
+fn candidates_on_the_real_campus_scan_avoid_its_obstacles() {
+    let Some(cloud) = real_scan() else { return };
     let g = Generator::embedded().unwrap();
     let candidates = g.generate(&[cloud.clone(), cloud.clone(), cloud.clone()], &[Twist2::new(0.0, 0.0); 10]).unwrap();
     assert_eq!(candidates.len(), 5);
@@ -35,13 +40,7 @@ fn candidates_on_the_real_campus_scan_avoid_its_obstacles() {
 fn the_step_detector_keeps_few_ground_returns_of_the_real_scan() {
     use vltgs::core::Pose2;
     use vltgs::dwa::{DwaConfig, ObstacleField, StepFilter};
-    let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/realdata/vlp16_outdoor_campus/1621940222454757.pcd");
-    if !path.exists() {
-        println!("skipping: {} not found (real data is optional)", path.display());
-        return;
-    }
-    let cloud = vltgs::io::pcd::Pcd::read(&path).unwrap().to_point_cloud().unwrap();
+    let Some(cloud) = real_scan() else { return };
     let config = DwaConfig::husky();
     let filter = config.lidar.mounted(Pose2::IDENTITY, 1.0, [0.0, 0.0]);
     let mut field = ObstacleField::new(12.0, 0.1).unwrap();

@@ -111,59 +111,29 @@ pub enum HuskyError {
     },
 }
 
-impl From<vltgs_cvae::CvaeError> for HuskyError {
-    fn from(e: vltgs_cvae::CvaeError) -> Self {
-        HuskyError::Cvae(e)
-    }
+/// `From` for the variants that wrap another crate's error (by hand rather than thiserror's
+/// `#[from]`, which would also make the cause `source()`: see the enum's docs).
+macro_rules! wraps {
+    ($($variant:ident($error:ty)),* $(,)?) => {
+        $(impl From<$error> for HuskyError {
+            fn from(e: $error) -> Self {
+                HuskyError::$variant(e)
+            }
+        })*
+    };
 }
 
-impl From<vltgs_candidates::CandidateError> for HuskyError {
-    fn from(e: vltgs_candidates::CandidateError) -> Self {
-        HuskyError::Candidates(e)
-    }
-}
-
-impl From<vltgs_overlay::OverlayError> for HuskyError {
-    fn from(e: vltgs_overlay::OverlayError) -> Self {
-        HuskyError::Overlay(e)
-    }
-}
-
-impl From<vltgs_vlm::VlmError> for HuskyError {
-    fn from(e: vltgs_vlm::VlmError) -> Self {
-        HuskyError::Vlm(e)
-    }
-}
-
-impl From<vltgs_dwa::DwaError> for HuskyError {
-    fn from(e: vltgs_dwa::DwaError) -> Self {
-        HuskyError::Dwa(e)
-    }
-}
-
-impl From<vltgs_io::IoError> for HuskyError {
-    fn from(e: vltgs_io::IoError) -> Self {
-        HuskyError::Io(e)
-    }
-}
-
-impl From<vltgs_sim::SimError> for HuskyError {
-    fn from(e: vltgs_sim::SimError) -> Self {
-        HuskyError::Sim(e)
-    }
-}
-
-impl From<vltgs_metrics::MetricsError> for HuskyError {
-    fn from(e: vltgs_metrics::MetricsError) -> Self {
-        HuskyError::Metrics(e)
-    }
-}
-
-impl From<vltgs_core::CoreError> for HuskyError {
-    fn from(e: vltgs_core::CoreError) -> Self {
-        HuskyError::Core(e)
-    }
-}
+wraps!(
+    Cvae(vltgs_cvae::CvaeError),
+    Candidates(vltgs_candidates::CandidateError),
+    Overlay(vltgs_overlay::OverlayError),
+    Vlm(vltgs_vlm::VlmError),
+    Dwa(vltgs_dwa::DwaError),
+    Io(vltgs_io::IoError),
+    Sim(vltgs_sim::SimError),
+    Metrics(vltgs_metrics::MetricsError),
+    Core(vltgs_core::CoreError),
+);
 
 fn source_name(path: &Option<PathBuf>) -> String {
     path.as_ref().map(|p| format!(" {}", p.display())).unwrap_or_default()
