@@ -135,6 +135,12 @@ impl<T: Send + 'static> LatestWriter<T> {
         true
     }
 
+    /// The error of a write since the last [`LatestWriter::put`] (or call of this), if one
+    /// failed.
+    pub fn take_error(&self) -> Option<String> {
+        self.shared.lock().error.take()
+    }
+
     /// Values written so far.
     pub fn written(&self) -> u64 {
         self.shared.lock().written

@@ -454,7 +454,9 @@ fn a_stalled_command_reader_holds_up_no_cycle_and_gets_the_stop_when_it_recovers
     let report = run.report();
     run.assert_ticks_on_time();
     assert!(report.jitter.p99_s < run.period(), "{:?}", report.jitter);
-    assert!(run.slowest_command < Duration::from_millis(5), "a command took {:?}", run.slowest_command);
+    // A blocked write takes 100 ms: a command call far under that did not wait on it (the
+    // bound leaves room for a busy 2-core machine preempting the thread).
+    assert!(run.slowest_command < Duration::from_millis(25), "a command took {:?}", run.slowest_command);
     // Nothing reached the reader while it stalled; after, the newest commands, the stop last.
     let during: Vec<_> = run.received.iter().filter(|(t, _)| (FAULT_FROM_S + 0.2..FAULT_UNTIL_S).contains(t)).collect();
     assert!(during.is_empty(), "{during:?}");

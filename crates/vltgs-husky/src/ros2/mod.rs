@@ -23,7 +23,9 @@
 //! - `cmd_vel` is written on a thread of its own through a latest-value slot
 //!   ([`crate::latest::LatestWriter`]): a reliable write blocks while a matched reader's window
 //!   is full, and the 20 Hz thread never waits on it; the next write is always the newest
-//!   command, so a stop is never queued behind older ones.
+//!   command, so a stop is never queued behind older ones. A failed write does not end the
+//!   run: the next `sense` reports it as a dropped message on the command topic. Only a last
+//!   stop that cannot be written is an error of [`Robot::stop`].
 //! - On every exit the loop calls [`Robot::stop`]: a zero twist is published every 50 ms for
 //!   the profile's `watchdog.stop_repeat_s`, since a best-effort subscriber may miss one.
 //!
@@ -49,7 +51,7 @@ use vltgs_io::{CameraImage, RosMessage};
 use crate::latest::LatestWriter;
 use crate::live::LiveInputs;
 use crate::profile::TopicProfile;
-use crate::robot::{Robot, Sensed};
+use crate::robot::{Dropped, Robot, Sensed};
 use crate::{HuskyError, Profile};
 
 mod peer;
@@ -92,6 +94,9 @@ struct Shared {
     quit: AtomicBool,
 }
 
+/// Failed `cmd_vel` writes held for the next `sense` at most.
+const MAX_FAILED_WRITES_HELD: usize = 64;
+
 /// How often the ingest thread takes what DDS received.
 const INGEST_PERIOD: Duration = Duration::from_millis(5);
 
@@ -109,6 +114,8 @@ pub struct Ros2Robot {
     /// The robot's clock at the loop's time 0, ns, once known (for `TwistStamped`).
     robot_offset_ns: Option<i128>,
     stop: Option<Arc<AtomicBool>>,
+    /// `cmd_vel` writes that failed since the last `sense`, reported there as dropped.
+    failed_writes: Vec<Dropped>,
 }
 
 impl fmt::Debug for Ros2Robot {
@@ -203,6 +210,7 @@ impl Ros2Robot {
             last: Sensed::default(),
             robot_offset_ns: None,
             stop: None,
+            failed_writes: Vec::new(),
         })
     }
 
@@ -316,6 +324,7 @@ impl Robot for Ros2Robot {
             }
         };
         self.last = Sensed { frame: None, dropped: Vec::new(), ..sensed.clone() };
+        sensed.dropped.append(&mut self.failed_writes);
         sensed.stop_requested = self.stop.as_ref().is_some_and(|s| s.load(Ordering::SeqCst));
         Ok(sensed)
     }
@@ -333,24 +342,41 @@ impl Robot for Ros2Robot {
         } else {
             Outgoing::Plain(Twist::from_twist2(&command))
         };
-        // Never waits on DDS; a write that failed since the last command is reported here.
-        self.command.put(msg).map_err(|reason| HuskyError::Ros2 { topic: self.topics.command.clone(), reason })
+        // Never waits on DDS. A write that failed since the last command (a reader that does
+        // not acknowledge, a full window) does not end the run: the next command replaces
+        // it, and the failure is reported by the next `sense` as a dropped message.
+        // (Held to a few: a caller that never senses does not grow it without bound.)
+        if let Err(reason) = self.command.put(msg)
+            && self.failed_writes.len() < MAX_FAILED_WRITES_HELD
+        {
+            self.failed_writes.push(Dropped { topic: self.topics.command.clone(), reason });
+        }
+        Ok(())
     }
 
     fn stop(&mut self, now_s: f64, repeat_s: f64) -> Result<(), HuskyError> {
         // Best-effort subscribers may miss one message: repeat the stop every 50 ms. Each
         // goes through the writer's slot, so a stalled reader delays it but no older command
         // can follow it.
-        let first = self.command(now_s, Twist2::ZERO);
+        self.command(now_s, Twist2::ZERO)?;
         let start = std::time::Instant::now();
         let repeat = std::time::Duration::from_secs_f64(repeat_s.clamp(0.0, 10.0));
         while start.elapsed() < repeat {
             std::thread::sleep(std::time::Duration::from_millis(50));
-            let _ = self.command(now_s + start.elapsed().as_secs_f64(), Twist2::ZERO);
+            self.command(now_s + start.elapsed().as_secs_f64(), Twist2::ZERO)?;
         }
-        // Give the last stop time to leave (a blocked write gives up after 100 ms).
-        self.command.flush(std::time::Duration::from_millis(300));
-        first
+        // Give the last stop time to leave (a blocked write gives up after 100 ms). Earlier
+        // failed writes do not matter once it is out; a last stop that is not is an error.
+        let flushed = self.command.flush(std::time::Duration::from_millis(300));
+        let topic = self.topics.command.clone();
+        match (flushed, self.command.take_error()) {
+            (true, None) => Ok(()),
+            (true, Some(reason)) => Err(HuskyError::Ros2 { topic, reason: format!("the last stop failed: {reason}") }),
+            (false, _) => Err(HuskyError::Ros2 {
+                topic,
+                reason: "the last stop was still being written 300 ms on (a reader that does not acknowledge)".into(),
+            }),
+        }
     }
 }
 
