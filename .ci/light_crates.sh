@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# The light crates pull no ML stack, async runtime, DDS or HTTP client (issue 35): each of
+# core, metrics, candidates, dwa and overlay with its default features, and vltgs-vlm without
+# `http` (the selector trait and the offline selectors). `cargo tree` reads Cargo.lock only:
+# it builds nothing.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+heavy='^(burn[a-z-]*|tokio|rustdds|ros2-client|reqwest|hyper) '
+status=0
+check() {
+    local what=$1
+    shift
+    local found
+    found=$(cargo tree "$@" -e normal --prefix none --locked | grep -E "$heavy" | cut -d' ' -f1 | sort -u | tr '\n' ' ' || true)
+    if [ -n "$found" ]; then
+        echo "$what pulls $found" >&2
+        status=1
+    else
+        echo "$what: no burn, tokio, DDS or HTTP client"
+    fi
+}
+for crate in vltgs-core vltgs-metrics vltgs-candidates vltgs-dwa vltgs-overlay; do
+    check "$crate" -p "$crate"
+done
+check "vltgs-vlm without http" -p vltgs-vlm --no-default-features
+exit $status
