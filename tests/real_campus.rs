@@ -50,14 +50,20 @@ fn the_step_detector_keeps_few_ground_returns_of_the_real_scan() {
     let steps = field.stats();
     let ground = band.outside_height_band;
     println!(
-        "real scan: {} returns, {} below or above the band, {} kept by the band, {} step edges ({:.2} % of those)",
+        "real scan: {} returns, {} below or above the band, {} kept by the band, {} step edges ({:.2} % of those), \
+         {} of the band's read as raised ground",
         band.input,
         ground,
         band.kept,
         steps.step_edges,
-        100.0 * steps.step_edges as f64 / ground.max(1) as f64
+        100.0 * steps.step_edges as f64 / ground.max(1) as f64,
+        steps.raised_ground,
     );
-    assert_eq!(steps.kept, band.kept + steps.step_edges, "edges are tested within 10 m, inside the grid");
+    // Every point the band kept stays or is raised ground; what is added are step edges
+    // among the ground returns (edges are tested within 10 m, inside the grid).
+    let added = (steps.kept + steps.raised_ground) as i64 - band.kept as i64;
+    assert!((0..=steps.step_edges as i64).contains(&added), "{added} added: {band:?} -> {steps:?}");
+    assert!(steps.raised_ground < band.kept / 2, "most of what the band keeps is upright: {steps:?}");
     assert!(steps.step_edges > 0, "a real sidewalk scene has curbs and kerbs: {steps:?}");
     assert!((steps.step_edges as f64) < 0.05 * ground as f64, "{steps:?}");
 }

@@ -19,8 +19,9 @@ use super::demo::{VlmArgs, load_profile};
 #[command(after_help = "Every method drives every route from its start to its goal (given as a GPS fix), with the\n\
 20 Hz DWA and its selector as in `vltgs drive`. Methods: mtg (MTG: the current generation, all\n\
 candidates, shortest to goal), heuristic (VL-TGS with the shortest-to-goal selector), oracle\n\
-(VL-TGS with the ground-truth ceiling; reads the simulator's maps), and a VLM row when --vlm-model\n\
-is given. Writes DIR/table.md, DIR/causes.md (every failure and non-arrival by cause),\n\
+(VL-TGS with the ground-truth ceiling; reads the simulator's maps), convoi (the CoNVOI-style\n\
+baseline: marks on rings joined by straight lines, shortest to goal), and a VLM row when\n\
+--vlm-model is given. Writes DIR/table.md, DIR/causes.md (every failure and non-arrival by cause),\n\
 DIR/results.json, DIR/traces/<route>-seed<n>-<method>.json (every decision) and\n\
 DIR/routes/<route>-seed<n>.png (every method's trace). docs/BENCHMARK.md explains.")]
 pub struct BenchDriveArgs {
@@ -37,7 +38,8 @@ pub struct BenchDriveArgs {
     /// paper_route,campus-100m,flower_bed,curb,crosswalk,corner).
     #[arg(long, value_delimiter = ',')]
     routes: Option<Vec<String>>,
-    /// Methods, comma-separated, of mtg, heuristic, oracle (a VLM row is added with --vlm-model).
+    /// Methods, comma-separated, of mtg, heuristic, oracle, convoi (a VLM row is added with
+    /// --vlm-model).
     #[arg(long, value_delimiter = ',', default_value = "mtg,heuristic,oracle")]
     methods: Vec<String>,
     /// Modelled selector latency, seconds of simulated time.
@@ -68,7 +70,8 @@ fn methods(args: &BenchDriveArgs) -> Result<Vec<DriveMethod>> {
             "mtg" => DriveMethod::MtgHeuristic,
             "heuristic" => DriveMethod::VltgsHeuristic,
             "oracle" => DriveMethod::VltgsOracle,
-            other => bail!("unknown method {other:?} in --methods (mtg, heuristic, oracle)"),
+            "convoi" => DriveMethod::ConvoiHeuristic,
+            other => bail!("unknown method {other:?} in --methods (mtg, heuristic, oracle, convoi)"),
         });
     }
     if let Some(model) = &args.vlm.vlm_model {

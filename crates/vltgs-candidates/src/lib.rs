@@ -81,6 +81,7 @@ mod buffer;
 mod clearance;
 mod dedup;
 mod error;
+pub mod marks;
 mod order;
 pub mod planner;
 mod reroute;

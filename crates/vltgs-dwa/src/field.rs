@@ -40,11 +40,14 @@ pub struct FieldStats {
     pub input: usize,
     /// Points kept as obstacles.
     pub kept: usize,
-    /// Points outside the height band (ground returns, overhangs).
+    /// Points that are not obstacles by height: ground returns, overhangs and raised ground.
     pub outside_height_band: usize,
     /// Ground returns kept anyway as the higher edge of a step ([`crate::StepFilter`]); not
-    /// in `outside_height_band`, in `kept` unless outside the grid.
+    /// in `outside_height_band`, in `kept` unless outside the grid or under the robot.
     pub step_edges: usize,
+    /// Returns in the height band read as raised ground ([`crate::StepFilter::max_rise`]: a
+    /// sidewalk seen from the road); in `outside_height_band`.
+    pub raised_ground: usize,
     /// Points inside the footprint at the current pose (the robot's own body).
     pub self_returns: usize,
     /// Points outside the grid (too far to matter this cycle).

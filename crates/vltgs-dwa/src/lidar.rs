@@ -6,7 +6,7 @@
 use vltgs_core::{Point2, PointCloud, Pose2};
 
 use crate::footprint::Shape;
-use crate::step::{Sample, mark_steps};
+use crate::step::{Sample, SampleKind, mark_steps};
 use crate::{FieldStats, Footprint, LidarFilter, ObstacleField};
 
 impl ObstacleField {
@@ -23,7 +23,7 @@ impl ObstacleField {
         let level = roll != 0.0 || pitch != 0.0;
         let (sr, cr) = roll.sin_cos();
         let (sp, cp) = pitch.sin_cos();
-        let (mut samples, mut is_step) = self.take_lidar_scratch();
+        let (mut samples, mut is_obstacle) = self.take_lidar_scratch();
         samples.clear();
         // Step detection needs every return's ring; a cloud without them gets the band only.
         let steps = filter.steps.is_on() && cloud.points().iter().all(|p| p.ring.is_some());
@@ -40,7 +40,10 @@ impl ObstacleField {
                 let z = z + filter.lidar_height;
                 let q = Point2::new(c * x - s * y + m.x, s * x + c * y + m.y);
                 let in_band = z >= filter.min_height && z <= filter.max_height;
-                if steps && q.x.is_finite() && q.y.is_finite() && z.is_finite() {
+                // With steps on, a return in the band low enough to be raised ground (a
+                // sidewalk seen from the road) waits for the step test.
+                let low = steps && in_band && z <= filter.steps.max_rise;
+                if steps && (low || z < filter.min_height) && q.x.is_finite() && q.y.is_finite() && z.is_finite() {
                     let range_xy = sx.hypot(sy);
                     samples.push(Sample {
                         x: q.x,
@@ -50,10 +53,10 @@ impl ObstacleField {
                         azimuth: sy.atan2(sx),
                         elevation: sz.atan2(range_xy),
                         ring: p.ring.unwrap_or(0),
-                        ground: z < filter.min_height,
+                        kind: if low { SampleKind::Low } else { SampleKind::Ground },
                     });
                 }
-                if !in_band {
+                if !in_band || low {
                     continue;
                 }
                 if filter.drop_self_returns && shape.contains_local(q.x, q.y) {
@@ -62,21 +65,23 @@ impl ObstacleField {
                 }
                 staged.push(q);
             }
-            stats.outside_height_band = cloud.len() - staged.len() - stats.self_returns;
             if steps {
-                mark_steps(&samples, &filter.steps, &mut is_step);
-                for (sample, _) in samples.iter().zip(&is_step).filter(|(_, step)| **step) {
+                let marked = mark_steps(&samples, &filter.steps, &mut is_obstacle);
+                for (sample, _) in samples.iter().zip(&is_obstacle).filter(|(_, o)| **o) {
                     if filter.drop_self_returns && shape.contains_local(sample.x, sample.y) {
+                        // A low return under the body is the body; a ground one is ground.
+                        stats.self_returns += usize::from(sample.kind == SampleKind::Low);
                         continue;
                     }
                     staged.push(Point2::new(sample.x, sample.y));
-                    stats.step_edges += 1;
-                    stats.outside_height_band -= 1;
                 }
+                stats.step_edges = marked.steps;
+                stats.raised_ground = marked.raised;
             }
+            stats.outside_height_band = cloud.len() - staged.len() - stats.self_returns;
             stats
         });
-        self.put_lidar_scratch(samples, is_step);
+        self.put_lidar_scratch(samples, is_obstacle);
     }
 }
 
@@ -185,12 +190,69 @@ mod tests {
     }
 
     #[test]
+    fn a_sidewalk_above_the_band_floor_is_ground_but_its_edge_and_a_post_are_not() {
+        // From the road: a 0.18 m sidewalk 1.5 m to the left (inside the 0.15-1.2 m band), and
+        // a 0.2 m post 4 m ahead standing 1 m tall.
+        let post = |x: f64, y: f64| (x - 4.0).hypot(y) < 0.1;
+        let cloud = ring_scan(|x, y| {
+            if post(x, y) {
+                1.0
+            } else if y > 1.5 {
+                0.18
+            } else {
+                0.0
+            }
+        });
+        let band_only = rebuilt(
+            &cloud,
+            &LidarFilter { steps: StepFilter { max_rise: 0.0, ..StepFilter::default() }, ..step_filter() },
+        );
+        let f = rebuilt(&cloud, &step_filter());
+        let (b, s) = (band_only.stats(), f.stats());
+        assert!(b.kept > 2000, "the band walls the sidewalk off: {b:?}");
+        assert!(s.raised_ground > 1500, "{s:?}");
+        // Within the detector's 10 m only the post and the curb's edge are left.
+        let near = |p: &&Point2| p.coords.norm() < 9.0;
+        // What is left: the post, and the curb's top edge (a ring's first return past it).
+        let on_post = |p: &Point2| (p.x - 4.0).hypot(p.y) < 0.15;
+        assert_eq!(
+            f.points().iter().filter(|p| on_post(p)).count(),
+            band_only.points().iter().filter(|p| on_post(p)).count(),
+            "the post stays whole"
+        );
+        assert!(f.points().iter().filter(|p| on_post(p)).count() > 10);
+        for p in f.points().iter().filter(near).filter(|p| !on_post(p)) {
+            assert!((1.49..=3.2).contains(&p.y), "{p:?} is neither the post nor the curb's edge");
+        }
+        assert!(f.points().iter().filter(|p| p.y < 2.0).count() > 50, "the edge is kept");
+        // Stood on the sidewalk (the road 0.18 m below), the same edge is kept from its top.
+        let from_top = rebuilt(&ring_scan(|_, y| if y > 1.5 { 0.0 } else { -0.18 }), &step_filter());
+        assert!(from_top.stats().step_edges > 50 && from_top.points().iter().all(|p| p.y >= 1.49));
+    }
+
+    #[test]
+    fn the_upper_half_of_a_ramp_is_ground_and_a_low_wall_is_not() {
+        // A 1:12 ramp rising 0.18 m from 3 m ahead, then level; and a 0.25 m wall across
+        // the way 2 m to the right.
+        let wall = |x: f64, y: f64| (y + 2.0).abs() < 0.1 && x > 2.0 && x < 8.0;
+        let cloud = ring_scan(|x, y| if wall(x, y) { 0.25 } else { ((x - 3.0) / 12.0).clamp(0.0, 0.18) });
+        let f = rebuilt(&cloud, &step_filter());
+        let s = f.stats();
+        assert!(s.raised_ground > 100, "{s:?}");
+        // (Behind the wall the rings below are in its shadow: no way to tell, kept.)
+        let off_wall: Vec<&Point2> = f.points().iter().filter(|p| p.coords.norm() < 9.0 && p.y > -1.8).collect();
+        assert!(off_wall.is_empty(), "the ramp is walkable: {:?}", &off_wall[..off_wall.len().min(5)]);
+        assert!(f.points().iter().filter(|p| (p.y + 2.0).abs() <= 0.2).count() > 20, "the wall is kept");
+    }
+
+    #[test]
     fn the_step_filter_is_range_checked() {
         for bad in [
             StepFilter { min_step: -0.1, ..StepFilter::default() },
             StepFilter { max_slope: 0.0, ..StepFilter::default() },
             StepFilter { max_gap: f64::NAN, ..StepFilter::default() },
             StepFilter { max_range: 1e3, ..StepFilter::default() },
+            StepFilter { max_rise: 1.5, ..StepFilter::default() },
         ] {
             let mut config = crate::DwaConfig::husky();
             config.lidar.steps = bad;

@@ -29,6 +29,7 @@
 //! pose (the simulator has no odometry drift model in closed loop yet): pooling and tracking
 //! run on exact odometry, for every method alike.
 
+mod convoi;
 mod oracle;
 mod picture;
 mod routes;
@@ -44,6 +45,7 @@ use vltgs_core::Point2;
 use vltgs_sim::{World, WorldConfig};
 use vltgs_vlm::{Heuristic, Selector};
 
+pub use convoi::ConvoiGenerator;
 pub use oracle::{GroundTruthOracle, TRAVERSABILITY_TOLERANCE, route_pick};
 
 pub use picture::route_picture;
@@ -79,6 +81,10 @@ pub enum DriveMethod {
     VltgsHeuristic,
     /// VL-TGS with the ground-truth oracle: the ceiling.
     VltgsOracle,
+    /// The CoNVOI-style baseline ([`ConvoiGenerator`]: marks on rings, joined by straight
+    /// lines), the current frame's candidates, shortest to the goal (the paper's CoNVOI asks a
+    /// VLM; offline, the heuristic stands in).
+    ConvoiHeuristic,
     /// VL-TGS with any selector (a VLM): `label` names it in the rows (`vlm: gpt-4o`).
     Selector {
         /// What the rows call the selector.
@@ -101,6 +107,7 @@ impl DriveMethod {
             DriveMethod::MtgHeuristic => "MTG (heuristic)".into(),
             DriveMethod::VltgsHeuristic => "VL-TGS (heuristic)".into(),
             DriveMethod::VltgsOracle => "VL-TGS (oracle: ground truth)".into(),
+            DriveMethod::ConvoiHeuristic => "CoNVOI-style (heuristic)".into(),
             DriveMethod::Selector { label, .. } => format!("VL-TGS ({label})"),
         }
     }
@@ -403,6 +410,7 @@ impl BenchDrive {
         let (world, route_m) = self.world(route)?;
         let mut profile = self.profile.clone();
         let mut offer = Offer::InView;
+        let mut generator = self.generator.clone();
         let oracle;
         let selector: &dyn FrameSelector = match method {
             DriveMethod::MtgHeuristic => {
@@ -411,6 +419,12 @@ impl BenchDrive {
                 &Heuristic
             }
             DriveMethod::VltgsHeuristic => &Heuristic,
+            DriveMethod::ConvoiHeuristic => {
+                profile.candidates.generations = 1;
+                offer = Offer::All;
+                generator = Arc::new(ConvoiGenerator::new(&profile)?);
+                &Heuristic
+            }
             DriveMethod::VltgsOracle => {
                 oracle = GroundTruthOracle::new(world.clone()).with_ranking(self.settings.oracle);
                 &oracle
@@ -432,7 +446,7 @@ impl BenchDrive {
         let reference = world.reference_path_world(&start)?;
         let goal = world.goal();
         let mut sink = TraceSink::new(profile.camera_model()?.intrinsics().hfov());
-        let report = drive(world, &profile, self.generator.clone(), selector, &options, &mut sink)?;
+        let report = drive(world, &profile, generator, selector, &options, &mut sink)?;
         let facts = DriveFacts {
             sink: &sink,
             failures: &report.failures,

@@ -99,6 +99,11 @@ pub struct DwaProfile {
     /// top, or one lower than the height band's floor), metres; its higher edge becomes an
     /// obstacle (`vltgs_dwa::StepFilter`). 0 turns step detection off.
     pub step_m: f64,
+    /// Highest that returns in the height band may lie and still be read as raised ground
+    /// when level across rings (a sidewalk or a ramp's top seen from the road), metres
+    /// (`vltgs_dwa::StepFilter::max_rise`); 0: every return in the band is an obstacle, as
+    /// without step detection.
+    pub raised_ground_m: f64,
 }
 
 /// ROS 2 topics, and how `cmd_vel` is typed.
@@ -226,6 +231,7 @@ impl Default for DwaProfile {
             safety_margin: d.safety_margin,
             horizon_s: d.horizon,
             step_m: d.lidar.steps.min_step,
+            raised_ground_m: d.lidar.steps.max_rise,
         }
     }
 }
@@ -321,6 +327,7 @@ impl Profile {
         let roll_pitch = [self.lidar.roll_deg.to_radians(), self.lidar.pitch_deg.to_radians()];
         c.lidar = c.lidar.mounted(self.robot_from_lidar(), self.lidar.xyz[2], roll_pitch);
         c.lidar.steps.min_step = d.step_m;
+        c.lidar.steps.max_rise = d.raised_ground_m;
         c
     }
 
@@ -434,6 +441,8 @@ mod tests {
             ("dwa", "horizon_s", "1e20"),
             ("dwa", "step_m", "2.0"),
             ("dwa", "step_m", "-0.1"),
+            ("dwa", "raised_ground_m", "1.5"),
+            ("dwa", "raised_ground_m", "-0.1"),
             ("selector", "deadline_s", "1e20"),
             ("selector", "max_answer_age_s", "1e20"),
             ("candidates", "max_age_s", "1e20"),

@@ -25,6 +25,8 @@ impl Profile {
         }
         check("dwa.safety_margin", d.safety_margin, (0.0..=5.0).contains(&d.safety_margin), "0..=5 m")?;
         check("dwa.step_m", d.step_m, (0.0..=1.0).contains(&d.step_m), "0..=1 m (0: no step detection)")?;
+        let r = d.raised_ground_m;
+        check("dwa.raised_ground_m", r, (0.0..=1.0).contains(&r), "0..=1 m (0: no raised ground)")?;
         check("dwa.horizon_s", d.horizon_s, d.horizon_s > 0.0 && d.horizon_s <= 20.0, "0 < horizon <= 20 s")?;
         let c = &self.camera;
         check("camera.width", c.width as f64, c.width > 0 && c.width <= 8192, "1..=8192 px")?;
