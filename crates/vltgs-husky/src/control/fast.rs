@@ -47,7 +47,7 @@ impl Controller {
     /// A path the tracker refuses, a bad planner setting.
     pub fn replan(&mut self, g: &Generation, goal: Point2, now_s: f64) -> Result<Replan, HuskyError> {
         self.goal_odom = Some(g.odom_from_robot * goal);
-        if !self.planner.enabled || self.recovery.is_some() {
+        if !self.planner.enabled || self.recovery.is_some() || self.look(now_s, goal) {
             return Ok(Replan::Off);
         }
         let distance = goal.coords.norm();

@@ -168,6 +168,12 @@ pub struct Controller {
     memory: Option<(ObstacleMemory, ObstacleField, DwaConfig)>,
     /// Obstacle points of the current cycle (scan and memory), robot frame.
     points: Vec<Point2>,
+    /// Half the camera's horizontal field of view, radians (`[planner] look_s`).
+    half_fov: f64,
+    /// When the last look started.
+    last_look_s: Option<f64>,
+    /// Looks started so far.
+    looks: usize,
 }
 
 impl Controller {
@@ -196,6 +202,9 @@ impl Controller {
                 None
             },
             points: Vec::new(),
+            half_fov: 0.5 * profile.camera_model()?.intrinsics().hfov(),
+            last_look_s: None,
+            looks: 0,
         })
     }
 

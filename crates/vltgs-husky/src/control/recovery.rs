@@ -15,6 +15,9 @@ pub enum RecoveryPhase {
     BackUp,
     /// Turning in place towards the goal.
     Spin,
+    /// Turning in place to bring the goal into the camera's view (`[planner] look_s`), not a
+    /// recovery: the goal lay outside the view.
+    Look,
 }
 
 impl RecoveryPhase {
@@ -23,6 +26,7 @@ impl RecoveryPhase {
         match self {
             RecoveryPhase::BackUp => "back up",
             RecoveryPhase::Spin => "spin towards the goal",
+            RecoveryPhase::Look => "turn to look towards the goal",
         }
     }
 }
@@ -39,6 +43,9 @@ const BACKUP_SPEED: f64 = 0.25;
 const SPIN_RATE: f64 = 0.6;
 /// The spin ends once the goal is within this bearing, radians.
 const SPIN_DONE_RAD: f64 = 0.3;
+/// A look (`[planner] look_s`) starts at most this often, seconds: a route that runs round a
+/// building keeps its goal out of view for long stretches.
+const LOOK_EVERY_S: f64 = 15.0;
 
 impl Controller {
     /// The recovery's command this cycle, if one runs (or starts now). Watches the motion:
@@ -52,21 +59,25 @@ impl Controller {
         let goal = self.goal_odom.map(|g| odom_from_robot.inverse() * g);
         if let Some(r) = self.recovery {
             let turn = goal.map_or(0.0, |g| g.y.atan2(g.x));
-            let done = now_s >= r.until_s || (r.phase == RecoveryPhase::Spin && turn.abs() < SPIN_DONE_RAD);
+            let turning = matches!(r.phase, RecoveryPhase::Spin | RecoveryPhase::Look);
+            let done = now_s >= r.until_s || (turning && turn.abs() < SPIN_DONE_RAD);
             if !done {
                 return Some(match r.phase {
                     RecoveryPhase::BackUp => Twist2::new(-BACKUP_SPEED, 0.0),
-                    RecoveryPhase::Spin => Twist2::new(0.0, SPIN_RATE.copysign(turn)),
+                    RecoveryPhase::Spin | RecoveryPhase::Look => Twist2::new(0.0, SPIN_RATE.copysign(turn)),
                 });
             }
             if r.phase == RecoveryPhase::BackUp && p.spin_s > 0.0 {
                 self.recovery = Some(Recovery { phase: RecoveryPhase::Spin, until_s: now_s + p.spin_s });
                 return self.recover(now_s, odom_from_robot);
             }
-            // Done: plan afresh, without the path and the pick that led into the stall.
+            // Done: plan afresh, without the path and the pick that led into the stall (a
+            // look keeps the pick: nothing went wrong with it).
             self.recovery = None;
             self.current = None;
-            self.advice = None;
+            if r.phase != RecoveryPhase::Look {
+                self.advice = None;
+            }
             self.stall_mark = Some((now_s, here));
             return None;
         }
@@ -90,6 +101,23 @@ impl Controller {
         self.recover(now_s, odom_from_robot)
     }
 
+    /// Starts turning in place to bring the goal (`goal`, robot frame) into the camera's view
+    /// when `[planner] look_s` is on, it lies outside the view, no recovery runs and the last
+    /// look was at least [`LOOK_EVERY_S`] ago; whether it started.
+    pub(super) fn look(&mut self, now_s: f64, goal: vltgs_core::Point2) -> bool {
+        let p = self.planner;
+        let out_of_view = goal.y.atan2(goal.x).abs() > self.half_fov;
+        let rested = self.last_look_s.is_none_or(|t| now_s - t >= LOOK_EVERY_S);
+        if p.look_s <= 0.0 || self.recovery.is_some() || !out_of_view || !rested || goal.coords.norm() <= p.approach_m {
+            return false;
+        }
+        self.last_look_s = Some(now_s);
+        self.looks += 1;
+        self.tracker.clear_path();
+        self.recovery = Some(Recovery { phase: RecoveryPhase::Look, until_s: now_s + p.look_s });
+        true
+    }
+
     /// Whether the last scan shows nothing within 0.3 m of the strip the footprint backs into.
     fn rear_clear(&self) -> bool {
         let field = self.tracker.obstacles();
@@ -105,6 +133,11 @@ impl Controller {
             x += 0.1;
         }
         true
+    }
+
+    /// Looks (`[planner] look_s`) started so far.
+    pub fn looks(&self) -> usize {
+        self.looks
     }
 
     /// The recovery phase running, if any.
@@ -155,6 +188,38 @@ mod tests {
         assert!(c.current().is_none() && c.advice().is_none(), "it plans afresh");
         assert_eq!(c.recoveries(), 1, "with nothing tracked or picked since, no second one");
         assert!(commands[start - 1].v > 0.0, "it was driving the path before");
+    }
+
+    #[test]
+    fn a_goal_out_of_view_is_turned_to_once_then_not_again_for_a_while() {
+        let mut profile = Profile::husky();
+        let goal = Point2::new(-5.0, 20.0); // behind-left, out of the camera's view
+        let mut c = Controller::new(&profile).unwrap();
+        assert!(!c.look(0.0, goal), "off by default");
+        profile.planner.look_s = 4.0;
+        let mut c = Controller::new(&profile).unwrap();
+        assert!(!c.look(0.0, Point2::new(20.0, 1.0)), "in view");
+        assert!(!c.look(0.0, Point2::new(-2.0, 3.0)), "within the approach radius");
+        assert!(c.look(0.0, goal));
+        assert_eq!((c.recovery(), c.looks()), (Some(RecoveryPhase::Look), 1));
+        c.goal_odom = Some(goal);
+        // Turning in place to the left; the goal comes into line after about 1.8 rad.
+        let empty = PointCloud::default();
+        let mut theta = 0.0;
+        let mut k = 0;
+        while c.recovery().is_some() {
+            let status = c.tick(k as f64 * 0.05, Pose2::new(0.0, 0.0, theta), &empty).unwrap();
+            let cmd = status.command();
+            assert!(cmd.v == 0.0 && cmd.omega > 0.0, "{cmd:?}");
+            theta += cmd.omega * 0.05;
+            k += 1;
+            assert!(k < 200, "the look never ended");
+        }
+        let bearing = (goal.y.atan2(goal.x) - theta).abs();
+        assert!(bearing < SPIN_DONE_RAD + 0.05, "ended {bearing:.2} rad off the goal");
+        assert!(!c.look(5.0, goal), "not again within 15 s");
+        assert!(c.look(LOOK_EVERY_S + 0.1, goal));
+        assert_eq!(c.recoveries(), 0, "a look is not a recovery");
     }
 
     #[test]

@@ -58,6 +58,10 @@ pub struct PlannerProfile {
     pub memory_s: f64,
     /// See `memory_s`, metres.
     pub memory_radius_m: f64,
+    /// When the goal lies outside the camera's view (and farther than `approach_m`), turn in
+    /// place towards it for at most this long, at most once every 15 s, so that the selector
+    /// is shown the way to it (0: never), seconds.
+    pub look_s: f64,
 }
 
 impl Default for PlannerProfile {
@@ -81,6 +85,7 @@ impl Default for PlannerProfile {
             spin_s: 3.0,
             memory_s: 3.0,
             memory_radius_m: 3.0,
+            look_s: 0.0,
         }
     }
 }
@@ -130,6 +135,7 @@ impl Profile {
         check("planner.spin_s", p.spin_s, 0.0, 60.0, "0..=60 s")?;
         check("planner.memory_s", p.memory_s, 0.0, 60.0, "0..=60 s (0: the newest scan only)")?;
         check("planner.memory_radius_m", p.memory_radius_m, 0.1, 16.0, "0.1..=16 m")?;
+        check("planner.look_s", p.look_s, 0.0, 60.0, "0..=60 s (0: never)")?;
         Ok(())
     }
 }
