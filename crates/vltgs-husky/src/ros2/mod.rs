@@ -105,7 +105,7 @@ pub struct Ros2Robot {
     // Entities live as long as the node and its context.
     node: Node,
     topics: TopicProfile,
-    command: LatestWriter<Outgoing>,
+    command: CommandWrites<Outgoing>,
     stamped: bool,
     shared: Arc<Shared>,
     ingest: Option<std::thread::JoinHandle<()>>,
@@ -114,8 +114,6 @@ pub struct Ros2Robot {
     /// The robot's clock at the loop's time 0, ns, once known (for `TwistStamped`).
     robot_offset_ns: Option<i128>,
     stop: Option<Arc<AtomicBool>>,
-    /// `cmd_vel` writes that failed since the last `sense`, reported there as dropped.
-    failed_writes: Vec<Dropped>,
 }
 
 impl fmt::Debug for Ros2Robot {
@@ -182,11 +180,12 @@ impl Ros2Robot {
         // Writes happen on a thread of their own: a reliable write blocks while a reader's
         // window is full, and the 20 Hz thread must not (the newest command, the stop last,
         // is what gets written next).
-        let command = LatestWriter::spawn("cmd-vel", move |msg: Outgoing| match (&publisher, msg) {
+        let writer = LatestWriter::spawn("cmd-vel", move |msg: Outgoing| match (&publisher, msg) {
             (Command::Plain(p), Outgoing::Plain(m)) => p.publish(m).map_err(|e| format!("{e:?}")),
             (Command::Stamped(p), Outgoing::Stamped(m)) => p.publish(m).map_err(|e| format!("{e:?}")),
             _ => Err("a command of the other message type".to_string()),
         })?;
+        let command = CommandWrites::new(writer, &topics.command);
         let subs = Subscriptions { topics: topics.clone(), lidar, odometry, camera, gps };
         let shared = Arc::new(Shared {
             inputs: Mutex::new(LiveInputs::new(&topics)),
@@ -210,7 +209,6 @@ impl Ros2Robot {
             last: Sensed::default(),
             robot_offset_ns: None,
             stop: None,
-            failed_writes: Vec::new(),
         })
     }
 
@@ -324,7 +322,7 @@ impl Robot for Ros2Robot {
             }
         };
         self.last = Sensed { frame: None, dropped: Vec::new(), ..sensed.clone() };
-        sensed.dropped.append(&mut self.failed_writes);
+        sensed.dropped.append(&mut self.command.failed);
         sensed.stop_requested = self.stop.as_ref().is_some_and(|s| s.load(Ordering::SeqCst));
         Ok(sensed)
     }
@@ -342,15 +340,8 @@ impl Robot for Ros2Robot {
         } else {
             Outgoing::Plain(Twist::from_twist2(&command))
         };
-        // Never waits on DDS. A write that failed since the last command (a reader that does
-        // not acknowledge, a full window) does not end the run: the next command replaces
-        // it, and the failure is reported by the next `sense` as a dropped message.
-        // (Held to a few: a caller that never senses does not grow it without bound.)
-        if let Err(reason) = self.command.put(msg)
-            && self.failed_writes.len() < MAX_FAILED_WRITES_HELD
-        {
-            self.failed_writes.push(Dropped { topic: self.topics.command.clone(), reason });
-        }
+        // Never waits on DDS, never ends the run ([`CommandWrites::put`]).
+        self.command.put(msg);
         Ok(())
     }
 
@@ -365,16 +356,52 @@ impl Robot for Ros2Robot {
             std::thread::sleep(std::time::Duration::from_millis(50));
             self.command(now_s + start.elapsed().as_secs_f64(), Twist2::ZERO)?;
         }
-        // Give the last stop time to leave (a blocked write gives up after 100 ms). Earlier
-        // failed writes do not matter once it is out; a last stop that is not is an error.
-        let flushed = self.command.flush(std::time::Duration::from_millis(300));
-        let topic = self.topics.command.clone();
-        match (flushed, self.command.take_error()) {
+        self.command.finish_stop(std::time::Duration::from_millis(300))
+    }
+}
+
+/// The command writer thread and what its failed writes become: `cmd_vel` goes out through a
+/// latest-value slot ([`LatestWriter`]), and a write that failed (a reader that does not
+/// acknowledge, a full window) does not end the run: the next command replaces it, and the
+/// failure is reported by the next `sense` as a dropped message on the command topic. Only a
+/// last stop that cannot be written is an error.
+struct CommandWrites<T: Send + 'static> {
+    writer: LatestWriter<T>,
+    topic: String,
+    /// Failed writes since the last `sense`, at most [`MAX_FAILED_WRITES_HELD`] (a caller
+    /// that never senses does not grow it without bound).
+    failed: Vec<Dropped>,
+}
+
+impl<T: Send + 'static> CommandWrites<T> {
+    fn new(writer: LatestWriter<T>, topic: &str) -> Self {
+        CommandWrites { writer, topic: topic.to_string(), failed: Vec::new() }
+    }
+
+    /// Hands `msg` to the writer; never waits, never fails.
+    fn put(&mut self, msg: T) {
+        if let Err(reason) = self.writer.put(msg)
+            && self.failed.len() < MAX_FAILED_WRITES_HELD
+        {
+            self.failed.push(Dropped { topic: self.topic.clone(), reason });
+        }
+    }
+
+    /// After the last stop was put: waits up to `timeout` for it to leave (a blocked write
+    /// gives up after 100 ms). Earlier failed writes do not matter once it is out; a last stop
+    /// that is not out, or failed, is an error.
+    fn finish_stop(&self, timeout: Duration) -> Result<(), HuskyError> {
+        let flushed = self.writer.flush(timeout);
+        let topic = self.topic.clone();
+        match (flushed, self.writer.take_error()) {
             (true, None) => Ok(()),
             (true, Some(reason)) => Err(HuskyError::Ros2 { topic, reason: format!("the last stop failed: {reason}") }),
             (false, _) => Err(HuskyError::Ros2 {
                 topic,
-                reason: "the last stop was still being written 300 ms on (a reader that does not acknowledge)".into(),
+                reason: format!(
+                    "the last stop was still being written {} ms on (a reader that does not acknowledge)",
+                    timeout.as_millis()
+                ),
             }),
         }
     }
@@ -415,4 +442,57 @@ fn ros2_error(topic: &str, e: impl fmt::Debug) -> HuskyError {
 
 fn participant_error(domain_id: u16, e: impl fmt::Debug) -> HuskyError {
     HuskyError::Ros2 { topic: format!("participant (domain {domain_id})"), reason: format!("{e:?}") }
+}
+
+#[cfg(test)]
+mod command_tests {
+    use super::*;
+    use std::sync::atomic::AtomicUsize;
+
+    #[test]
+    fn failed_writes_are_reported_not_fatal_and_only_a_failed_last_stop_is_an_error() {
+        // Every write fails until `heal` is set.
+        let heal = Arc::new(AtomicBool::new(false));
+        let written = Arc::new(AtomicUsize::new(0));
+        let (h, w) = (heal.clone(), written.clone());
+        let writer = LatestWriter::spawn("test-cmd", move |_: u32| {
+            if h.load(Ordering::SeqCst) {
+                w.fetch_add(1, Ordering::SeqCst);
+                Ok(())
+            } else {
+                Err("reader window full".to_string())
+            }
+        })
+        .unwrap();
+        let mut c = CommandWrites::new(writer, "/cmd_vel");
+        for k in 0..200 {
+            c.put(k);
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        assert!(!c.failed.is_empty() && c.failed.len() <= MAX_FAILED_WRITES_HELD, "{}", c.failed.len());
+        assert!(c.failed.iter().all(|d| d.topic == "/cmd_vel" && d.reason.contains("window full")));
+        // A last stop that fails is an error naming the topic.
+        c.put(0);
+        let e = c.finish_stop(Duration::from_millis(300)).unwrap_err().to_string();
+        assert!(e.contains("/cmd_vel") && e.contains("last stop failed"), "{e}");
+        // Once the reader recovers, the stop goes out and earlier failures do not matter.
+        heal.store(true, Ordering::SeqCst);
+        c.failed.clear();
+        c.put(0);
+        c.finish_stop(Duration::from_millis(300)).unwrap();
+        assert!(written.load(Ordering::SeqCst) >= 1);
+    }
+
+    #[test]
+    fn a_stop_still_being_written_is_an_error() {
+        let writer = LatestWriter::spawn("test-cmd", |_: u32| {
+            std::thread::sleep(Duration::from_millis(400));
+            Ok(())
+        })
+        .unwrap();
+        let mut c = CommandWrites::new(writer, "/cmd_vel");
+        c.put(0);
+        let e = c.finish_stop(Duration::from_millis(50)).unwrap_err().to_string();
+        assert!(e.contains("still being written 50 ms on"), "{e}");
+    }
 }
