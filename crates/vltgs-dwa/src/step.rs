@@ -9,7 +9,8 @@
 //! the band alone walls the robot off the sidewalk it must reach. A return in the band no
 //! higher than [`StepFilter::max_rise`] that lies on a walkable surface across rings (the ring
 //! above or below, in the same azimuth bin, at least 0.1 m farther or nearer, no steeper than
-//! [`StepFilter::max_slope`] from it and less than two steps higher or lower) is ground; a post or a wall, whose rings stack at one range, is not.
+//! [`StepFilter::max_slope`] from it and less than two steps higher or lower) is ground; a
+//! post or a wall, whose rings stack at one range, is not.
 //! Raised ground then takes part in the step test like the rest: the sidewalk's first return
 //! past the curb is the higher side of a step and stays an obstacle.
 //!
@@ -196,7 +197,6 @@ pub(crate) fn mark_steps(samples: &[Sample], filter: &StepFilter, obstacle: &mut
     // before the step test so that the test sees the raised surface as ground. A low return
     // beyond the range keeps the band's verdict: an obstacle.
     let mut ground: Vec<bool> = samples.iter().map(|s| s.kind == SampleKind::Ground).collect();
-    let mut marked = Marked::default();
     for row in 0..rows {
         for bin in 0..AZIMUTH_BINS {
             let a = cell[row * AZIMUTH_BINS + bin];
@@ -237,11 +237,11 @@ pub(crate) fn mark_steps(samples: &[Sample], filter: &StepFilter, obstacle: &mut
     for (o, (s, g)) in obstacle.iter_mut().zip(samples.iter().zip(&ground)) {
         *o = s.kind == SampleKind::Low && !g;
     }
-    marked.raised = samples.iter().zip(&ground).filter(|(s, g)| s.kind == SampleKind::Low && **g).count();
     // `slope`: across rings a slope's returns are far apart anyway, so a step must also be
     // steeper than a ramp; along a ring neighbours are centimetres apart on any walkable
     // ground, and a step shows as a jump (a drop's lower return lands far beyond the edge, so
     // no slope test there).
+    let mut marked = Marked::default();
     let mut test = |a: u32, b: u32, slope: bool, obstacle: &mut Vec<bool>| {
         if !(ground[a as usize] && ground[b as usize]) {
             return;
@@ -254,9 +254,6 @@ pub(crate) fn mark_steps(samples: &[Sample], filter: &StepFilter, obstacle: &mut
             if !obstacle[higher] {
                 obstacle[higher] = true;
                 marked.steps += 1;
-                if samples[higher].kind == SampleKind::Low {
-                    marked.raised -= 1;
-                }
             }
         }
     };
@@ -284,5 +281,12 @@ pub(crate) fn mark_steps(samples: &[Sample], filter: &StepFilter, obstacle: &mut
             }
         }
     }
+    // Raised ground that no step claimed as its edge.
+    marked.raised = samples
+        .iter()
+        .zip(&ground)
+        .zip(obstacle.iter())
+        .filter(|((s, g), o)| s.kind == SampleKind::Low && **g && !**o)
+        .count();
     marked
 }
