@@ -4,47 +4,23 @@
 //! frames and its commands must arrive as the profile's message type.
 #![cfg(feature = "ros2")]
 
-use std::net::{IpAddr, Ipv4Addr};
+mod common;
+use common::ros2::{LOOPBACK, node, publisher, subscription};
+
 use std::thread;
 use std::time::{Duration, Instant};
 
-use ros2_client::qos::{Durability, History, WhenFull};
-use ros2_client::{Context, Name, Node, NodeName, NodeOptions, Publisher, QosProfile, Subscription};
-use serde::Serialize;
+use ros2_client::{Node, Publisher, Subscription};
 use serde::de::DeserializeOwned;
 use vltgs_core::{LidarPoint, PointCloud, Pose2, Twist2};
-use vltgs_husky::ros2::{COMMAND_FRAME_ID, Ros2Robot, message_type_name};
+use vltgs_husky::ros2::{COMMAND_FRAME_ID, Ros2Robot};
 use vltgs_husky::{Profile, Robot, SensorFrame};
-use vltgs_io::RosMessage;
 use vltgs_io::msg::{Header, Odometry, PointCloud2, Twist, TwistStamped};
 
-const LOOPBACK: [IpAddr; 1] = [IpAddr::V4(Ipv4Addr::LOCALHOST)];
 /// The fake robot's clock starts far from the loop's (a robot up for ~11 days).
 const ROBOT_T0_NS: u64 = 1_000_000_000_000_000;
 const DEADLINE: Duration = Duration::from_secs(15);
 const PERIOD: Duration = Duration::from_millis(50);
-
-fn node(domain: u16, name: &str) -> Node {
-    let participant = rustdds::DomainParticipantBuilder::new(domain).with_only_networks(LOOPBACK).build().unwrap();
-    let context = Context::from_domain_participant(participant).unwrap();
-    let options = NodeOptions::new().enable_rosout(false).start_parameter_services(false);
-    context.new_node(NodeName::new("/", name).unwrap(), options).unwrap()
-}
-
-fn qos(reliable: bool) -> QosProfile {
-    let q = QosProfile::publisher_default().durability(Durability::Volatile).history(History::KeepLast { depth: 10 });
-    if reliable { q.reliability_reliable(WhenFull::DEFAULT) } else { q.reliability_best_effort() }
-}
-
-fn publisher<M: RosMessage + Serialize>(node: &mut Node, topic: &str, reliable: bool) -> Publisher<M> {
-    let t = node.create_topic(&Name::parse(topic).unwrap(), message_type_name::<M>(), &qos(reliable)).unwrap();
-    node.create_publisher(&t, None).unwrap()
-}
-
-fn subscription<M: RosMessage + DeserializeOwned + 'static>(node: &mut Node, topic: &str) -> Subscription<M> {
-    let t = node.create_topic(&Name::parse(topic).unwrap(), message_type_name::<M>(), &qos(true)).unwrap();
-    node.create_subscription(&t, None).unwrap()
-}
 
 /// A 4-point scan whose first point encodes its index, so scans can be told apart.
 fn scan(i: usize) -> PointCloud {

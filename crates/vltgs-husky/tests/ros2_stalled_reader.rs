@@ -13,21 +13,21 @@
 //! where `kill` is missing.
 #![cfg(all(feature = "ros2", unix))]
 
+mod common;
+use common::ros2::{LOOPBACK, node, subscription};
+
 use std::io::{BufRead, BufReader, Write};
-use std::net::{IpAddr, Ipv4Addr};
 use std::process::{Child, Command, Stdio};
 use std::sync::mpsc;
 use std::thread;
 use std::time::{Duration, Instant};
 
-use ros2_client::qos::{Durability, History, WhenFull};
-use ros2_client::{Context, Name, Node, NodeName, NodeOptions, QosProfile, Subscription};
+use ros2_client::{Node, Subscription};
 use vltgs_core::Twist2;
-use vltgs_husky::ros2::{Ros2Robot, message_type_name};
+use vltgs_husky::ros2::Ros2Robot;
 use vltgs_husky::{Profile, Robot};
 use vltgs_io::msg::Twist;
 
-const LOOPBACK: [IpAddr; 1] = [IpAddr::V4(Ipv4Addr::LOCALHOST)];
 const CHILD_VAR: &str = "VLTGS_STALLED_READER_DOMAIN";
 const PERIOD: Duration = Duration::from_millis(50);
 const DRIVE: Twist2 = Twist2 { v: 0.4, omega: 0.1 };
@@ -46,18 +46,8 @@ fn kill_available() -> bool {
 
 /// A node and a `cmd_vel` subscription (reliable, keep-last 10: ROS's defaults) on `domain`.
 fn reader(domain: u16, name: &str) -> (Node, Subscription<Twist>) {
-    let participant = rustdds::DomainParticipantBuilder::new(domain).with_only_networks(LOOPBACK).build().unwrap();
-    let context = Context::from_domain_participant(participant).unwrap();
-    let options = NodeOptions::new().enable_rosout(false).start_parameter_services(false);
-    let mut node = context.new_node(NodeName::new("/", name).unwrap(), options).unwrap();
-    let qos = QosProfile::publisher_default()
-        .durability(Durability::Volatile)
-        .history(History::KeepLast { depth: 10 })
-        .reliability_reliable(WhenFull::DEFAULT);
-    let topic = node
-        .create_topic(&Name::parse(&Profile::default().topics.command).unwrap(), message_type_name::<Twist>(), &qos)
-        .unwrap();
-    let sub = node.create_subscription(&topic, None).unwrap();
+    let mut node = node(domain, name);
+    let sub = subscription(&mut node, &Profile::default().topics.command);
     (node, sub)
 }
 
