@@ -75,7 +75,7 @@ pub struct DriveRun {
     pub switches: usize,
     /// Wall-clock time of the drive, seconds.
     pub wall_s: f64,
-    /// Every failure and the non-arrival, with its cause ([`classify`]).
+    /// Every failure and the non-arrival, with its cause ([`super::classify`]).
     pub causes: Vec<CauseRecord>,
     /// Control cycles per DWA status.
     pub statuses: StatusCounts,
