@@ -87,8 +87,8 @@ fn vltgs_run_drives_a_simulated_husky_over_ros2_until_it_arrives() {
     let commands = rec.read_topic::<Twist>("/cmd_vel").unwrap();
     assert!(commands.iter().any(|(_, c)| c.to_twist2().v > 0.2), "never drove");
     assert_eq!(commands.last().map(|(_, c)| c.to_twist2()), Some(Twist2::ZERO));
-    assert!(!rec.read_topic::<vltgs_husky::msgs::StringMsg>("/vltgs/outcome").unwrap().is_empty());
-    for (t, f) in rec.read_topic::<vltgs_husky::msgs::StringMsg>("/vltgs/fault").unwrap() {
+    assert!(!rec.read_topic::<vltgs_io::msg::StringMsg>("/vltgs/outcome").unwrap().is_empty());
+    for (t, f) in rec.read_topic::<vltgs_io::msg::StringMsg>("/vltgs/fault").unwrap() {
         println!("fault at {t}: {}", f.data);
     }
 }

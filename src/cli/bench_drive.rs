@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use vltgs_cvae::Generator;
-use vltgs_husky::bench_drive::{
+use vltgs_eval::closed_loop::{
     BenchDrive, BenchDriveResults, DriveMethod, DriveSettings, OracleRanking, Protocol, RouteSpec,
     cause_table_markdown, default_routes, route_picture, table_markdown,
 };

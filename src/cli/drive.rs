@@ -6,8 +6,8 @@ use std::time::Duration;
 
 use anyhow::{Context, Result, bail};
 use vltgs_cvae::Generator;
+use vltgs_eval::closed_loop::drive::{DriveOptions, cut_route, drive};
 use vltgs_husky::build_selector;
-use vltgs_husky::drive::{DriveOptions, cut_route, drive};
 use vltgs_husky::log::DecisionLog;
 use vltgs_husky::sim::Failure;
 use vltgs_sim::{ScenarioKind, WorldConfig};

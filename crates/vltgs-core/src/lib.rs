@@ -1,25 +1,4 @@
-//! The shared vocabulary of vltgs: the small types every other crate speaks.
-//!
-//! ```
-//! use vltgs_core::{Path2, Point2, Pose2};
-//!
-//! // A candidate path in the robot frame (REP-103: x forward, y left, metres).
-//! let path = Path2::from_xy(&[(1.0, 0.0), (2.0, 0.5), (3.0, 1.0)])?;
-//! assert!((path.length() - 2.0 * 1.25f64.sqrt()).abs() < 1e-12);
-//!
-//! // The robot has since driven 1 m forward and turned left by 90°.
-//! let past_from_current = Pose2::new(1.0, 0.0, std::f64::consts::FRAC_PI_2);
-//! let current_from_past = past_from_current.inverse();
-//! let moved = current_from_past.transform_path(&path);
-//! let p = moved.points()[0];
-//! assert!((p - Point2::new(0.0, 0.0)).norm() < 1e-12); // (1, 0) is where the robot now stands
-//! # Ok::<(), vltgs_core::CoreError>(())
-//! ```
-//!
-//! Conventions (see `docs/ARCHITECTURE.md`): frames follow REP-103 (x forward, y left, z up);
-//! quantities are metres, seconds and radians; a transform named `target_from_source` maps
-//! coordinates expressed in `source` into `target`; waypoints exclude the robot's own origin
-//! unless a function says otherwise. Nothing here does I/O.
+#![doc = include_str!("../README.md")]
 
 pub mod camera;
 mod cloud;

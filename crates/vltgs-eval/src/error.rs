@@ -78,4 +78,18 @@ pub enum EvalError {
     /// A core type refused its input.
     #[error("core: {0}")]
     Core(#[from] vltgs_core::CoreError),
+    /// The robot loop (profile, perception, controller, simulated robot) failed in a
+    /// closed-loop drive.
+    #[error("{0}")]
+    Husky(#[from] vltgs_husky::HuskyError),
+    /// A closed-loop argument (a route name, a setting) is not what would do.
+    #[error("{what} {value:?}: expected {expected}")]
+    Argument {
+        /// What the argument is.
+        what: &'static str,
+        /// Its value as given.
+        value: String,
+        /// What would do.
+        expected: &'static str,
+    },
 }

@@ -1,33 +1,9 @@
 //! How scores are summarised, and the paper's improvement rates. A chosen path is scored by
 //! [`vltgs_metrics::score_path`] (re-exported here), the one scoring of the workspace.
 
-use serde::{Deserialize, Serialize};
-
 use crate::EvalError;
 
-/// Mean and sample standard deviation of a set of numbers.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Summary {
-    /// Arithmetic mean (NaN when `n` = 0).
-    pub mean: f64,
-    /// Sample standard deviation (n − 1 in the denominator; 0 when `n` ≤ 1).
-    pub std: f64,
-    /// How many values.
-    pub n: usize,
-}
-
-impl Summary {
-    /// Summarises `values`.
-    pub fn of(values: &[f64]) -> Self {
-        let n = values.len();
-        if n == 0 {
-            return Summary { mean: f64::NAN, std: f64::NAN, n };
-        }
-        let mean = values.iter().sum::<f64>() / n as f64;
-        let var = if n > 1 { values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64 } else { 0.0 };
-        Summary { mean, std: var.sqrt(), n }
-    }
-}
+pub use vltgs_metrics::Summary;
 
 /// Whether a metric is better high (traversability) or low (Fréchet distance).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -1,15 +1,12 @@
 #![doc = include_str!("../README.md")]
 
-pub mod bench_drive;
 mod control;
 pub mod demo;
-pub mod drive;
 mod error;
 pub mod extrinsics;
 pub mod latest;
 pub mod live;
 pub mod log;
-pub mod msgs;
 mod perception;
 pub mod plan;
 mod profile;

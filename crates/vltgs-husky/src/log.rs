@@ -32,9 +32,9 @@ use vltgs_io::tf::{BASE_FRAME, CAMERA_FRAME, TF_STATIC_TOPIC, TF_TOPIC};
 use crate::HuskyError;
 use crate::control::Outcome;
 use crate::extrinsics::Extrinsics;
-use crate::msgs::{Float64Msg, Int32Msg, StringMsg};
 use crate::runner::{DecisionRecord, LoopSink, TickRecord};
 use crate::watchdog::{DroppedRecord, FaultRecord};
+use vltgs_io::msg::{Float64Msg, Int32Msg, StringMsg};
 
 /// A [`LoopSink`] writing the decision log.
 pub struct DecisionLog {

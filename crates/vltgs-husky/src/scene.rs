@@ -20,8 +20,8 @@ use vltgs_io::{Recording, RecordingWriter, TopicMap};
 use vltgs_sim::{Frame, FrameOptions, ScenarioKind, WorldConfig};
 
 use crate::HuskyError;
-use crate::msgs::{OccupancyGrid, StringMsg};
 use crate::robot::ReplayRobot;
+use vltgs_io::msg::{OccupancyGrid, StringMsg};
 
 /// Topic of the semantic ground-truth map (class ids, `base_link`).
 pub const SEMANTIC_MAP_TOPIC: &str = "/ground_truth/semantic_map";

@@ -59,6 +59,10 @@ pub struct SimRobot {
     footprint: (f64, f64),
     goal_radius: f64,
     distance: f64,
+    /// Distance driven with the centre off semantically traversable ground, metres.
+    off_distance: f64,
+    /// `distance` at the last check.
+    checked_distance: f64,
     failures: Vec<Failure>,
     in_collision: bool,
     off_ground: bool,
@@ -107,6 +111,8 @@ impl SimRobot {
             footprint: (footprint[0], footprint[1]),
             goal_radius,
             distance: 0.0,
+            off_distance: 0.0,
+            checked_distance: 0.0,
             failures: Vec::new(),
             in_collision: false,
             off_ground: false,
@@ -192,6 +198,13 @@ impl SimRobot {
         self.distance
     }
 
+    /// Distance driven with the centre off semantically traversable ground (grass, road
+    /// outside a crossing, a flower bed), metres, checked once per LiDAR period: a departure
+    /// counts once however long it lasts, this says how long it was.
+    pub fn off_distance(&self) -> f64 {
+        self.off_distance
+    }
+
     /// The failures so far.
     pub fn failures(&self) -> &[Failure] {
         &self.failures
@@ -233,6 +246,11 @@ impl SimRobot {
         }
         self.in_collision = hit;
         let off = !self.world.is_traversable(&here);
+        // The stretch since the last check counts where it ends (10 cm at the top speed).
+        if off {
+            self.off_distance += self.distance - self.checked_distance;
+        }
+        self.checked_distance = self.distance;
         if off && !self.off_ground {
             self.failures.push(Failure::LeftTraversable { at_s: self.now_s, position: here });
         }

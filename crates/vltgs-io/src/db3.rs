@@ -15,9 +15,6 @@ use rusqlite::{Connection, OpenFlags};
 use crate::message::{ChannelInfo, Topic};
 use crate::{IoError, Result};
 
-/// The first 16 bytes of every SQLite 3 database file.
-pub(crate) const SQLITE_MAGIC: &[u8; 16] = b"SQLite format 3\0";
-
 /// One open `.db3` file.
 #[derive(Debug)]
 pub(crate) struct Db3 {

@@ -24,6 +24,7 @@ pub enum IoError {
         reason: String,
     },
     /// A rosbag2 SQLite (`.db3`) file could not be read.
+    #[cfg(feature = "sqlite")]
     #[error("{path}: SQLite: {source}")]
     Sqlite {
         /// The file.
@@ -41,6 +42,7 @@ pub enum IoError {
         reason: String,
     },
     /// A packet capture could not be read.
+    #[cfg(feature = "pcap")]
     #[error("{path}: {reason}")]
     Pcap {
         /// The capture file.

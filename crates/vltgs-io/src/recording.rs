@@ -9,7 +9,8 @@ use std::path::Path;
 use std::sync::Arc;
 
 use crate::bag::Storage;
-use crate::db3::{Db3, SQLITE_MAGIC};
+#[cfg(feature = "sqlite")]
+use crate::db3::Db3;
 pub(crate) use crate::message::{Channel, Topic};
 pub use crate::message::{ChannelInfo, RawMessage};
 use crate::schema::{MESSAGE_ENCODING, SCHEMA_ENCODING, schema_text};
@@ -27,6 +28,7 @@ pub(crate) enum Source {
     /// One or more MCAP files (a split bag), in recording order.
     Mcap(Vec<Vec<u8>>),
     /// One or more rosbag2 SQLite files, in recording order.
+    #[cfg(feature = "sqlite")]
     Sqlite(Vec<Db3>),
     /// A recording with messages of one more topic merged in by time (see
     /// [`Recording::with_still_odometry`]).
@@ -52,7 +54,7 @@ impl Recording {
             return Self::from_bytes(bytes);
         }
         if &head[..n] == SQLITE_MAGIC {
-            return Ok(Self { source: Source::Sqlite(vec![Db3::open(path)?]) });
+            return Ok(Self { source: sqlite_source(&[path.to_path_buf()])? });
         }
         Err(IoError::Recording {
             path: path.display().to_string(),
@@ -63,7 +65,7 @@ impl Recording {
     fn open_bag(dir: &Path) -> Result<Self> {
         let (storage, files) = crate::bag::files_of(dir)?;
         let source = match storage {
-            Storage::Sqlite => Source::Sqlite(files.iter().map(|f| Db3::open(f)).collect::<Result<_>>()?),
+            Storage::Sqlite => sqlite_source(&files)?,
             Storage::Mcap => Source::Mcap(
                 files
                     .iter()
@@ -88,6 +90,7 @@ impl Recording {
     pub fn storage(&self) -> &'static str {
         match &self.source {
             Source::Mcap(_) => "mcap",
+            #[cfg(feature = "sqlite")]
             Source::Sqlite(_) => "sqlite3",
             Source::Overlay { base, .. } => base.storage(),
         }
@@ -99,6 +102,7 @@ impl Recording {
     pub fn channels(&self) -> Result<Vec<ChannelInfo>> {
         let per_file: Vec<Vec<ChannelInfo>> = match &self.source {
             Source::Mcap(files) => files.iter().map(|b| Ok(mcap_channels(b))).collect::<Result<_>>()?,
+            #[cfg(feature = "sqlite")]
             Source::Sqlite(files) => files.iter().map(Db3::channels).collect::<Result<_>>()?,
             Source::Overlay { base, topic, messages } => vec![
                 base.channels()?,
@@ -136,6 +140,7 @@ impl Recording {
                     })
                 })
             })),
+            #[cfg(feature = "sqlite")]
             Source::Sqlite(files) => {
                 let streams = files.iter().map(Db3::messages).collect::<Result<Vec<_>>>()?;
                 Box::new(streams.into_iter().flatten().map(|m| {
@@ -176,6 +181,25 @@ impl Recording {
 }
 
 /// Reads as many bytes as fit in `buf` (fewer at the end of the file).
+/// The first 16 bytes of every SQLite 3 database file.
+const SQLITE_MAGIC: &[u8; 16] = b"SQLite format 3\0";
+
+/// rosbag2 SQLite files, in recording order.
+#[cfg(feature = "sqlite")]
+fn sqlite_source(files: &[std::path::PathBuf]) -> Result<Source> {
+    Ok(Source::Sqlite(files.iter().map(|f| Db3::open(f)).collect::<Result<_>>()?))
+}
+
+/// Without the `sqlite` feature a `.db3` recording is refused by name (the format is known,
+/// the reader is not built in).
+#[cfg(not(feature = "sqlite"))]
+fn sqlite_source(files: &[std::path::PathBuf]) -> Result<Source> {
+    Err(IoError::Recording {
+        path: files.first().map_or_else(String::new, |f| f.display().to_string()),
+        reason: "a rosbag2 SQLite (.db3) recording: this build of vltgs-io has no `sqlite` feature".into(),
+    })
+}
+
 fn read_up_to(f: &mut File, buf: &mut [u8]) -> std::io::Result<usize> {
     let mut n = 0;
     while n < buf.len() {

@@ -19,6 +19,7 @@ impl Recording {
     /// The first and last message times, nanoseconds since the epoch (`None` without messages).
     pub fn time_span(&self) -> Result<Option<(u64, u64)>> {
         match &self.source {
+            #[cfg(feature = "sqlite")]
             Source::Sqlite(files) => {
                 let spans = files.iter().map(crate::db3::Db3::time_span).collect::<Result<Vec<_>>>()?;
                 Ok(spans.into_iter().flatten().reduce(|a, b| (a.0.min(b.0), a.1.max(b.1))))

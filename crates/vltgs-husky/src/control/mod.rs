@@ -174,6 +174,9 @@ pub struct Controller {
     last_look_s: Option<f64>,
     /// Looks started so far.
     looks: usize,
+    /// The nearest the robot has come to the goal and when it last came 1 m nearer
+    /// (`[planner] look_after_s`).
+    closer_mark: Option<(f64, f64)>,
 }
 
 impl Controller {
@@ -205,6 +208,7 @@ impl Controller {
             half_fov: 0.5 * profile.camera_model()?.intrinsics().hfov(),
             last_look_s: None,
             looks: 0,
+            closer_mark: None,
         })
     }
 

@@ -46,6 +46,8 @@ const SPIN_DONE_RAD: f64 = 0.3;
 /// A look (`[planner] look_s`) starts at most this often, seconds: a route that runs round a
 /// building keeps its goal out of view for long stretches.
 const LOOK_EVERY_S: f64 = 15.0;
+/// Coming this much nearer to the goal counts as progress for `[planner] look_after_s`, metres.
+const LOOK_PROGRESS_M: f64 = 1.0;
 
 impl Controller {
     /// The recovery's command this cycle, if one runs (or starts now). Watches the motion:
@@ -102,15 +104,27 @@ impl Controller {
     }
 
     /// Starts turning in place to bring the goal (`goal`, robot frame) into the camera's view
-    /// when `[planner] look_s` is on, it lies outside the view, no recovery runs and the last
-    /// look was at least [`LOOK_EVERY_S`] ago; whether it started.
+    /// when `[planner] look_s` is on, it lies outside the view, the robot has come no nearer
+    /// to it for `look_after_s`, no recovery runs and the last look was at least
+    /// [`LOOK_EVERY_S`] ago; whether it started.
     pub(super) fn look(&mut self, now_s: f64, goal: vltgs_core::Point2) -> bool {
         let p = self.planner;
+        let distance = goal.coords.norm();
+        let (mark_m, since) = match self.closer_mark {
+            Some((mark_m, _)) if distance <= mark_m - LOOK_PROGRESS_M => (distance, now_s),
+            Some(mark) => mark,
+            None => (distance, now_s),
+        };
+        self.closer_mark = Some((mark_m, since));
         let out_of_view = goal.y.atan2(goal.x).abs() > self.half_fov;
         let rested = self.last_look_s.is_none_or(|t| now_s - t >= LOOK_EVERY_S);
-        if p.look_s <= 0.0 || self.recovery.is_some() || !out_of_view || !rested || goal.coords.norm() <= p.approach_m {
+        let stalled = now_s - since >= p.look_after_s;
+        if p.look_s <= 0.0 || self.recovery.is_some() || !out_of_view || !rested || !stalled || distance <= p.approach_m
+        {
             return false;
         }
+        // The next look waits for another stretch without progress.
+        self.closer_mark = Some((distance, now_s));
         self.last_look_s = Some(now_s);
         self.looks += 1;
         self.tracker.clear_path();
@@ -194,9 +208,11 @@ mod tests {
     fn a_goal_out_of_view_is_turned_to_once_then_not_again_for_a_while() {
         let mut profile = Profile::husky();
         let goal = Point2::new(-5.0, 20.0); // behind-left, out of the camera's view
+        profile.planner.look_s = 0.0;
         let mut c = Controller::new(&profile).unwrap();
-        assert!(!c.look(0.0, goal), "off by default");
+        assert!(!c.look(0.0, goal), "off with look_s = 0");
         profile.planner.look_s = 4.0;
+        profile.planner.look_after_s = 0.0;
         let mut c = Controller::new(&profile).unwrap();
         assert!(!c.look(0.0, Point2::new(20.0, 1.0)), "in view");
         assert!(!c.look(0.0, Point2::new(-2.0, 3.0)), "within the approach radius");
@@ -220,6 +236,22 @@ mod tests {
         assert!(!c.look(5.0, goal), "not again within 15 s");
         assert!(c.look(LOOK_EVERY_S + 0.1, goal));
         assert_eq!(c.recoveries(), 0, "a look is not a recovery");
+    }
+
+    #[test]
+    fn a_look_waits_until_the_robot_has_come_no_nearer_to_the_goal_for_look_after_s() {
+        let mut profile = Profile::husky();
+        profile.planner.look_s = 4.0;
+        profile.planner.look_after_s = 5.0;
+        let mut c = Controller::new(&profile).unwrap();
+        let behind = |y: f64| Point2::new(-5.0, y);
+        assert!(!c.look(0.0, behind(20.0)), "out of view, but progress is only now measured");
+        assert!(!c.look(4.0, behind(19.5)), "half a metre nearer is not progress, 4 s < 5 s");
+        // A swerve round a bed: the goal is out of view while the robot closes on it.
+        assert!(!c.look(4.5, behind(18.0)), "progress: the wait starts again");
+        assert!(!c.look(9.0, behind(18.2)));
+        assert!(c.look(9.6, behind(18.4)), "5 s without coming 1 m nearer");
+        assert_eq!(c.looks(), 1);
     }
 
     #[test]

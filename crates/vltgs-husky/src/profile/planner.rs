@@ -58,10 +58,15 @@ pub struct PlannerProfile {
     pub memory_s: f64,
     /// See `memory_s`, metres.
     pub memory_radius_m: f64,
-    /// When the goal lies outside the camera's view (and farther than `approach_m`), turn in
-    /// place towards it for at most this long, at most once every 15 s, so that the selector
-    /// is shown the way to it (0: never), seconds.
+    /// When the goal lies outside the camera's view (and farther than `approach_m`) and the
+    /// robot has come no nearer to it for `look_after_s`, turn in place towards it for at most
+    /// this long, at most once every 15 s, so that the selector is shown the way to it
+    /// (0: never), seconds.
     pub look_s: f64,
+    /// See `look_s`: seconds without coming 1 m nearer to the goal before a look (0: look as
+    /// soon as the goal leaves the view). Waiting keeps the robot from turning to look on
+    /// every swerve round a flower bed, where the drive still closes on the goal.
+    pub look_after_s: f64,
 }
 
 impl Default for PlannerProfile {
@@ -85,7 +90,8 @@ impl Default for PlannerProfile {
             spin_s: 3.0,
             memory_s: 3.0,
             memory_radius_m: 3.0,
-            look_s: 0.0,
+            look_s: 4.0,
+            look_after_s: 5.0,
         }
     }
 }
@@ -136,6 +142,7 @@ impl Profile {
         check("planner.memory_s", p.memory_s, 0.0, 60.0, "0..=60 s (0: the newest scan only)")?;
         check("planner.memory_radius_m", p.memory_radius_m, 0.1, 16.0, "0.1..=16 m")?;
         check("planner.look_s", p.look_s, 0.0, 60.0, "0..=60 s (0: never)")?;
+        check("planner.look_after_s", p.look_after_s, 0.0, 600.0, "0..=600 s (0: at once)")?;
         Ok(())
     }
 }

@@ -108,6 +108,8 @@ pub struct LoopReport {
     pub switches: usize,
     /// Recoveries started (progress stalled).
     pub recoveries: usize,
+    /// Turns to look towards a goal out of the camera's view (`[planner] look_s`).
+    pub looks: usize,
     /// A frame put the goal within [`LoopConfig::arrival_radius_m`].
     pub arrived: bool,
     /// The run ended because the operator asked ([`crate::Sensed::stop_requested`]).
@@ -219,22 +221,25 @@ fn stop_after<T>(
     }
 }
 
-/// What an answer (or the reason there is none) does at `now_s`: resolved against the frame's
-/// age, applied to the controller, counted and recorded.
-fn decide(
-    p: Arc<Prepared>,
-    result: Result<Selection, VlmError>,
-    now_s: f64,
-    config: &LoopConfig,
-    controller: &mut Controller,
-    report: &mut LoopReport,
-    sink: &mut dyn LoopSink,
-) -> Result<(), HuskyError> {
-    let age = Duration::from_secs_f64((now_s - p.stamp_s).max(0.0));
-    let outcome = resolve(&p, &result, age, config.max_answer_age, controller.is_tracking());
-    if let Some(c) = outcome.choice() {
-        controller.apply(c)?;
+/// What a decision acts on, in both schedules: the loop's settings, the controller the answer
+/// steers, and the report and sink where it is counted and recorded.
+struct Steer<'a, 'b> {
+    config: &'a LoopConfig,
+    controller: &'a mut Controller,
+    report: &'a mut LoopReport,
+    sink: &'a mut (dyn LoopSink + 'b),
+}
+
+impl Steer<'_, '_> {
+    /// What an answer (or the reason there is none) does at `now_s`: resolved against the
+    /// frame's age, applied to the controller, counted and recorded.
+    fn decide(self, p: Arc<Prepared>, result: Result<Selection, VlmError>, now_s: f64) -> Result<(), HuskyError> {
+        let age = Duration::from_secs_f64((now_s - p.stamp_s).max(0.0));
+        let outcome = resolve(&p, &result, age, self.config.max_answer_age, self.controller.is_tracking());
+        if let Some(c) = outcome.choice() {
+            self.controller.apply(c)?;
+        }
+        self.report.count(&outcome);
+        self.sink.decision(&DecisionRecord { prepared: p, result, outcome, applied_at_s: now_s })
     }
-    report.count(&outcome);
-    sink.decision(&DecisionRecord { prepared: p, result, outcome, applied_at_s: now_s })
 }

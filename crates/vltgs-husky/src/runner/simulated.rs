@@ -8,7 +8,7 @@ use std::time::Duration;
 
 use vltgs_vlm::{Selection, Selector, VlmError};
 
-use super::{Guard, LoopConfig, LoopReport, LoopSink, TickRecord, control_tick, decide, stop_after};
+use super::{Guard, LoopConfig, LoopReport, LoopSink, Steer, TickRecord, control_tick, stop_after};
 use crate::HuskyError;
 use crate::control::{Controller, Replan};
 use crate::perception::{GoalResolver, Perception, Prepared};
@@ -16,7 +16,7 @@ use crate::robot::Robot;
 
 /// What answers a prepared frame on the simulated clock: any [`Selector`] (it sees the
 /// query: the image and the numbers drawn), or a benchmark's ground-truth oracle, which also
-/// reads the prepared candidates and their pose ([`crate::bench_drive::GroundTruthOracle`]; no
+/// reads the prepared candidates and their pose (`vltgs_eval::closed_loop::GroundTruthOracle`; no
 /// robot has what it reads).
 pub trait FrameSelector {
     /// Chooses one of the numbers drawn on `prepared`'s image within `budget`.
@@ -114,7 +114,8 @@ pub fn run_simulated(
             }
             if pending.as_ref().is_some_and(|(_, _, at)| now_s + 1e-9 >= *at) {
                 let Some((p, result, _)) = pending.take() else { unreachable!("checked just above") };
-                if let Err(e) = decide(p, result, now_s, config, controller, &mut report, sink) {
+                let steer = Steer { config, controller: &mut *controller, report: &mut report, sink: &mut *sink };
+                if let Err(e) = steer.decide(p, result, now_s) {
                     break Err(e);
                 }
             }
@@ -146,6 +147,7 @@ pub fn run_simulated(
         };
         guard.totals(&mut report);
         report.recoveries = controller.recoveries();
+        report.looks = controller.looks();
         result.map(|()| report)
     })
 }

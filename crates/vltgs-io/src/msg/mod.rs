@@ -7,6 +7,7 @@
 mod geometry;
 mod nav;
 mod sensor;
+mod std_and_map;
 mod tf;
 mod velodyne;
 mod viz;
@@ -19,6 +20,7 @@ pub use nav::{Odometry, Path};
 pub use sensor::{
     CameraInfo, CompressedImage, Image, NavSatFix, NavSatStatus, PointCloud2, PointField, RegionOfInterest,
 };
+pub use std_and_map::{Float64Msg, Int32Msg, MapMetaData, OccupancyGrid, StringMsg};
 pub use tf::{TFMessage, Transform, TransformStamped};
 pub(crate) use velodyne::PACKET_BYTES as VELODYNE_PACKET_BYTES;
 pub use velodyne::{VelodynePacket, VelodyneScan};

@@ -19,11 +19,13 @@
 
 mod calib;
 mod decode;
+#[cfg(feature = "pcap")]
 mod pcap;
 mod scan;
 
 pub use calib::Laser;
 pub use decode::Decoder;
+#[cfg(feature = "pcap")]
 pub use pcap::{PcapPacket, read_pcap};
 pub use scan::{Scan, split_revolutions};
 

@@ -1,5 +1,5 @@
 //! Sans-io protocol code: building a provider's HTTP request and reading its response are pure
-//! functions of data, tested on recorded JSON. The transport ([`crate::HttpSelector`]) only
+//! functions of data, tested on recorded JSON. The transport (`HttpSelector`, feature `http`) only
 //! moves bytes.
 
 pub mod anthropic;
