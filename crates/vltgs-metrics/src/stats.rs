@@ -23,13 +23,6 @@ pub struct Summary {
     pub n: usize,
 }
 
-impl Default for Summary {
-    /// The summary of no values.
-    fn default() -> Self {
-        Summary::of(&[])
-    }
-}
-
 impl Summary {
     /// Summarises `values`.
     pub fn of(values: &[f64]) -> Self {
@@ -68,7 +61,7 @@ mod tests {
         let s = Summary::of(&[1.0, 2.0, 3.0, 4.0]);
         assert!((s.mean - 2.5).abs() < 1e-12 && (s.std - (5.0f64 / 3.0).sqrt()).abs() < 1e-12);
         assert_eq!(Summary::of(&[5.0]).std, 0.0);
-        assert!(Summary::of(&[]).mean.is_nan() && Summary::default().n == 0);
+        assert!(Summary::of(&[]).mean.is_nan() && Summary::of(&[]).n == 0);
         assert_eq!(Summary::of_values([0.5, 0.7]).scaled(100.0).cell(0), "60 ± 14");
     }
 }

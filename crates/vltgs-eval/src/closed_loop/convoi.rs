@@ -8,10 +8,9 @@ use vltgs_candidates::marks::{MarkRings, mark_paths};
 use vltgs_core::{Path2, PointCloud, Twist2};
 use vltgs_dwa::{Footprint, LidarFilter, ObstacleField, StepFilter};
 
+use vltgs_husky::{HuskyError, Profile, TrajectoryGenerator};
+
 use crate::EvalError;
-use vltgs_husky::HuskyError;
-use vltgs_husky::Profile;
-use vltgs_husky::TrajectoryGenerator;
 
 /// Half the side of the obstacle square the marks are checked in, metres (past the 13.5 m
 /// ring).

@@ -8,11 +8,13 @@ use vltgs_core::{Path2, Point2};
 use vltgs_sim::World;
 use vltgs_vlm::PromptTemplate;
 
-use crate::EvalError;
 use vltgs_husky::sim::{Failure, SimRobot};
-use vltgs_husky::{Controller, Profile};
-use vltgs_husky::{FrameSelector, LoopConfig, LoopReport, LoopSink, run_simulated};
-use vltgs_husky::{Goal, GoalResolver, Offer, Perception, TrajectoryGenerator};
+use vltgs_husky::{
+    Controller, FrameSelector, Goal, GoalResolver, LoopConfig, LoopReport, LoopSink, Offer, Perception, Profile,
+    TrajectoryGenerator, run_simulated,
+};
+
+use crate::EvalError;
 
 /// How a drive went.
 #[derive(Debug, Clone)]

@@ -8,9 +8,9 @@ use vltgs_metrics::{MetricsError, point_polyline_distance, traversability};
 use vltgs_sim::{MapSpec, World};
 use vltgs_vlm::{Selection, VlmError};
 
+use vltgs_husky::{FrameSelector, Prepared};
+
 use super::{OracleRanking, progress_along};
-use vltgs_husky::FrameSelector;
-use vltgs_husky::Prepared;
 
 /// **Ground truth, for the benchmark's ceiling only.** Picks, among the candidates drawn on the
 /// camera image (the live loop's offer, numbered as drawn), the one that keeps to semantically

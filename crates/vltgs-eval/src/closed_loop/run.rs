@@ -3,10 +3,10 @@
 
 use serde::Serialize;
 use vltgs_core::Point2;
+use vltgs_husky::sim::Failure;
 
 use super::drive::DriveReport;
 use super::{CauseRecord, DecisionTrace, DriveMethod, RouteSpec, StatusCounts};
-use vltgs_husky::sim::Failure;
 
 /// Failures of one drive by kind.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]

@@ -4,7 +4,6 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 use serde::Serialize;
-
 use vltgs_metrics::Summary;
 
 use super::{Cause, DriveRun, DriveSettings};

@@ -7,11 +7,8 @@
 use serde::Serialize;
 use vltgs_core::Point2;
 use vltgs_dwa::TrackStatus;
-
-use vltgs_husky::HuskyError;
-use vltgs_husky::Outcome;
 use vltgs_husky::sim::Failure;
-use vltgs_husky::{DecisionRecord, LoopSink, TickRecord};
+use vltgs_husky::{DecisionRecord, HuskyError, LoopSink, Outcome, TickRecord};
 
 /// A candidate "shortens the way to the goal" when it ends at least this much closer to the
 /// goal than the robot is, metres.

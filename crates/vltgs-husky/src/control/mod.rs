@@ -174,8 +174,8 @@ pub struct Controller {
     last_look_s: Option<f64>,
     /// Looks started so far.
     looks: usize,
-    /// The nearest the robot has come to the goal and when it last came 1 m nearer
-    /// (`[planner] look_after_s`).
+    /// The goal distance when the robot last came 1 m nearer to the goal (or a look started),
+    /// and when (`[planner] look_after_s`).
     closer_mark: Option<(f64, f64)>,
 }
 

@@ -5,8 +5,8 @@
 use serde::{Deserialize, Serialize};
 use vltgs_core::{ClassTable, GridMap, Pose2};
 
-use super::{Header, Point, Pose, Quaternion, Time};
-use crate::{IoError, RosMessage};
+use super::{Header, Point, Pose, Quaternion, Time, ros_message};
+use crate::IoError;
 
 /// `std_msgs/msg/String`.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -14,10 +14,7 @@ pub struct StringMsg {
     /// The text.
     pub data: String,
 }
-impl RosMessage for StringMsg {
-    const TYPE_NAME: &'static str = "std_msgs/msg/String";
-    const DEFINITION: &'static str = "string data\n";
-}
+ros_message!(StringMsg, "std_msgs/msg/String", "string data\n");
 
 /// `std_msgs/msg/Int32`.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -25,10 +22,7 @@ pub struct Int32Msg {
     /// The value.
     pub data: i32,
 }
-impl RosMessage for Int32Msg {
-    const TYPE_NAME: &'static str = "std_msgs/msg/Int32";
-    const DEFINITION: &'static str = "int32 data\n";
-}
+ros_message!(Int32Msg, "std_msgs/msg/Int32", "int32 data\n");
 
 /// `std_msgs/msg/Float64`.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -36,10 +30,7 @@ pub struct Float64Msg {
     /// The value.
     pub data: f64,
 }
-impl RosMessage for Float64Msg {
-    const TYPE_NAME: &'static str = "std_msgs/msg/Float64";
-    const DEFINITION: &'static str = "float64 data\n";
-}
+ros_message!(Float64Msg, "std_msgs/msg/Float64", "float64 data\n");
 
 /// `nav_msgs/msg/MapMetaData`.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -55,10 +46,11 @@ pub struct MapMetaData {
     /// Pose of cell (0, 0)'s corner in the header's frame.
     pub origin: Pose,
 }
-impl RosMessage for MapMetaData {
-    const TYPE_NAME: &'static str = "nav_msgs/msg/MapMetaData";
-    const DEFINITION: &'static str = "builtin_interfaces/Time map_load_time\nfloat32 resolution\nuint32 width\nuint32 height\ngeometry_msgs/Pose origin\n";
-}
+ros_message!(
+    MapMetaData,
+    "nav_msgs/msg/MapMetaData",
+    "builtin_interfaces/Time map_load_time\nfloat32 resolution\nuint32 width\nuint32 height\ngeometry_msgs/Pose origin\n"
+);
 
 /// `nav_msgs/msg/OccupancyGrid`. The scene fixtures store `vltgs_core::SemanticClass` ids in
 /// `data` (not occupancy probabilities): Foxglove draws them as a grey-level map.
@@ -71,10 +63,7 @@ pub struct OccupancyGrid {
     /// Row-major cells (`iy * width + ix`).
     pub data: Vec<i8>,
 }
-impl RosMessage for OccupancyGrid {
-    const TYPE_NAME: &'static str = "nav_msgs/msg/OccupancyGrid";
-    const DEFINITION: &'static str = "std_msgs/Header header\nMapMetaData info\nint8[] data\n";
-}
+ros_message!(OccupancyGrid, "nav_msgs/msg/OccupancyGrid", "std_msgs/Header header\nMapMetaData info\nint8[] data\n");
 
 impl OccupancyGrid {
     /// A class-id map as a grid message.
