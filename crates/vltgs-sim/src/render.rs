@@ -21,9 +21,9 @@ const HORIZON: [f32; 3] = [200.0, 212.0, 224.0];
 /// The rays of a camera placed in a world: pixel `(i, j)` looks along the model's ray through
 /// `(u, v) = (i, j)` (pixel centres are integers, `vltgs_core::camera`), rotated by the robot's
 /// heading. Built once per image, so each pixel costs a few multiply-adds.
-struct Rays<'a> {
+pub(crate) struct Rays<'a> {
     model: &'a CameraModel,
-    origin: Vec3,
+    pub(crate) origin: Vec3,
     /// The optical x, y and z axes in the world frame.
     axes: [Vec3; 3],
     /// `[fx, fy, cx, cy]`, used directly when the lens has no distortion.
@@ -32,7 +32,7 @@ struct Rays<'a> {
 }
 
 impl<'a> Rays<'a> {
-    fn new(model: &'a CameraModel, world: &World, world_from_robot: &Pose2) -> Rays<'a> {
+    pub(crate) fn new(model: &'a CameraModel, world: &World, world_from_robot: &Pose2) -> Rays<'a> {
         let ground_z = world.robot_ground_height(&world_from_robot.translation());
         let mount = model.robot_from_camera();
         let t = mount.translation.vector;
@@ -56,7 +56,7 @@ impl<'a> Rays<'a> {
 
     /// The unit direction (world frame) of pixel `(col, row)`; `None` where the lens model has
     /// no ray.
-    fn dir(&self, col: u32, row: u32) -> Option<Vec3> {
+    pub(crate) fn dir(&self, col: u32, row: u32) -> Option<Vec3> {
         let (x, y) = if self.undistorted {
             let [fx, fy, cx, cy] = self.k;
             ((col as f32 - cx) / fx, (row as f32 - cy) / fy)
