@@ -2,7 +2,7 @@
 # The light crates pull no ML stack, async runtime, DDS or HTTP client (issue 35): each of
 # core, metrics, candidates, dwa and overlay with its default features, and vltgs-vlm without
 # `http` (the selector trait and the offline selectors); vltgs-eval without the async and
-# network stack. `cargo tree` reads Cargo.lock only: it builds nothing.
+# network stack; vltgs-walkable (a model crate: burn) without them. `cargo tree` reads Cargo.lock only: it builds nothing.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 heavy='^(burn[a-z-]*|tokio|rustdds|ros2-client|reqwest|hyper) '
@@ -29,4 +29,7 @@ check "vltgs-vlm without http" -p vltgs-vlm --no-default-features
 heavy='^(tokio|rustdds|ros2-client|reqwest|hyper) '
 label='no tokio, DDS or HTTP client'
 check "vltgs-eval" -p vltgs-eval
+# The walkable-ground model is a model crate (burn) whose selector speaks the selector trait
+# without vltgs-vlm's HTTP client.
+check "vltgs-walkable" -p vltgs-walkable
 exit $status

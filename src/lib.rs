@@ -26,11 +26,12 @@
 //! | [`draw`] | `vltgs_core::draw` | the one drawing module: anti-aliased lines, discs, text in the embedded font, legends |
 //! | [`vlm`] | `vltgs-vlm` | trajectory selectors: VLM providers and offline ones |
 //! | [`dwa`] | `vltgs-dwa` | Dynamic Window Approach path tracking |
-//! | [`eval`] | `vltgs-eval` | the open-loop benchmark (Table I): methods, protocol, tables, figures |
-//! | [`husky`] | `vltgs-husky` | the loop on a robot: profiles, schedules, watchdogs, simulated and ROS 2 robots, the closed-loop benchmark (Table II) |
+//! | [`walkable`] | `vltgs-walkable` | the learned walkable-ground model (burn) and the selector that reads the image with it |
+//! | [`eval`] | `vltgs-eval` | the benchmarks: Table I (methods, protocol, tables, figures) and Table II in closed loop |
+//! | [`husky`] | `vltgs-husky` | the loop on a robot: profiles, schedules, watchdogs, simulated and ROS 2 robots |
 //!
-//! Features: `cli` (default) builds the `vltgs` binary and turns on `vltgs-cvae/train` (burn's
-//! autodiff, for `vltgs train`); `ros2` adds `vltgs run` and `vltgs sim-robot`. A library user
+//! Features: `cli` (default) builds the `vltgs` binary and turns on `vltgs-cvae/train` and
+//! `vltgs-walkable/train` (burn's autodiff, for `vltgs train` and `vltgs walkable-train`); `ros2` adds `vltgs run` and `vltgs sim-robot`. A library user
 //! who wants the crates without the tool says `default-features = false`.
 
 // The README's examples run as doctests.
@@ -50,3 +51,4 @@ pub use vltgs_metrics as metrics;
 pub use vltgs_overlay as overlay;
 pub use vltgs_sim as sim;
 pub use vltgs_vlm as vlm;
+pub use vltgs_walkable as walkable;

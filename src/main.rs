@@ -39,6 +39,10 @@ enum Command {
     BenchDrive(cli::bench_drive::BenchDriveArgs),
     /// Score a vision-language model's choices on a fixed set of numbered overlays with known best answers.
     VlmEval(cli::vlm_eval::VlmEvalArgs),
+    /// Write the walkable-ground model's mask of an image (255 = walkable) and print the walkable share.
+    Walkable(cli::walkable::WalkableArgs),
+    /// Train the walkable-ground model on simulated camera images (the shipped weights' recipe).
+    WalkableTrain(cli::walkable::WalkableTrainArgs),
     /// Drive a live robot over ROS 2 with the VL-TGS loop (feature `ros2`).
     #[cfg(feature = "ros2")]
     Run(cli::run::RunArgs),
@@ -62,6 +66,8 @@ fn main() -> std::process::ExitCode {
         Command::BenchNav(args) => cli::bench_nav::run(&args),
         Command::BenchDrive(args) => cli::bench_drive::run(&args),
         Command::VlmEval(args) => cli::vlm_eval::run(&args),
+        Command::Walkable(args) => cli::walkable::run(&args),
+        Command::WalkableTrain(args) => cli::walkable::train(&args),
         #[cfg(feature = "ros2")]
         Command::Run(args) => cli::run::run(&args),
         #[cfg(feature = "ros2")]

@@ -96,14 +96,19 @@ fn offline_rows_floor_and_ceiling() {
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.path().join("report.json")).unwrap()).unwrap();
     let rows = report["rows"].as_array().unwrap();
-    assert_eq!(rows.len(), 3);
+    assert_eq!(rows.len(), 4);
     let frames = read_frames(&fixture_set());
     let heuristic_right =
         frames.iter().filter(|f| f.best.contains(&CandidateId::new(0))).count() as f64 / frames.len() as f64;
     assert_eq!(rows[0]["selector"], "heuristic");
     assert!((rows[0]["accuracy_all"].as_f64().unwrap() - heuristic_right).abs() < 1e-12);
-    assert_eq!(rows[1]["accuracy_all"], 1.0, "the oracle is the ceiling");
-    let random = rows[2]["accuracy_all"].as_f64().unwrap();
+    // the learned selector reads each frame's camera image (re-rendered from its scene) and must
+    // beat the shortest-to-goal rule on the shipped set
+    assert_eq!(rows[1]["selector"], "learned");
+    let learned = rows[1]["accuracy_all"].as_f64().unwrap();
+    assert!(learned >= heuristic_right + 0.15, "learned {learned} vs heuristic {heuristic_right}");
+    assert_eq!(rows[2]["accuracy_all"], 1.0, "the oracle is the ceiling");
+    let random = rows[3]["accuracy_all"].as_f64().unwrap();
     assert!(random < 1.0, "{random}");
     assert!(
         std::fs::read_to_string(out.path().join("report.md")).unwrap().contains("| oracle (ground truth) | 100.0 % |")
@@ -149,7 +154,7 @@ fn a_scripted_model_is_scored_figure_by_figure_and_resumes() {
     assert_eq!(*requests.lock().unwrap(), 21, "20 frames and one retry after the 429");
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.path().join("report.json")).unwrap()).unwrap();
-    let row = &report["rows"][3];
+    let row = &report["rows"][4];
     assert_eq!(row["selector"], "openai:scripted");
     // What each frame got: f0 best, f1 prose (out of format), f2 refusal (error), f3 a wrong
     // candidate after the retry, f4 an invalid id, f5.. candidate 0.
@@ -196,7 +201,7 @@ fn a_scripted_model_is_scored_figure_by_figure_and_resumes() {
     assert_eq!(*requests.lock().unwrap(), 24);
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.path().join("report.json")).unwrap()).unwrap();
-    assert_eq!(report["rows"][3]["answered"], 20);
+    assert_eq!(report["rows"][4]["answered"], 20);
 }
 
 #[test]

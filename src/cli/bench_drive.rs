@@ -18,7 +18,8 @@ use super::demo::{VlmArgs, load_profile};
 #[derive(Debug, clap::Args)]
 #[command(after_help = "Every method drives every route from its start to its goal (given as a GPS fix), with the\n\
 20 Hz DWA and its selector as in `vltgs drive`. Methods: mtg (MTG: the current generation, all\n\
-candidates, shortest to goal), heuristic (VL-TGS with the shortest-to-goal selector), oracle\n\
+candidates, shortest to goal), heuristic (VL-TGS with the shortest-to-goal selector), learned\n\
+(VL-TGS with the walkable-ground model's pick on the camera image, offline), oracle\n\
 (VL-TGS with the ground-truth ceiling; reads the simulator's maps), convoi (the CoNVOI-style\n\
 baseline: marks on rings joined by straight lines, shortest to goal), and a VLM row when\n\
 --vlm-model is given. Writes DIR/table.md, DIR/causes.md (every failure and non-arrival by cause),\n\
@@ -70,8 +71,9 @@ fn methods(args: &BenchDriveArgs) -> Result<Vec<DriveMethod>> {
             "mtg" => DriveMethod::MtgHeuristic,
             "heuristic" => DriveMethod::VltgsHeuristic,
             "oracle" => DriveMethod::VltgsOracle,
+            "learned" => DriveMethod::VltgsLearned,
             "convoi" => DriveMethod::ConvoiHeuristic,
-            other => bail!("unknown method {other:?} in --methods (mtg, heuristic, oracle, convoi)"),
+            other => bail!("unknown method {other:?} in --methods (mtg, heuristic, learned, oracle, convoi)"),
         });
     }
     if let Some(model) = &args.vlm.vlm_model {

@@ -40,8 +40,9 @@ pub struct BenchNavArgs {
     /// Seed of the first scene (scene r uses first-seed + r).
     #[arg(long, default_value_t = 1)]
     first_seed: u64,
-    /// Selector of the PIVOT, CoNVOI, VL-TGS and ablation rows: heuristic, oracle (the
-    /// ground-truth ceiling) or vlm (needs --vlm-base-url).
+    /// Selector of the PIVOT, CoNVOI, VL-TGS and ablation rows: heuristic, learned (the
+    /// walkable-ground model on the camera image), oracle (the ground-truth ceiling) or vlm
+    /// (needs --vlm-base-url).
     #[arg(long, default_value = "heuristic")]
     selector: SelectorKind,
     /// Pool with the simulator's exact poses instead of the default noisy wheel/IMU odometry.
@@ -51,6 +52,10 @@ pub struct BenchNavArgs {
     /// `candidates.lidar_clearance`; off by default, as in the live loop).
     #[arg(long)]
     clearance: bool,
+    /// The walkable-ground model's weights for `--selector learned` (`vltgs walkable-train`'s
+    /// walkable.bpk; default: the shipped weights).
+    #[arg(long)]
+    walkable_weights: Option<PathBuf>,
     /// PIVOT's selection rounds (1: the paper's ablation without iterative refit; 3: PIVOT's refit).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=10))]
     pivot_rounds: u32,
@@ -155,6 +160,12 @@ pub fn run(args: &BenchNavArgs) -> Result<()> {
         figure_frame: args.figure_frame,
         world: WorldConfig::default(),
         clearance: args.clearance.then(ClearanceConfig::default),
+        learned: match &args.walkable_weights {
+            Some(p) => Some(std::sync::Arc::new(
+                vltgs_walkable::WalkableModel::load(p).with_context(|| format!("walkable weights {}", p.display()))?,
+            )),
+            None => None,
+        },
     };
     std::fs::create_dir_all(&args.out).with_context(|| format!("cannot create {}", args.out.display()))?;
     let total = config.protocol.scenarios.len() * config.protocol.scenes * config.protocol.frames;

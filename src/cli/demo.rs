@@ -8,7 +8,7 @@ use anyhow::{Context, Result};
 use vltgs_cvae::Generator;
 use vltgs_husky::demo::{run_scene, summary_table};
 use vltgs_husky::scene::{SCENARIOS, Scene};
-use vltgs_husky::{Perception, Profile, SelectorProfile, SelectorProvider, build_selector};
+use vltgs_husky::{Perception, Profile, SelectorProfile, SelectorProvider, selector_setup};
 use vltgs_vlm::PromptTemplate;
 
 /// Flags that swap the profile's selector for a real VLM.
@@ -79,11 +79,12 @@ pub fn run(args: &DemoArgs) -> Result<()> {
     let started = Instant::now();
     let mut profile = load_profile(args.profile.as_ref())?;
     args.vlm.apply(&mut profile)?;
-    let selector = build_selector(&profile.selector)?;
+    let setup = selector_setup(&profile)?;
+    let selector = setup.selector;
     let budget = Duration::from_secs_f64(profile.selector.deadline_s);
     let generator =
         Arc::new(profile.apply_lidar(Generator::embedded().context("cannot load the embedded trajectory generator")?)?);
-    let mut perception = Perception::new(generator, &profile, PromptTemplate::default())?;
+    let mut perception = Perception::new(generator, &profile, PromptTemplate::default())?.with_learned(setup.learned);
     let scenes =
         args.scenes.clone().unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/scenes")));
     std::fs::create_dir_all(&args.out).with_context(|| format!("cannot create {}", args.out.display()))?;

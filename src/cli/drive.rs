@@ -7,8 +7,8 @@ use std::time::Duration;
 use anyhow::{Context, Result, bail};
 use vltgs_cvae::Generator;
 use vltgs_eval::closed_loop::drive::{DriveOptions, cut_route, drive};
-use vltgs_husky::build_selector;
 use vltgs_husky::log::DecisionLog;
+use vltgs_husky::selector_setup;
 use vltgs_husky::sim::Failure;
 use vltgs_sim::{ScenarioKind, WorldConfig};
 
@@ -75,7 +75,8 @@ pub fn run(args: &DriveArgs) -> Result<()> {
             args.route_length
         );
     }
-    let selector = build_selector(&profile.selector)?;
+    let setup = selector_setup(&profile)?;
+    let selector = setup.selector;
     let generator = Arc::new(Generator::embedded().context("cannot load the embedded trajectory generator")?);
     let max_time_s = args.max_time_s.unwrap_or(3.0 * route / profile.dwa.v_max + 30.0);
     if !(max_time_s.is_finite() && max_time_s > 0.0) {
@@ -107,6 +108,7 @@ pub fn run(args: &DriveArgs) -> Result<()> {
         goal_radius: args.goal_radius,
         offer: vltgs_husky::Offer::InView,
         operator: false,
+        learned: setup.learned,
     };
     let r = drive(world, &profile, generator, &selector, &options, sink)?;
     if let Some(l) = log {

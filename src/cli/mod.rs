@@ -17,6 +17,7 @@ pub mod sim;
 pub mod sim_robot;
 pub mod train;
 pub mod vlm_eval;
+pub mod walkable;
 
 use std::time::Duration;
 

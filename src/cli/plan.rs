@@ -11,7 +11,7 @@ use vltgs_husky::extrinsics::Extrinsics;
 use vltgs_husky::log::DecisionLog;
 use vltgs_husky::plan::{PlanInput, check_lidar_fits, recorded_goal};
 use vltgs_husky::{
-    Controller, Goal, GoalResolver, LoopConfig, Perception, ReplayRobot, ThreadedSink, build_selector, run_realtime,
+    Controller, Goal, GoalResolver, LoopConfig, Perception, ReplayRobot, ThreadedSink, run_realtime, selector_setup,
 };
 use vltgs_io::Recording;
 use vltgs_vlm::PromptTemplate;
@@ -100,9 +100,12 @@ pub fn run(args: &PlanArgs) -> Result<()> {
     let log_path = args.out.join("decisions.mcap");
     let log = DecisionLog::create(&log_path, replay.start_ns(), &topics.command, profile.topics.command_stamped)?
         .with_extrinsics(&extrinsics)?;
-    let selector = build_selector(&profile.selector)?;
+    let setup = selector_setup(&profile)?;
+    let selector = setup.selector;
+    let camera = extrinsics.camera_model(&profile)?;
     let perception = Perception::new(generator, &profile, PromptTemplate::default())?
-        .with_camera(extrinsics.camera_model(&profile)?)?;
+        .with_camera(camera)?
+        .with_learned(setup.learned.map(|l| l.with_camera(camera)));
     let mut controller = Controller::new(&profile)?;
     let config =
         LoopConfig::from_profile(&profile, Duration::from_secs_f64(span + 2.0 * profile.selector.deadline_s + 5.0));

@@ -11,7 +11,7 @@ use vltgs_core::{GeoFix, Point2};
 use vltgs_cvae::Generator;
 use vltgs_husky::log::DecisionLog;
 use vltgs_husky::ros2::Ros2Robot;
-use vltgs_husky::{Controller, Goal, GoalResolver, LoopConfig, Perception, ThreadedSink, build_selector, run_realtime};
+use vltgs_husky::{Controller, Goal, GoalResolver, LoopConfig, Perception, ThreadedSink, run_realtime, selector_setup};
 use vltgs_vlm::PromptTemplate;
 
 use super::demo::{VlmArgs, load_profile};
@@ -107,10 +107,11 @@ pub fn run(args: &RunArgs) -> Result<()> {
     let log_path = args.out.join("decisions.mcap");
     let start_ns = SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_nanos() as u64);
     let log = DecisionLog::create(&log_path, start_ns, &profile.topics.command, profile.topics.command_stamped)?;
-    let selector = build_selector(&profile.selector)?;
+    let setup = selector_setup(&profile)?;
+    let selector = setup.selector;
     let generator =
         Arc::new(profile.apply_lidar(Generator::embedded().context("cannot load the embedded trajectory generator")?)?);
-    let perception = Perception::new(generator, &profile, PromptTemplate::default())?;
+    let perception = Perception::new(generator, &profile, PromptTemplate::default())?.with_learned(setup.learned);
     let mut controller = Controller::new(&profile)?;
     let config = LoopConfig { arrival_radius_m: args.goal_radius, ..LoopConfig::from_profile(&profile, max_time) };
     let where_ = match &nets {

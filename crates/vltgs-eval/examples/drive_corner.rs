@@ -23,6 +23,7 @@ fn main() -> Result<()> {
         goal_radius: 1.0,
         offer: vltgs_husky::Offer::InView,
         operator: false,
+        learned: None,
     };
     let r = drive(world, &profile, generator, &Heuristic, &options, &mut NoSink)?;
     println!(

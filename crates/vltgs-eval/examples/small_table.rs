@@ -25,6 +25,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         figure_frame: 0,
         world: WorldConfig::default(),
         clearance: None,
+        learned: None,
     };
     // The weights ship inside vltgs-cvae: nothing is read from disk or the network.
     let cvae = vltgs_cvae::Generator::embedded()?;

@@ -11,7 +11,7 @@ use vltgs_metrics::{Score, score_path, stopped_score};
 use vltgs_sim::{ScenarioKind, generate};
 
 use crate::methods::{CandidateSet, CvaeOutputs};
-use crate::select::{Chosen, GroundTruth, SelectorKind, VlmSetup, choose, offered};
+use crate::select::{Chosen, GroundTruth, SelectorKind, Selectors, VlmSetup, choose, offered};
 use crate::spec::{BenchConfig, FigureData, MethodSpec, row_name};
 use crate::summary::{BenchReport, Failure, FrameRecord, summarise};
 use crate::{EvalError, EvalFrame, scene_frames};
@@ -37,7 +37,7 @@ fn run_method(
     method: &MethodSpec,
     frame: &EvalFrame,
     cvae: &CvaeOutputs,
-    vlm: Option<&VlmSetup>,
+    selectors: Selectors<'_>,
     rep: usize,
 ) -> Result<MethodRun, EvalError> {
     let f = &frame.frame;
@@ -57,7 +57,7 @@ fn run_method(
             return Ok(MethodRun { set, offered: Vec::new(), chosen });
         }
         let offered = offered(&obs, &set, method.in_view)?;
-        let chosen = match choose(method.selector, &obs, &set, &offered, &truth, vlm) {
+        let chosen = match choose(method.selector, &obs, &set, &offered, &truth, selectors) {
             Ok(c) => c,
             Err(e) => return Ok(MethodRun { set, offered, chosen: Err(e) }),
         };
@@ -148,6 +148,15 @@ pub fn run_benchmark(
     if vlm.is_none() && config.methods.iter().any(|m| m.selector == SelectorKind::Vlm) {
         return Err(EvalError::NoVlm);
     }
+    // the shipped walkable-ground model, loaded once for every learned row
+    let learned = match &config.learned {
+        Some(model) => Some(model.clone()),
+        None if config.methods.iter().any(|m| m.selector == SelectorKind::Learned) => {
+            Some(std::sync::Arc::new(vltgs_walkable::WalkableModel::embedded()?))
+        }
+        None => None,
+    };
+    let selectors = Selectors { vlm, learned: learned.as_deref() };
     let scenes: Vec<(ScenarioKind, u64)> =
         protocol.scenarios.iter().flat_map(|&k| protocol.seeds().map(move |s| (k, s))).collect();
     let needs_cvae = config.methods.iter().any(|m| m.generator.needs_cvae());
@@ -173,7 +182,7 @@ pub fn run_benchmark(
                     let runs: Vec<Result<(FrameRecord, Option<MethodRun>), EvalError>> = config
                         .methods
                         .par_iter()
-                        .map(|m| record(m, frame, rep, run_method(m, frame, &outputs, vlm, rep)))
+                        .map(|m| record(m, frame, rep, run_method(m, frame, &outputs, selectors, rep)))
                         .collect();
                     let want_figure = rep == 0
                         && seed == protocol.first_seed
@@ -245,8 +254,8 @@ mod tests {
         let methods = paper_methods(SelectorKind::Heuristic, 3, None);
         let mut compared = 0;
         for m in &methods {
-            let a = run_method(m, &frame, &outputs, None, 0).unwrap();
-            let b = run_method(m, &blind, &outputs, None, 0).unwrap();
+            let a = run_method(m, &frame, &outputs, Selectors::default(), 0).unwrap();
+            let b = run_method(m, &blind, &outputs, Selectors::default(), 0).unwrap();
             if m.selector.uses_ground_truth() {
                 assert!(m.name.contains("oracle"), "{}", m.name);
                 continue;
@@ -262,7 +271,7 @@ mod tests {
         // the oracle does read it: on the blind frame every candidate scores 0 and it takes the
         // one closest to the made-up reference
         let oracle = methods.iter().find(|m| m.selector == SelectorKind::Oracle).unwrap();
-        let r = record(oracle, &blind, 0, run_method(oracle, &blind, &outputs, None, 0)).unwrap().0;
+        let r = record(oracle, &blind, 0, run_method(oracle, &blind, &outputs, Selectors::default(), 0)).unwrap().0;
         assert_eq!(r.best_candidate_traversability, Some(0.0));
         assert_eq!(r.best_generated_traversability, Some(0.0));
     }

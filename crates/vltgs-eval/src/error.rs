@@ -82,6 +82,9 @@ pub enum EvalError {
     /// closed-loop drive.
     #[error("{0}")]
     Husky(#[from] vltgs_husky::HuskyError),
+    /// The walkable-ground model failed.
+    #[error("walkable-ground model: {0}")]
+    Walkable(#[from] vltgs_walkable::WalkableError),
     /// A closed-loop argument (a route name, a setting) is not what would do.
     #[error("{what} {value:?}: expected {expected}")]
     Argument {

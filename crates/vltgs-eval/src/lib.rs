@@ -27,7 +27,7 @@ pub use observation::{Observation, OdometryModel, OdometryNoise, PastGeneration}
 pub use protocol::{EvalFrame, LOOK_AHEAD_M, Protocol, TRAINING_SEED_START, scene_frame, scene_frames};
 pub use score::{Better, Summary, improvement_percent};
 pub use select::{
-    CONVOI_PROMPT, Chosen, GroundTruth, SelectorKind, VlmSetup, annotated_image, choose, mark_ids, offered,
+    CONVOI_PROMPT, Chosen, GroundTruth, SelectorKind, Selectors, VlmSetup, annotated_image, choose, mark_ids, offered,
 };
 pub use spec::{BenchConfig, FigureData, MethodSpec, paper_methods, row_name};
 pub use summary::{BenchReport, CANDIDATE_CEILING_TRAVERSABILITY, Cell, Failure, FrameRecord, Improvement, MethodInfo};

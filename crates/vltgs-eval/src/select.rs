@@ -9,6 +9,10 @@ use vltgs_core::{GridMap, Path2, Point2};
 use vltgs_overlay::{GroundProjection, OverlayRenderer, encode_jpeg};
 use vltgs_vlm::{Candidate, CandidateId, Heuristic, ImageData, PromptTemplate, SelectionQuery, Selector};
 
+use vltgs_walkable::{
+    CandidateScore, DEFAULT_TOLERANCE, Footprint, WalkableModel, footprint_score, pick_in_goal_order,
+};
+
 use crate::methods::{CandidateSet, goal_distance, join_marks};
 use crate::{EvalError, Observation};
 
@@ -24,15 +28,20 @@ pub enum SelectorKind {
     Oracle,
     /// A vision-language model over HTTP, shown the annotated camera image.
     Vlm,
+    /// The walkable-ground model ([`vltgs_walkable::LearnedSelector`]'s rule): the offered
+    /// candidate whose ground footprint looks most walkable on the raw camera image, ties
+    /// within 0.1 by goal order. No ground truth.
+    Learned,
 }
 
 impl SelectorKind {
-    /// `heuristic`, `oracle` or `vlm`.
+    /// `heuristic`, `oracle`, `vlm` or `learned`.
     pub fn as_str(self) -> &'static str {
         match self {
             SelectorKind::Heuristic => "heuristic",
             SelectorKind::Oracle => "oracle",
             SelectorKind::Vlm => "vlm",
+            SelectorKind::Learned => "learned",
         }
     }
 
@@ -67,7 +76,8 @@ impl std::str::FromStr for SelectorKind {
             "heuristic" => Ok(SelectorKind::Heuristic),
             "oracle" => Ok(SelectorKind::Oracle),
             "vlm" => Ok(SelectorKind::Vlm),
-            _ => Err(format!("unknown selector '{s}' (heuristic, oracle or vlm)")),
+            "learned" => Ok(SelectorKind::Learned),
+            _ => Err(format!("unknown selector '{s}' (heuristic, learned, oracle or vlm)")),
         }
     }
 }
@@ -127,6 +137,15 @@ pub fn annotated_image(
     Ok(renderer.render(obs.image, &dots, None)?.image)
 }
 
+/// The selectors a run can ask besides the offline rules: a VLM, and the walkable-ground model.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Selectors<'a> {
+    /// For [`SelectorKind::Vlm`].
+    pub vlm: Option<&'a VlmSetup>,
+    /// For [`SelectorKind::Learned`].
+    pub learned: Option<&'a WalkableModel>,
+}
+
 /// The chosen candidate.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Chosen {
@@ -144,7 +163,7 @@ pub fn choose(
     set: &CandidateSet,
     offered: &[usize],
     truth: &GroundTruth<'_>,
-    vlm: Option<&VlmSetup>,
+    selectors: Selectors<'_>,
 ) -> Result<Chosen, EvalError> {
     if offered.is_empty() || offered.iter().any(|&k| k >= set.len()) {
         return Err(EvalError::InvalidParameter {
@@ -170,10 +189,39 @@ pub fn choose(
             let paths: Vec<Path2> = offered.iter().map(|&k| set.paths[k].clone()).collect();
             vltgs_metrics::oracle_pick(&paths, truth.reference_path, truth.semantic_map)?.unwrap_or(0)
         }
-        SelectorKind::Vlm => return ask_vlm(vlm.ok_or(EvalError::NoVlm)?, obs, set, offered, candidates),
+        SelectorKind::Vlm => return ask_vlm(selectors.vlm.ok_or(EvalError::NoVlm)?, obs, set, offered, candidates),
+        SelectorKind::Learned => {
+            let model = selectors.learned.ok_or_else(|| EvalError::Argument {
+                what: "selector",
+                value: "learned".into(),
+                expected: "the walkable-ground model in Selectors::learned",
+            })?;
+            learned_pick(model, obs, set, offered, &candidates)?
+        }
     };
     let index = offered[number];
     Ok(Chosen { path: set.paths[index].clone(), index: Some(index) })
+}
+
+/// The walkable-ground model's pick among the offered candidates (numbered as offered).
+fn learned_pick(
+    model: &WalkableModel,
+    obs: &Observation<'_>,
+    set: &CandidateSet,
+    offered: &[usize],
+    candidates: &[Candidate],
+) -> Result<usize, EvalError> {
+    let mask = model.predict(obs.image)?;
+    let footprint = Footprint::default();
+    let scores: Vec<CandidateScore> = offered
+        .iter()
+        .enumerate()
+        .map(|(j, &k)| CandidateScore {
+            id: CandidateId::new(j),
+            score: footprint_score(&mask, &obs.camera.model, &set.paths[k], &footprint),
+        })
+        .collect();
+    Ok(pick_in_goal_order(&scores, candidates, DEFAULT_TOLERANCE).map_or(0, |id| id.index()))
 }
 
 fn ask_vlm(

@@ -106,4 +106,7 @@ pub struct BenchConfig {
     /// profile's `candidates.lidar_clearance`); `None` (the default of both) scores the
     /// network's paths as they come.
     pub clearance: Option<ClearanceConfig>,
+    /// The walkable-ground model of the learned rows ([`SelectorKind::Learned`]); `None`: the
+    /// weights shipped in `vltgs-walkable`, loaded when a row needs them.
+    pub learned: Option<std::sync::Arc<vltgs_walkable::WalkableModel>>,
 }

@@ -55,6 +55,7 @@ fn mtg_is_offered_every_candidate_and_vltgs_only_those_in_view() {
             goal_radius: 1.0,
             offer,
             operator: false,
+            learned: None,
         };
         let mut rec = Collect::default();
         drive(world, &profile, generator.clone(), &Heuristic, &options, &mut rec).unwrap();
@@ -134,6 +135,7 @@ fn the_closed_loop_oracle_arrives_on_a_short_corner_route_and_answers_in_drawn_n
         goal_radius: 1.0,
         offer: Offer::InView,
         operator: false,
+        learned: None,
     };
     let mut rec = Collect::default();
     let report = drive(world.clone(), &profile, generator, &oracle, &options, &mut rec).unwrap();

@@ -5,7 +5,7 @@ use std::collections::HashMap;
 use vltgs_cvae::Generator;
 use vltgs_eval::{
     BenchConfig, CandidateGenerator, ConstantFan, ConvoiCells, CvaeOutputs, CvaePooled, GroundTruth, MethodSpec,
-    OdometryModel, Protocol, RandomStraight, SelectorKind, choose, lidar_obstacles, markdown_table, offered,
+    OdometryModel, Protocol, RandomStraight, SelectorKind, Selectors, choose, lidar_obstacles, markdown_table, offered,
     paper_methods, render_figure, run_benchmark, scene_frame,
 };
 use vltgs_sim::{ScenarioKind, WorldConfig};
@@ -19,6 +19,7 @@ fn config(protocol: Protocol, methods: Vec<MethodSpec>, selector: SelectorKind) 
         figure_frame: 0,
         world: WorldConfig::default(),
         clearance: None,
+        learned: None,
     }
 }
 
@@ -165,7 +166,7 @@ fn generators_propose_what_their_docs_say() {
     // PIVOT's refit: new candidates around the chosen one, twice, then done
     let all: Vec<usize> = (0..set.len()).collect();
     assert_eq!(offered(&obs, &set, true).unwrap(), all, "every PIVOT line is in view");
-    let chosen = choose(SelectorKind::Heuristic, &obs, &set, &all, &truth, None).unwrap();
+    let chosen = choose(SelectorKind::Heuristic, &obs, &set, &all, &truth, Selectors::default()).unwrap();
     let spread = |s: &vltgs_eval::CandidateSet, c: &vltgs_core::Path2| {
         s.paths.iter().map(|p| (p.last().unwrap() - c.last().unwrap()).norm()).sum::<f64>() / s.len() as f64
     };
@@ -226,4 +227,31 @@ fn the_vlm_selector_without_a_vlm_and_training_seeds_are_refused() {
         SelectorKind::Heuristic,
     );
     assert!(matches!(run_benchmark(&cfg, &cvae, None, &|_, _| {}), Err(vltgs_eval::EvalError::TrainingSeed { .. })));
+}
+
+#[test]
+fn learned_rows_read_the_image_and_pick_a_walkable_candidate() {
+    // Table I with the walkable-ground model as the image rows' selector (the shipped weights)
+    let cvae = Generator::embedded().unwrap();
+    let protocol = Protocol {
+        frames: 2,
+        scenes: 1,
+        first_seed: 11,
+        scenarios: vec![ScenarioKind::Curb, ScenarioKind::FlowerBed],
+        ..Protocol::default()
+    };
+    let cfg = config(protocol, paper_methods(SelectorKind::Learned, 1, None), SelectorKind::Learned);
+    let report = run_benchmark(&cfg, &cvae, None, &|_, _| {}).unwrap();
+    let names: Vec<&str> = report.methods.iter().map(|m| m.name.as_str()).collect();
+    assert!(names.contains(&"VL-TGS (learned)") && names.contains(&"VL-TGS (heuristic)"), "{names:?}");
+    let trav = |name: &str| {
+        let cells: Vec<f64> =
+            report.cells.iter().filter(|c| c.method == name).map(|c| c.traversability_pct.mean).collect();
+        cells.iter().sum::<f64>() / cells.len() as f64
+    };
+    let (learned, heuristic) = (trav("VL-TGS (learned)"), trav("VL-TGS (heuristic)"));
+    println!("traversability: learned {learned:.1} %, heuristic {heuristic:.1} %");
+    // the learned rows read no ground truth
+    assert!(report.methods.iter().filter(|m| m.name.contains("learned")).all(|m| !m.uses_ground_truth));
+    assert!(learned >= heuristic + 15.0, "learned {learned:.1} % vs heuristic {heuristic:.1} %");
 }

@@ -44,6 +44,7 @@ fn check(run: &str, selector: SelectorKind, metres_tolerance: f64) {
         figure_frame: 0,
         world: WorldConfig::default(),
         clearance: json["lidar_clearance"].as_bool().unwrap_or(false).then(vltgs_candidates::ClearanceConfig::default),
+        learned: None,
     };
     let cvae = Generator::embedded().unwrap();
     let report = run_benchmark(&config, &cvae, None, &|_, _| {}).unwrap();

@@ -75,6 +75,7 @@ fn a_vlm_sees_the_annotated_image_and_its_answer_is_the_choice() {
         figure_frame: 0,
         world: WorldConfig::default(),
         clearance: None,
+        learned: None,
     };
     let cvae = Generator::embedded().unwrap();
     let report = run_benchmark(&cfg, &cvae, Some(&vlm), &|_, _| {}).unwrap();
@@ -116,6 +117,7 @@ fn a_vlm_that_does_not_answer_counts_as_a_stop_and_a_fallback() {
         figure_frame: 0,
         world: WorldConfig::default(),
         clearance: None,
+        learned: None,
     };
     let cvae = Generator::embedded().unwrap();
     let report = run_benchmark(&cfg, &cvae, Some(&vlm), &|_, _| {}).unwrap();

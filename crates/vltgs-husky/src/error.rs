@@ -60,6 +60,9 @@ pub enum HuskyError {
     /// The trajectory generator failed.
     #[error("trajectory generator: {0}")]
     Cvae(vltgs_cvae::CvaeError),
+    /// The walkable-ground model (the learned selector) failed.
+    #[error("walkable-ground model: {0}")]
+    Walkable(vltgs_walkable::WalkableError),
     /// Pooling or ordering candidates failed.
     #[error("candidates: {0}")]
     Candidates(vltgs_candidates::CandidateError),
@@ -125,6 +128,7 @@ macro_rules! wraps {
 
 wraps!(
     Cvae(vltgs_cvae::CvaeError),
+    Walkable(vltgs_walkable::WalkableError),
     Candidates(vltgs_candidates::CandidateError),
     Overlay(vltgs_overlay::OverlayError),
     Vlm(vltgs_vlm::VlmError),

@@ -22,14 +22,17 @@ pub mod watchdog;
 
 pub use control::{Choice, ChoiceSource, Controller, Outcome, RecoveryPhase, Replan, resolve};
 pub use error::HuskyError;
-pub use perception::{Generation, Goal, GoalResolver, Offer, Perception, Prepared, SensorFrame, TrajectoryGenerator};
+pub use perception::{
+    Generation, Goal, GoalResolver, Offer, Perception, PlacedView, Prepared, SensorFrame, TrajectoryGenerator,
+    WALKABLE_MAX_AGE_S,
+};
 pub use profile::{
-    CameraProfile, CandidateProfile, DwaProfile, LidarModel, LidarProfile, PlannerProfile, Profile, SelectorProfile,
-    SelectorProvider, TopicProfile, WatchdogProfile,
+    CameraProfile, CandidateProfile, DwaProfile, LidarModel, LidarProfile, PlannerProfile, Profile, SelectorFallback,
+    SelectorProfile, SelectorProvider, TopicProfile, WatchdogProfile,
 };
 pub use robot::{ReplayRobot, Robot, Sensed};
 pub use runner::{
     Collect, DecisionRecord, FrameSelector, Jitter, LoopConfig, LoopReport, LoopSink, NoSink, ThreadedSink, TickRecord,
     run_realtime, run_simulated,
 };
-pub use selection::build_selector;
+pub use selection::{SelectorSetup, build_selector, learned_selector, selector_setup};

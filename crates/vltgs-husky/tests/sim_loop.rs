@@ -168,3 +168,34 @@ fn every_exit_stops_the_robot() {
         assert_eq!(robot.commands.last().map(|c| c.1), Some(Twist2::ZERO), "fail at {fail_at_s}");
     }
 }
+
+#[test]
+fn the_learned_selector_answers_from_the_perceptions_scores_and_is_the_fallback() {
+    // provider "learned": the perception scores every prepared frame's offer with the
+    // walkable-ground model; the selector answers from those scores; the fallback is their pick
+    let world = vltgs_sim::generate(ScenarioKind::Curb, 1, &WorldConfig::default()).unwrap();
+    let mut goal = GoalResolver::new(Goal::Gps(world.goal_fix()));
+    let mut profile = Profile::husky();
+    profile.selector.provider = vltgs_husky::SelectorProvider::Learned;
+    let setup = vltgs_husky::selector_setup(&profile).unwrap();
+    let mut robot = SimRobot::new(world, profile.dwa.footprint, 1.0);
+    let mut perception =
+        Perception::new(Arc::new(vltgs_cvae::Generator::embedded().unwrap()), &profile, Default::default())
+            .unwrap()
+            .with_learned(setup.learned);
+    let mut controller = Controller::new(&profile).unwrap();
+    let config = LoopConfig {
+        simulated_latency: Duration::from_millis(500),
+        ..LoopConfig::from_profile(&profile, Duration::from_secs(3))
+    };
+    let mut rec = Collect::default();
+    run_simulated(&mut robot, &mut perception, &setup.selector, &mut goal, &mut controller, &config, &mut rec).unwrap();
+    assert!(!rec.decisions.is_empty());
+    for d in &rec.decisions {
+        let p = &d.prepared;
+        assert_eq!(p.learned.len(), p.shown.len(), "one score per number drawn");
+        // what the selector answered is what the fallback would pick: the same scores, same rule
+        let answered = d.result.as_ref().map(|s| s.id).expect("the learned selector answers");
+        assert_eq!(Some(answered), p.fallback_id(), "decision at {:.1} s", p.stamp_s);
+    }
+}

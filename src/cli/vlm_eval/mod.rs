@@ -59,7 +59,8 @@ struct MakeArgs {
 
 #[derive(Debug, clap::Args)]
 #[command(
-    after_help = "Always scores the heuristic, the oracle (ground truth: a ceiling) and a random selector. With\n\
+    after_help = "Always scores the heuristic, the learned selector (the walkable-ground model on each frame's camera\n\
+image, re-rendered from its scene), the oracle (ground truth: a ceiling) and a random selector. With\n\
 --provider and --model it also asks the model about every frame; answers are cached in\n\
 <out>/answers/<provider>-<model>.jsonl and a rerun asks only the frames without a valid answer.\n\
 Writes <out>/report.json, <out>/report.md and, for the model, <out>/wrong.png."

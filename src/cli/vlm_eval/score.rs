@@ -6,8 +6,8 @@ use std::sync::Mutex;
 
 use anyhow::{Context, Result};
 use vltgs_eval::vlm_eval::{
-    OfflineSelector, SetFrame, ask_all, contact_sheet, offline_answers, read_answers, report_markdown, score_answers,
-    split_by_cache,
+    OfflineSelector, SetFrame, ask_all, contact_sheet, learned_answers, offline_answers, read_answers, report_markdown,
+    score_answers, split_by_cache,
 };
 use vltgs_vlm::{HttpOptions, HttpSelector, ParseMode, ProviderConfig, RetryPolicy};
 
@@ -35,6 +35,10 @@ pub(super) fn score(args: &RunArgs) -> Result<()> {
         score_answers("oracle (ground truth)", &set, &offline_answers(&set, OfflineSelector::Oracle)),
         score_answers("random", &set, &offline_answers(&set, OfflineSelector::Random(args.random_seed))),
     ];
+    // the learned selector reads each frame's camera image, re-rendered from its scene
+    let model = vltgs_walkable::WalkableModel::embedded().context("cannot load the shipped walkable-ground weights")?;
+    let learned = learned_answers(&set, &meta, &model).context("the learned selector on the set")?;
+    rows.insert(1, score_answers("learned", &set, &learned));
     let mut wrong = None;
     if let (Some(kind), Some(model)) = (args.provider, &args.model) {
         let prompt = crate::cli::load_prompt(args.prompt.as_deref())?;

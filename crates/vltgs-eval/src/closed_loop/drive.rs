@@ -56,7 +56,7 @@ pub fn cut_route(world: &mut World, route_length: f64) -> Result<f64, EvalError>
 }
 
 /// Limits of a drive.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct DriveOptions {
     /// Modelled selector latency (simulated time).
     pub latency: Duration,
@@ -70,6 +70,10 @@ pub struct DriveOptions {
     /// An operator puts the robot back on the reference route after each failure
     /// ([`vltgs_husky::sim::Intervention`], the paper's protocol).
     pub operator: bool,
+    /// The walkable-ground scorer the perception runs on every prepared frame
+    /// ([`Perception::with_learned`]): the selector itself when it is this
+    /// [`vltgs_walkable::LearnedSelector`], else the loop's fallback; `None`: none.
+    pub learned: Option<vltgs_walkable::LearnedSelector>,
 }
 
 /// Drives `world` from its start to its goal (given to the loop as a GPS fix) with `selector`.
@@ -90,7 +94,9 @@ pub fn drive(
     if options.operator {
         robot = robot.with_operator(route);
     }
-    let mut perception = Perception::new(generator, profile, PromptTemplate::default())?.with_offer(options.offer);
+    let mut perception = Perception::new(generator, profile, PromptTemplate::default())?
+        .with_offer(options.offer)
+        .with_learned(options.learned.clone());
     let mut controller = Controller::new(profile)?;
     let config =
         LoopConfig { simulated_latency: options.latency, ..LoopConfig::from_profile(profile, options.max_time) };

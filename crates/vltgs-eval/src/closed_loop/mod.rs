@@ -71,6 +71,9 @@ pub enum DriveMethod {
     VltgsHeuristic,
     /// VL-TGS with the ground-truth oracle: the ceiling.
     VltgsOracle,
+    /// VL-TGS with the walkable-ground model's pick ([`vltgs_walkable::LearnedSelector`]: the
+    /// most walkable footprint on the camera image, ties by goal order; no ground truth).
+    VltgsLearned,
     /// The CoNVOI-style baseline ([`ConvoiGenerator`]: marks on rings, joined by straight
     /// lines), the current frame's candidates, shortest to the goal (the paper's CoNVOI asks a
     /// VLM; offline, the heuristic stands in).
@@ -97,6 +100,7 @@ impl DriveMethod {
             DriveMethod::MtgHeuristic => "MTG (heuristic)".into(),
             DriveMethod::VltgsHeuristic => "VL-TGS (heuristic)".into(),
             DriveMethod::VltgsOracle => "VL-TGS (oracle: ground truth)".into(),
+            DriveMethod::VltgsLearned => "VL-TGS (learned)".into(),
             DriveMethod::ConvoiHeuristic => "CoNVOI-style (heuristic)".into(),
             DriveMethod::Selector { label, .. } => format!("VL-TGS ({label})"),
         }
@@ -282,6 +286,8 @@ impl BenchDrive {
         let mut offer = Offer::InView;
         let mut generator = self.generator.clone();
         let oracle;
+        let learned;
+        let mut scorer = None;
         let selector: &dyn FrameSelector = match method {
             DriveMethod::MtgHeuristic => {
                 profile.candidates.generations = 1;
@@ -299,7 +305,18 @@ impl BenchDrive {
                 oracle = GroundTruthOracle::new(world.clone()).with_ranking(self.settings.oracle);
                 &oracle
             }
-            DriveMethod::Selector { selector, .. } => selector,
+            DriveMethod::VltgsLearned => {
+                // one per drive: the drives run in parallel and each keeps its own frames' scores
+                learned = vltgs_husky::learned_selector(&profile)?;
+                scorer = Some(learned.clone());
+                &learned
+            }
+            DriveMethod::Selector { selector, .. } => {
+                if profile.selector.fallback == vltgs_husky::SelectorFallback::Learned {
+                    scorer = Some(vltgs_husky::learned_selector(&profile)?);
+                }
+                selector
+            }
         };
         let s = &self.settings;
         let max_time = Duration::from_secs_f64(s.time_factor * route_m / profile.dwa.v_max + s.time_margin_s);
@@ -309,6 +326,7 @@ impl BenchDrive {
             goal_radius: s.goal_radius_m,
             offer,
             operator: s.protocol == Protocol::Interventions,
+            learned: scorer,
         };
         // The reference route from the start, for completion: planned before the world moves
         // into the drive, rather than keeping a copy of the whole world to plan it after.

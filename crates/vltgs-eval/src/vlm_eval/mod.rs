@@ -36,10 +36,12 @@
 
 mod ask;
 mod files;
+mod learned;
 mod report;
 
 pub use ask::{AnswerOutcome, FrameAnswer, OfflineSelector, ask_all, offline_answers};
 pub use files::{frames_jsonl, meta_json, read_answers, read_set, split_by_cache};
+pub use learned::learned_answers;
 pub use report::{SelectorReport, contact_sheet, report_markdown, score_answers};
 
 use rand_chacha::ChaCha8Rng;

@@ -100,6 +100,19 @@ impl Controller {
             advice.as_ref().map(|(path, age_s)| Advice { path, age_s: *age_s }),
             &self.planner.config(),
         )?;
+        let mut scores = scores;
+        if let Some(view) = g.walkable.as_ref().filter(|_| self.planner.walkable_weight > 0.0) {
+            // The semantic term between the selector's answers: a path whose footprint the
+            // walkable-ground model finds off the pavement costs up to `walkable_weight` metres
+            // of progress (paths out of the camera's view are not judged).
+            for (s, path) in scores.iter_mut().zip(&paths) {
+                if let Some(w) = view.score(&g.odom_from_robot, path).walkable
+                    && !s.rejected
+                {
+                    s.total -= self.planner.walkable_weight * (1.0 - w);
+                }
+            }
+        }
         let Some(pick) = best(&scores) else { return Ok(Replan::Kept) };
         // The tracked path is kept while it is safe and within the margin of the best (ties
         // too: a new twin of it is no reason to switch).
@@ -204,6 +217,7 @@ mod replan_tests {
             paths,
             field: Arc::new(field),
             generate_time: Duration::ZERO,
+            walkable: None,
         }
     }
 

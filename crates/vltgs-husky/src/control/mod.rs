@@ -129,7 +129,7 @@ pub fn resolve(
     if tracking {
         return Outcome::Kept { reason };
     }
-    let fallback = prepared.heuristic_id().and_then(|id| prepared.candidate(id).map(|c| (id, c)));
+    let fallback = prepared.fallback_id().and_then(|id| prepared.candidate(id).map(|c| (id, c)));
     match fallback {
         Some((id, c)) => Outcome::Fallback {
             choice: Choice {
@@ -242,6 +242,10 @@ impl Controller {
         self.advice = None;
         self.recovery = None;
         self.stall_mark = None;
+        // `closer_mark` is kept on purpose: after an operator puts the robot back, the old mark
+        // (usually stale) lets it turn at once to look for a goal out of view. Clearing it made
+        // the robot wait 5 s first and cost the oracle an arrival in protocol (b) (22 December,
+        // docs/BENCHMARK.md).
         if let Some((memory, ..)) = &mut self.memory {
             memory.clear();
         }

@@ -20,12 +20,14 @@ mod candidates;
 mod lidar;
 mod planner;
 mod provider;
+mod selector;
 mod validate;
 
 pub use candidates::CandidateProfile;
 pub use lidar::{LidarModel, LidarProfile};
 pub use planner::PlannerProfile;
 pub use provider::SelectorProvider;
+pub use selector::{SelectorFallback, SelectorProfile};
 
 /// A robot profile. [`Default`] is [`Profile::husky`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -122,27 +124,6 @@ pub struct TopicProfile {
     pub command: String,
     /// Publish `cmd_vel` as `geometry_msgs/TwistStamped` (Clearpath Jazzy) instead of `Twist`.
     pub command_stamped: bool,
-}
-
-/// Which selector answers, and its time limits.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct SelectorProfile {
-    /// `heuristic` (offline, shortest to goal) or a `vltgs_vlm::ProviderKind` name
-    /// (`openai`, `ollama`, `anthropic`, `gemini`).
-    pub provider: SelectorProvider,
-    /// Model name (VLM providers only).
-    pub model: String,
-    /// Base URL (empty: the provider's public endpoint).
-    pub base_url: String,
-    /// Environment variable with the API key (`""`: none). Unset: the provider's usual variable,
-    /// for its public endpoint only.
-    pub api_key_env: Option<String>,
-    /// Overall limit of one selection, retries included, seconds. An answer not back by then
-    /// is late: the current path is kept.
-    pub deadline_s: f64,
-    /// Answers about a frame older than this are dropped, seconds.
-    pub max_answer_age_s: f64,
 }
 
 /// The loop's watchdogs: the age each input may reach before the robot brakes (odometry,
@@ -246,19 +227,6 @@ impl Default for TopicProfile {
             gps: t.gps,
             command: t.command,
             command_stamped: false,
-        }
-    }
-}
-
-impl Default for SelectorProfile {
-    fn default() -> Self {
-        SelectorProfile {
-            provider: SelectorProvider::Heuristic,
-            model: String::new(),
-            base_url: String::new(),
-            api_key_env: None,
-            deadline_s: 8.0,
-            max_answer_age_s: 10.0,
         }
     }
 }

@@ -67,6 +67,11 @@ pub struct PlannerProfile {
     /// soon as the goal leaves the view). Waiting keeps the robot from turning to look on
     /// every swerve round a flower bed, where the drive still closes on the goal.
     pub look_after_s: f64,
+    /// The semantic term between the selector's answers: a generated path costs this many
+    /// metres of progress times the share of its ground footprint the walkable-ground model
+    /// finds off the pavement (`vltgs_walkable`; only when the perception has the model, i.e.
+    /// `selector.provider = "learned"` or a VLM with the learned fallback; 0: no term).
+    pub walkable_weight: f64,
 }
 
 impl Default for PlannerProfile {
@@ -92,6 +97,7 @@ impl Default for PlannerProfile {
             memory_radius_m: 3.0,
             look_s: 4.0,
             look_after_s: 5.0,
+            walkable_weight: 0.0,
         }
     }
 }
@@ -143,6 +149,7 @@ impl Profile {
         check("planner.memory_radius_m", p.memory_radius_m, 0.1, 16.0, "0.1..=16 m")?;
         check("planner.look_s", p.look_s, 0.0, 60.0, "0..=60 s (0: never)")?;
         check("planner.look_after_s", p.look_after_s, 0.0, 600.0, "0..=600 s (0: at once)")?;
+        check("planner.walkable_weight", p.walkable_weight, 0.0, 100.0, "0..=100 (0: no semantic term)")?;
         Ok(())
     }
 }
@@ -156,9 +163,13 @@ mod tests {
         let p = Profile::from_toml_str("[planner]\nadvice_decay_s = 2.5\nenabled = false\n").unwrap();
         assert_eq!((p.planner.advice_decay_s, p.planner.enabled), (2.5, false));
         assert_eq!(p.planner.config().advice_decay_s, 2.5);
-        for (key, bad) in
-            [("advice_decay_s", "0.0"), ("advice_weight", "-1.0"), ("stall_s", "nan"), ("approach_m", "1e9")]
-        {
+        for (key, bad) in [
+            ("advice_decay_s", "0.0"),
+            ("advice_weight", "-1.0"),
+            ("stall_s", "nan"),
+            ("approach_m", "1e9"),
+            ("walkable_weight", "-2"),
+        ] {
             let e = Profile::from_toml_str(&format!("[planner]\n{key} = {bad}\n")).unwrap_err();
             assert!(e.to_string().contains(&format!("planner.{key}")), "{key}: {e}");
         }

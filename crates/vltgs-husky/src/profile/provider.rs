@@ -16,25 +16,29 @@ pub enum SelectorProvider {
     /// Offline: the candidate that ends closest to the goal ([`vltgs_vlm::Heuristic`]).
     #[default]
     Heuristic,
+    /// Offline: the candidate whose ground footprint the walkable-ground model finds most
+    /// walkable ([`vltgs_walkable::LearnedSelector`], the shipped weights).
+    Learned,
     /// A VLM over HTTP with this API protocol.
     Vlm(ProviderKind),
 }
 
 impl SelectorProvider {
     /// Every spelling accepted, for error messages.
-    pub const EXPECTED: &'static str = "heuristic, openai, ollama, anthropic or gemini";
+    pub const EXPECTED: &'static str = "heuristic, learned, openai, ollama, anthropic or gemini";
 
     /// The profile's spelling.
     pub fn as_str(&self) -> &'static str {
         match self {
             SelectorProvider::Heuristic => "heuristic",
+            SelectorProvider::Learned => "learned",
             SelectorProvider::Vlm(kind) => kind.as_str(),
         }
     }
 
-    /// Whether this is the offline heuristic (no VLM is asked).
+    /// Whether no VLM is asked (the heuristic or the learned selector).
     pub fn is_offline(&self) -> bool {
-        matches!(self, SelectorProvider::Heuristic)
+        matches!(self, SelectorProvider::Heuristic | SelectorProvider::Learned)
     }
 }
 
@@ -49,6 +53,9 @@ impl FromStr for SelectorProvider {
     fn from_str(s: &str) -> Result<Self, HuskyError> {
         if s.trim().eq_ignore_ascii_case("heuristic") {
             return Ok(SelectorProvider::Heuristic);
+        }
+        if s.trim().eq_ignore_ascii_case("learned") {
+            return Ok(SelectorProvider::Learned);
         }
         s.parse::<ProviderKind>().map(SelectorProvider::Vlm).map_err(|_| HuskyError::ProfileValue {
             key: "selector.provider",
@@ -77,10 +84,10 @@ mod tests {
 
     #[test]
     fn every_spelling_round_trips_and_a_bad_one_names_the_key() {
-        for s in ["heuristic", "openai", "ollama", "anthropic", "gemini"] {
+        for s in ["heuristic", "learned", "openai", "ollama", "anthropic", "gemini"] {
             let p: SelectorProvider = s.parse().unwrap();
             assert_eq!(p.to_string(), s);
-            assert_eq!(p.is_offline(), s == "heuristic");
+            assert_eq!(p.is_offline(), s == "heuristic" || s == "learned");
         }
         assert_eq!(" Heuristic ".parse::<SelectorProvider>().unwrap(), SelectorProvider::Heuristic);
         let e = "magic".parse::<SelectorProvider>().unwrap_err().to_string();

@@ -5,14 +5,21 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use image::RgbImage;
-use vltgs_candidates::{Candidate, CandidateBuffer, ClearanceConfig, ShortlistConfig, keep_clear};
+use vltgs_candidates::{CandidateBuffer, ClearanceConfig, ShortlistConfig, keep_clear};
 use vltgs_core::{CandidateId, GeoFix, LocalTangentPlane, Path2, Point2, PointCloud, Pose2, Twist2};
 use vltgs_cvae::Generator;
 use vltgs_dwa::{Footprint, LidarFilter, ObstacleField, ObstacleMemory};
-use vltgs_overlay::{CameraModel, EncodedImage, InViewOverlay, Overlay, OverlayRenderer, encode_jpeg};
-use vltgs_vlm::{ImageData, PromptTemplate, SelectionQuery, VlmError};
+use vltgs_overlay::{CameraModel, InViewOverlay, Overlay, OverlayRenderer, encode_jpeg};
+use vltgs_vlm::{ImageData, PromptTemplate, SelectionQuery};
+use vltgs_walkable::LearnedSelector;
 
 use crate::{HuskyError, Profile};
+
+mod prepared;
+mod walkable;
+
+pub use prepared::Prepared;
+pub use walkable::{PlacedView, WALKABLE_MAX_AGE_S};
 
 /// What the loop sees at one LiDAR frame.
 #[derive(Debug, Clone)]
@@ -82,88 +89,6 @@ impl GoalResolver {
     }
 }
 
-/// Everything that was shown to the selector for one frame.
-#[derive(Debug, Clone)]
-pub struct Prepared {
-    /// The frame's stamp, seconds.
-    pub stamp_s: f64,
-    /// Odometry at the frame: the candidates are in this robot frame.
-    pub odom_from_robot: Pose2,
-    /// The goal in this robot frame, metres.
-    pub goal: Point2,
-    /// The paths the generator proposed for this frame (robot frame), after the LiDAR
-    /// clearance step when it is on (up to K: the step drops paths it cuts too short).
-    pub generated: Vec<Path2>,
-    /// The pooled candidates in goal order (id 0 ends closest to the goal).
-    pub candidates: Vec<Candidate>,
-    /// The annotated camera image: only the candidates in view, numbered 0..m without gaps.
-    pub overlay: Overlay,
-    /// For each number drawn (and offered to the selector), the index in `candidates` of the
-    /// candidate behind it: with candidates 1 and 4 out of view, `[0, 2, 3]`.
-    pub shown: Vec<usize>,
-    /// The overlay as sent (JPEG).
-    pub jpeg: EncodedImage,
-    /// The query for the selector: ids are the numbers drawn, `0..shown.len()`.
-    pub query: SelectionQuery,
-    /// Stamps of the generations in the candidate buffer when the frame was prepared, newest
-    /// first, seconds: one per selection cycle (Algorithm 1's t generations).
-    pub pooled_stamps: Vec<f64>,
-    /// Whether the frame had a camera image (without one the overlay is drawn on grey, for the
-    /// log, and the selector is not asked: [`Prepared::unaskable`]).
-    pub camera_image: bool,
-    /// How much older than the frame its camera image is, seconds (`None`: no image, or a
-    /// source that does not say).
-    pub image_age_s: Option<f64>,
-    /// The profile's `watchdog.camera_max_age_s`: an older image is not shown to the selector.
-    pub camera_max_age_s: f64,
-    /// Generator time.
-    pub generate_time: Duration,
-    /// Pool + shortlist + overlay + JPEG time.
-    pub prepare_time: Duration,
-}
-
-impl Prepared {
-    /// The candidate behind the number `id` drawn on the image (what a selector answers).
-    pub fn candidate(&self, id: CandidateId) -> Option<&Candidate> {
-        self.shown.get(id.index()).and_then(|&k| self.candidates.get(k))
-    }
-
-    /// Why the selector must not be asked about this frame, when it must not: without a camera
-    /// image the overlay is lines on grey, and a VLM's pick among them would be a guess that
-    /// the loop would then drive. The loop resolves such a frame at once with this error, so
-    /// the heuristic's pick is used (or the current path kept) and the outcome says why.
-    ///
-    /// An image older than `camera_max_age_s` (a camera that stopped while the LiDAR goes on)
-    /// is treated the same way: what it shows is no longer in front of the robot.
-    pub fn unaskable(&self) -> Option<VlmError> {
-        if !self.camera_image {
-            return Some(VlmError::InvalidQuery {
-                reason: "no camera image with this frame: the selector was not asked".into(),
-            });
-        }
-        match self.image_age_s {
-            Some(age) if age > self.camera_max_age_s => Some(VlmError::InvalidQuery {
-                reason: format!(
-                    "the camera image is {age:.2} s older than the frame (limit {:.2} s): the selector was not asked",
-                    self.camera_max_age_s
-                ),
-            }),
-            _ => None,
-        }
-    }
-
-    /// The number drawn for the pooled candidate with index `k`, if it was drawn.
-    pub fn drawn_number(&self, k: usize) -> Option<CandidateId> {
-        self.shown.iter().position(|&s| s == k).map(CandidateId::new)
-    }
-
-    /// What the shortest-to-goal heuristic picks among the visible candidates (all when none
-    /// is visible).
-    pub fn heuristic_id(&self) -> Option<CandidateId> {
-        vltgs_vlm::closest(self.query.candidates()).map(|c| c.id)
-    }
-}
-
 /// What proposes the K candidate paths of one frame: the MTG network
 /// ([`vltgs_cvae::Generator`]), or anything else with the same inputs (a constant fan for an
 /// ablation, a stand-in in tests).
@@ -218,6 +143,12 @@ pub struct Perception {
     obstacles: (LidarFilter, Footprint),
     /// Obstacles of recent scans near the robot (`[planner] memory_s`), added to each field.
     memory: Option<ObstacleMemory>,
+    /// Scores every prepared frame's offer with the walkable-ground model.
+    learned: Option<LearnedSelector>,
+    /// The newest frame's walkable-ground mask: made when a frame comes with a camera image
+    /// (in `generate` or `prepare`, which takes `&self`, hence the lock), read by the
+    /// generations after it until it is [`WALKABLE_MAX_AGE_S`] old.
+    last_walkable: std::sync::Mutex<Option<PlacedView>>,
 }
 
 /// One frame's generation: the paths and the obstacles of the newest scan they were checked
@@ -232,8 +163,13 @@ pub struct Generation {
     pub paths: Vec<Path2>,
     /// The obstacles of the newest scan by the DWA's rule, robot frame, 16 m around.
     pub field: Arc<ObstacleField>,
-    /// Generator time (and clearance step).
+    /// Generator time (and clearance step, and the walkable-ground model when it is on).
     pub generate_time: Duration,
+    /// The newest walkable-ground mask (this frame's when it has a camera image, else one at
+    /// most [`WALKABLE_MAX_AGE_S`] old), when the perception has a learned scorer
+    /// ([`Perception::with_learned`]): the planner's semantic term (`[planner]
+    /// walkable_weight`).
+    pub walkable: Option<PlacedView>,
 }
 
 /// Half the side of each generation's obstacle square, metres: past the 12 m reach of a
@@ -267,6 +203,8 @@ impl Perception {
             obstacles: (profile.dwa_config().lidar, profile.dwa_config().footprint),
             memory: (profile.planner.memory_s > 0.0)
                 .then(|| ObstacleMemory::new(profile.planner.memory_s, profile.planner.memory_radius_m, 0.1)),
+            learned: None,
+            last_walkable: std::sync::Mutex::new(None),
         }
         .with_clearance(profile.clearance_config(), profile)
     }
@@ -308,6 +246,7 @@ impl Perception {
     pub fn reset(&mut self) {
         self.buffer.clear();
         self.last_push_s = None;
+        *self.last_walkable.lock().unwrap_or_else(std::sync::PoisonError::into_inner) = None;
         if let Some(m) = &mut self.memory {
             m.clear();
         }
@@ -364,6 +303,7 @@ impl Perception {
         if let Some(c) = &self.clearance {
             paths = keep_clear(&paths, |p| field.interpolated_distance_at(p.x, p.y), c)?.paths;
         }
+        let walkable = self.walkable_for(frame)?;
         self.last_generate_time = start.elapsed();
         Ok(Generation {
             stamp_s: frame.stamp_s,
@@ -371,6 +311,7 @@ impl Perception {
             paths,
             field: Arc::new(field),
             generate_time: self.last_generate_time,
+            walkable,
         })
     }
 
@@ -419,6 +360,19 @@ impl Perception {
         let instruction = self.prompt.render(&query_candidates);
         let data = ImageData::new(jpeg.bytes.clone(), jpeg.mime)?;
         let query = SelectionQuery::new(data, query_candidates, instruction)?;
+        // this frame's own mask (made in `generate` when the frame had its image then)
+        let view = match frame.image {
+            Some(_) => self.walkable_for(frame)?.filter(|v| v.stamp_s == frame.stamp_s),
+            None => None,
+        };
+        let learned = match (&self.learned, &view) {
+            (Some(learned), Some(PlacedView { view, .. })) => {
+                let offered: Vec<(CandidateId, &Path2)> =
+                    shown.iter().enumerate().map(|(j, &k)| (CandidateId::new(j), &candidates[k].path)).collect();
+                learned.score_query(&query, view, &offered)
+            }
+            _ => Vec::new(),
+        };
         Ok(Prepared {
             stamp_s: frame.stamp_s,
             odom_from_robot: frame.odom_from_robot,
@@ -435,6 +389,7 @@ impl Perception {
             pooled_stamps: self.buffer.stamps(),
             generate_time: self.last_generate_time,
             prepare_time: start.elapsed(),
+            learned,
         })
     }
 
