@@ -42,7 +42,7 @@ fn plan_writes_the_decision_log() {
     let cmds = rec.read_topic::<Twist>("/cmd_vel").unwrap();
     assert!(cmds.len() >= 5, "{} commands", cmds.len());
     assert!(cmds.iter().all(|(_, c)| c.linear.x.is_finite() && c.linear.x <= 1.0 + 1e-9));
-    // the fixture carries its mounts in /tf_static (vltgs_husky::scene writes them): read from
+    // the fixture carries its mounts in /tf_static (vltgs_io::sim::scene writes them): read from
     // there, said so, and written into the log's tree
     assert!(stdout.contains("LiDAR mount from the recording's TF (base_link → velodyne)"), "{stdout}");
     let tf = rec.tf_buffer().unwrap();

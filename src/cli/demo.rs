@@ -6,9 +6,9 @@ use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result};
 use vltgs_cvae::Generator;
-use vltgs_husky::demo::{run_scene, summary_table};
-use vltgs_husky::scene::{SCENARIOS, Scene};
+use vltgs_eval::demo::{Scene, run_scene, summary_table};
 use vltgs_husky::{Perception, Profile, SelectorProfile, SelectorProvider, selector_setup};
+use vltgs_io::sim::scene::SCENARIOS;
 use vltgs_vlm::PromptTemplate;
 
 /// Flags that swap the profile's selector for a real VLM.

@@ -9,6 +9,7 @@ mod grid;
 mod id;
 mod path;
 mod pose;
+mod range_image;
 mod search;
 mod twist;
 
@@ -23,6 +24,7 @@ pub use grid::{ClassInfo, ClassTable, GridMap, SemanticClass};
 pub use id::CandidateId;
 pub use path::Path2;
 pub use pose::Pose2;
+pub use range_image::{RangeImage, RangeImageConfig, RowSource};
 pub use search::{Cell, CostField, grid_astar};
 pub use twist::Twist2;
 

@@ -13,23 +13,6 @@ pub enum CvaeError {
         /// Scans given.
         got: usize,
     },
-    /// A point cloud had no point at all (a dropped or failed driver message).
-    #[error("LiDAR scan {index} is empty: no finite point to build a range image from")]
-    EmptyCloud {
-        /// Index of the scan in the input slice.
-        index: usize,
-    },
-    /// A point's ring number does not fit the range image's rows (a sensor with more beams than
-    /// the image has rows).
-    #[error(
-        "point has ring {ring} but the range image has only {rows} rows (a LiDAR other than a VLP-16 goes by elevation: RowSource::Elevation)"
-    )]
-    RingOutOfRange {
-        /// The point's ring.
-        ring: u16,
-        /// Rows of the image.
-        rows: usize,
-    },
     /// A range image had another size than the network expects.
     #[error("range image {what} is {got}, the network expects {expected}")]
     RangeImageShape {
@@ -57,18 +40,6 @@ pub enum CvaeError {
         v: f64,
         /// Angular velocity, rad/s.
         omega: f64,
-    },
-    /// A range image held a NaN, infinite or negative value.
-    #[error("range image value at channel {channel}, row {row}, column {column} is invalid ({value} m)")]
-    InvalidRange {
-        /// Channel (scan) index.
-        channel: usize,
-        /// Row (ring) index.
-        row: usize,
-        /// Column index.
-        column: usize,
-        /// The value, metres.
-        value: f32,
     },
     /// A batch call got inputs of different lengths, or none.
     #[error("batch has {frames} frames of scans but {velocities} velocity histories")]
@@ -133,4 +104,7 @@ pub enum CvaeError {
     /// Training diverged or its optimizer state could not be saved or restored.
     #[error("training: {0}")]
     Training(String),
+    /// A range image could not be built (empty scan, a ring beyond the rows, bad values).
+    #[error(transparent)]
+    Core(#[from] vltgs_core::CoreError),
 }

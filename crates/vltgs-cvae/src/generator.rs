@@ -9,8 +9,8 @@ use vltgs_core::{Path2, PointCloud, Twist2};
 
 use crate::config::MtgConfig;
 use crate::model::{Mtg, unfold_conv1};
-use crate::range_image::{RangeImage, RangeImageConfig};
 use crate::{CvaeError, weights};
+use vltgs_core::{RangeImage, RangeImageConfig};
 
 /// burn's flex backend seeds one process-wide generator: hold this while seeding and drawing so
 /// that two seeded builds on different threads cannot interleave their draws.
@@ -209,7 +209,7 @@ impl Generator {
         if scans.len() != self.config.scans {
             return Err(CvaeError::ScanCount { expected: self.config.scans, got: scans.len() });
         }
-        RangeImage::from_scans(scans, &self.projection)
+        Ok(RangeImage::from_scans(scans, &self.projection)?)
     }
 
     /// The `K` candidate paths for one frame. `velocities` are the last

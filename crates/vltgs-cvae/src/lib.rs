@@ -4,7 +4,6 @@ mod config;
 mod error;
 mod generator;
 pub(crate) mod model;
-mod range_image;
 #[cfg(feature = "train")]
 pub mod train;
 mod weights;
@@ -12,5 +11,7 @@ mod weights;
 pub use config::MtgConfig;
 pub use error::CvaeError;
 pub use generator::{Generator, LidarInput};
-pub use range_image::{RangeImage, RangeImageConfig, RowSource};
+// The range image is pure geometry in vltgs-core (no burn needed to build one); re-exported
+// here because it is the network's input.
+pub use vltgs_core::{RangeImage, RangeImageConfig, RowSource};
 pub use weights::{FORMAT_VERSION, PYTORCH_NAME_MAP};

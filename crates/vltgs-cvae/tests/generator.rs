@@ -111,7 +111,7 @@ fn bad_inputs_are_typed_errors() {
     let (s, v) = (scans(), common::velocities());
     assert!(matches!(g.generate(&s[..2], &v), Err(CvaeError::ScanCount { expected: 3, got: 2 })));
     let with_empty = vec![s[0].clone(), PointCloud::default(), s[2].clone()];
-    assert!(matches!(g.generate(&with_empty, &v), Err(CvaeError::EmptyCloud { index: 1 })));
+    assert!(matches!(g.generate(&with_empty, &v), Err(CvaeError::Core(vltgs_core::CoreError::EmptyScan { index: 1 }))));
     let mut nan = v.clone();
     nan[4] = Twist2::new(f64::NAN, 0.0);
     assert!(matches!(g.generate(&s, &nan), Err(CvaeError::NonFiniteVelocity { index: 4, .. })));

@@ -54,6 +54,17 @@ pub enum EvalError {
         /// What is wrong with it.
         reason: String,
     },
+    /// A file or directory the demo writes could not be written.
+    #[error("{}: {reason}", .path.display())]
+    Output {
+        /// The file or directory.
+        path: std::path::PathBuf,
+        /// The cause.
+        reason: String,
+    },
+    /// A recording could not be read.
+    #[error("{0}")]
+    Io(#[from] vltgs_io::IoError),
     /// The simulator failed.
     #[error("simulator: {0}")]
     Sim(#[from] vltgs_sim::SimError),

@@ -3,6 +3,7 @@
 mod bench;
 pub mod closed_loop;
 mod convoi;
+pub mod demo;
 mod error;
 mod figure;
 mod methods;

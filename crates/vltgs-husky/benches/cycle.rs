@@ -11,17 +11,20 @@ use std::sync::Arc;
 use criterion::{Criterion, criterion_group, criterion_main};
 use vltgs_candidates::CandidateBuffer;
 use vltgs_core::{Path2, PointCloud};
-use vltgs_husky::scene::Scene;
 use vltgs_husky::{Goal, GoalResolver, Perception, Profile};
+use vltgs_io::sim::scene::SceneTruth;
+use vltgs_io::{Recording, TopicMap};
 use vltgs_overlay::{OverlayRenderer, encode_jpeg};
 
 fn benches(c: &mut Criterion) {
     // One worker for every kernel (the generator's gemm asks rayon how many threads it has).
     rayon::ThreadPoolBuilder::new().num_threads(1).build_global().expect("first rayon use");
-    let scene = Scene::open(concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/scenes/curb.mcap")).expect("fixture");
-    let mut replay = scene.replay;
+    let rec =
+        Recording::open(concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/scenes/curb.mcap")).expect("fixture");
+    let mut replay = vltgs_husky::ReplayRobot::from_recording(&rec, &TopicMap::husky(), "curb").expect("a replay");
+    let goal_fix = SceneTruth::read(&rec, "curb").expect("its goal").goal_fix;
     let frame = vltgs_husky::Robot::sense(&mut replay, f64::INFINITY).unwrap().frame.expect("a frame");
-    let goal = GoalResolver::new(Goal::Gps(scene.goal_fix)).in_robot_frame(&frame).unwrap();
+    let goal = GoalResolver::new(Goal::Gps(goal_fix)).in_robot_frame(&frame).unwrap();
     let profile = Profile::husky();
     let generator = Arc::new(vltgs_cvae::Generator::embedded().unwrap());
     let scans: Vec<PointCloud> = frame.scans.iter().map(|s| s.as_ref().clone()).collect();

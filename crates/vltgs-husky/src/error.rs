@@ -104,14 +104,6 @@ pub enum HuskyError {
         /// How long it lasted, seconds.
         seconds: f64,
     },
-    /// An image could not be encoded or written.
-    #[error("image {}: {cause}", .path.display())]
-    Image {
-        /// The file.
-        path: PathBuf,
-        /// The cause.
-        cause: image::ImageError,
-    },
 }
 
 /// `From` for the variants that wrap another crate's error (by hand rather than thiserror's

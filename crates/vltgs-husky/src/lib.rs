@@ -1,7 +1,6 @@
 #![doc = include_str!("../README.md")]
 
 mod control;
-pub mod demo;
 mod error;
 pub mod extrinsics;
 pub mod latest;
@@ -15,7 +14,6 @@ mod robot;
 #[cfg(feature = "ros2")]
 pub mod ros2;
 mod runner;
-pub mod scene;
 mod selection;
 pub mod sim;
 pub mod watchdog;

@@ -4,14 +4,16 @@
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use vltgs_husky::scene::Scene;
 use vltgs_husky::{
     ChoiceSource, Collect, Controller, Goal, GoalResolver, LoopConfig, Outcome, Perception, Profile, run_realtime,
 };
 use vltgs_vlm::{Selection, SelectionQuery, Selector, VlmError};
 
+mod common;
+use common::scene::{Scene, fixture};
+
 fn scene() -> Scene {
-    Scene::open(concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/scenes/curb.mcap")).expect("fixture scene")
+    fixture("curb")
 }
 
 /// Answers the highest visible id after `delay`, or fails at once.

@@ -1,44 +1,35 @@
-//! Scene files round-trip their ground truth; GPS goals land where the simulator put them;
+//! Scene files replay as frames of the loop; GPS goals land where the simulator put them;
 //! late answers keep the current path.
 
 use std::sync::Arc;
 use std::time::Duration;
 
+use std::io::Cursor;
 use vltgs_core::{CandidateId, Point2, Pose2};
-use vltgs_husky::scene::{Scene, crop_scan, simulate_scene, write_scene};
+
 use vltgs_husky::{ChoiceSource, Goal, GoalResolver, Outcome, Perception, Profile, Robot, resolve};
+use vltgs_io::sim::scene::{crop_scan, simulate_scene, write_scene_into};
+use vltgs_io::{Recording, RecordingWriter};
 use vltgs_sim::ScenarioKind;
 use vltgs_vlm::{Heuristic, Selector};
 
-fn fixture(name: &str) -> Scene {
-    Scene::open(format!("{}/../../fixtures/scenes/{name}.mcap", env!("CARGO_MANIFEST_DIR"))).expect("fixture scene")
-}
+mod common;
+use common::scene::{Scene, fixture};
 
 #[test]
-fn a_written_scene_reads_back_with_its_ground_truth() {
+fn a_written_scene_replays_as_one_frame_of_the_loop() {
+    // What the scene writer stores (vltgs_io::sim::scene, tested there) is what the loop reads.
     let frame = simulate_scene(ScenarioKind::Corner, 3).unwrap();
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("corner.mcap");
-    write_scene(&path, &frame).unwrap();
-    let mut scene = Scene::open(&path).unwrap();
-    assert_eq!(scene.name, "corner seed 3");
-    assert_eq!(scene.semantic_map.cells(), frame.semantic_map.cells());
-    assert_eq!(scene.semantic_map.frame_from_grid(), frame.semantic_map.frame_from_grid());
-    assert_eq!(scene.reference_path.len(), frame.reference_path.len());
-    for (a, b) in scene.reference_path.points().iter().zip(frame.reference_path.points()) {
-        assert!((a - b).norm() < 1e-9);
-    }
+    let mut w = RecordingWriter::new(Cursor::new(Vec::new())).unwrap();
+    write_scene_into(&mut w, &frame).unwrap();
+    let rec = Recording::from_bytes(w.finish().unwrap().into_inner()).unwrap();
+    let mut scene = Scene::from_recording(&rec, "corner");
     let f = scene.replay.sense(0.0).unwrap().frame.expect("one frame");
     assert_eq!(f.scans.len(), 3);
     assert_eq!(f.velocities.len(), 10);
     assert_eq!(f.image.as_ref().unwrap().dimensions(), (640, 360));
-    // Cropped: the front 200° and everything near the sensor are all there.
-    let full = &frame.scans[2].cloud;
-    assert_eq!(f.scans[2].len(), crop_scan(full).len());
-    assert!(f.scans[2].len() < full.len());
-    assert!(
-        f.scans[2].points().iter().all(|p| p.y.atan2(p.x).abs() <= 100f32.to_radians() + 1e-6 || p.x.hypot(p.y) <= 3.0)
-    );
+    assert_eq!(f.scans[2].len(), crop_scan(&frame.scans[2].cloud).len());
+    assert_eq!(scene.reference_path.len(), frame.reference_path.len());
 }
 
 #[test]

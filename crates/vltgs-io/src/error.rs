@@ -108,6 +108,10 @@ pub enum IoError {
     /// A value handed to vltgs-core was rejected.
     #[error(transparent)]
     Core(#[from] vltgs_core::CoreError),
+    /// The simulator refused a scene (`sim::scene::simulate_scene`).
+    #[cfg(feature = "sim")]
+    #[error(transparent)]
+    Sim(#[from] vltgs_sim::SimError),
 }
 
 impl IoError {

@@ -127,3 +127,43 @@ fn check_tf_independently(bytes: &[u8], frame: &vltgs_sim::Frame) {
         frame.camera.model.robot_from_camera().translation.vector.iter().copied().collect::<Vec<_>>()
     );
 }
+
+#[test]
+fn a_written_scene_reads_back_with_its_ground_truth_and_cropped_scans() {
+    use vltgs_io::sim::scene::{
+        CROP_HALF_FOV_DEG, CROP_KEEP_RADIUS_M, SceneTruth, crop_scan, simulate_scene, write_scene,
+    };
+    let frame = simulate_scene(ScenarioKind::Corner, 3).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("corner.mcap");
+    write_scene(&path, &frame).unwrap();
+    let rec = Recording::open(&path).unwrap();
+    let truth = SceneTruth::read(&rec, "corner.mcap").unwrap();
+    assert_eq!(truth.name, "corner seed 3");
+    assert_eq!(truth.semantic_map.cells(), frame.semantic_map.cells());
+    assert_eq!(truth.semantic_map.frame_from_grid(), frame.semantic_map.frame_from_grid());
+    assert_eq!(truth.reference_path.len(), frame.reference_path.len());
+    for (a, b) in truth.reference_path.points().iter().zip(frame.reference_path.points()) {
+        assert!((a - b).norm() < 1e-9);
+    }
+    // Cropped: the front 200° and everything near the sensor, nothing else.
+    let scans = rec.read_topic::<vltgs_io::msg::PointCloud2>(&TopicMap::husky().lidar).unwrap();
+    assert_eq!(scans.len(), 3);
+    let last = scans[2].1.to_cloud().unwrap();
+    let full = &frame.scans[2].cloud;
+    assert_eq!(last.len(), crop_scan(full).len());
+    assert!(last.len() < full.len());
+    let half = CROP_HALF_FOV_DEG.to_radians() + 1e-6;
+    assert!(last.points().iter().all(|p| p.y.atan2(p.x).abs() <= half || p.x.hypot(p.y) <= CROP_KEEP_RADIUS_M));
+}
+
+#[test]
+fn a_scene_without_its_ground_truth_is_an_error_naming_it() {
+    let world = generate(ScenarioKind::Curb, 1, &WorldConfig::default()).unwrap();
+    let frame = world.initial_frame().unwrap();
+    let mut w = RecordingWriter::new(Cursor::new(Vec::new())).unwrap();
+    write_frame(&mut w, &frame, &TopicMap::husky()).unwrap();
+    let rec = Recording::from_bytes(w.finish().unwrap().into_inner()).unwrap();
+    let e = vltgs_io::sim::scene::SceneTruth::read(&rec, "plain.mcap").unwrap_err().to_string();
+    assert!(e.contains("plain.mcap") && e.contains("/ground_truth/semantic_map"), "{e}");
+}

@@ -1,12 +1,11 @@
-//! LiDAR range images: the network's view of a scan.
+//! LiDAR range images: the MTG network's view of a scan (`vltgs-cvae` feeds them to it). Pure
+//! geometry, here rather than in the model crate so that a user of the image needs no burn.
 //!
 //! Clouds of other LiDARs than a VLP-16 are resampled by elevation: see [`RowSource`].
 
 use std::f64::consts::PI;
 
-use vltgs_core::{LidarPoint, PointCloud};
-
-use crate::CvaeError;
+use crate::{CoreError, LidarPoint, PointCloud};
 
 /// Which image row a point goes to.
 ///
@@ -124,8 +123,8 @@ impl RangeImageConfig {
     }
 
     /// Checks every parameter.
-    pub fn validate(&self) -> Result<(), CvaeError> {
-        let bad = |what, expected, value: f64| Err(CvaeError::Parameter { what, expected, value });
+    pub fn validate(&self) -> Result<(), CoreError> {
+        let bad = |what, expected, value: f64| Err(CoreError::OutOfRange { what, expected, value });
         if self.rows == 0 {
             return bad("range image rows", "at least 1", 0.0);
         }
@@ -179,7 +178,7 @@ impl RangeImageConfig {
     /// Column = ⌊(atan2(y, x) + FOV/2) · columns / FOV⌋ of the point with the mount rotation
     /// undone, so column 0 looks to the right edge of the field of view (REP-103: y is left).
     /// Row: see [`RowSource`].
-    pub fn cell(&self, p: &LidarPoint) -> Result<Option<(usize, usize, f32)>, CvaeError> {
+    pub fn cell(&self, p: &LidarPoint) -> Result<Option<(usize, usize, f32)>, CoreError> {
         let range = p.range();
         if range <= 0.0 || f64::from(range) > self.max_range || f64::from(range) < self.min_range {
             return Ok(None);
@@ -194,7 +193,7 @@ impl RangeImageConfig {
         let row = match (self.rows_from, p.ring) {
             (RowSource::Ring, Some(ring)) => {
                 if usize::from(ring) >= self.rows {
-                    return Err(CvaeError::RingOutOfRange { ring, rows: self.rows });
+                    return Err(CoreError::RingOutOfRange { ring, rows: self.rows });
                 }
                 usize::from(ring)
             }
@@ -230,14 +229,14 @@ pub struct RangeImage {
 impl RangeImage {
     /// An image from raw values in channel-major, then row-major order. Values must be finite and
     /// non-negative (metres; 0 = no return).
-    pub fn new(channels: usize, rows: usize, columns: usize, data: Vec<f32>) -> Result<Self, CvaeError> {
+    pub fn new(channels: usize, rows: usize, columns: usize, data: Vec<f32>) -> Result<Self, CoreError> {
         let expected = channels * rows * columns;
         if channels == 0 || rows == 0 || columns == 0 || data.len() != expected {
-            return Err(CvaeError::RangeImageShape { what: "value count", expected, got: data.len() });
+            return Err(CoreError::RangeImageShape { what: "value count", expected, got: data.len() });
         }
         if let Some(i) = data.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
             let (c, rest) = (i / (rows * columns), i % (rows * columns));
-            return Err(CvaeError::InvalidRange {
+            return Err(CoreError::InvalidRange {
                 channel: c,
                 row: rest / columns,
                 column: rest % columns,
@@ -249,21 +248,21 @@ impl RangeImage {
 
     /// One channel from one scan. Several points in a cell keep the nearest; an empty cloud is an
     /// error (a dropped message must not look like open space).
-    pub fn from_cloud(cloud: &PointCloud, config: &RangeImageConfig) -> Result<Self, CvaeError> {
+    pub fn from_cloud(cloud: &PointCloud, config: &RangeImageConfig) -> Result<Self, CoreError> {
         Self::from_scans(std::slice::from_ref(cloud), config)
     }
 
     /// One channel per scan, in the order given.
-    pub fn from_scans(scans: &[PointCloud], config: &RangeImageConfig) -> Result<Self, CvaeError> {
+    pub fn from_scans(scans: &[PointCloud], config: &RangeImageConfig) -> Result<Self, CoreError> {
         config.validate()?;
         if scans.is_empty() {
-            return Err(CvaeError::ScanCount { expected: 1, got: 0 });
+            return Err(CoreError::NoScans);
         }
         let plane = config.rows * config.columns;
         let mut data = vec![0.0f32; scans.len() * plane];
         for (index, cloud) in scans.iter().enumerate() {
             if cloud.is_empty() {
-                return Err(CvaeError::EmptyCloud { index });
+                return Err(CoreError::EmptyScan { index });
             }
             let channel = &mut data[index * plane..(index + 1) * plane];
             for p in cloud.points() {

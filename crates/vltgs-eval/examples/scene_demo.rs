@@ -1,7 +1,7 @@
 //! The demo's core without the CLI: each fixture scene through generator, pool, overlay and the
 //! offline heuristic selector, scored against the ground truth.
 //!
-//! `cargo run -p vltgs-husky --example scene_demo -- [OUT_DIR]`
+//! `cargo run -p vltgs-eval --example scene_demo -- [OUT_DIR]`
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -9,9 +9,9 @@ use std::time::Duration;
 
 use anyhow::Result;
 use vltgs_cvae::Generator;
-use vltgs_husky::demo::{run_scene, summary_table};
-use vltgs_husky::scene::{SCENARIOS, Scene};
+use vltgs_eval::demo::{Scene, run_scene, summary_table};
 use vltgs_husky::{Perception, Profile};
+use vltgs_io::sim::scene::SCENARIOS;
 use vltgs_vlm::{Heuristic, PromptTemplate};
 
 fn main() -> Result<()> {

@@ -1,10 +1,10 @@
 //! Writes the four scenario scenes of `fixtures/scenes/` (one simulated frame each, with its
-//! ground truth; see `vltgs_husky::scene`).
+//! ground truth; see `vltgs_io::sim::scene`).
 //!
-//! `cargo run -p vltgs-husky --example make_scenes -- fixtures/scenes`
+//! `cargo run -p vltgs-io --features sim --example make_scenes -- fixtures/scenes`
 
 use anyhow::{Context, Result};
-use vltgs_husky::scene::{SCENARIOS, simulate_scene, write_scene};
+use vltgs_io::sim::scene::{SCENARIOS, simulate_scene, write_scene};
 
 fn main() -> Result<()> {
     let dir = std::env::args().nth(1).unwrap_or_else(|| "fixtures/scenes".into());

@@ -9,11 +9,46 @@ use vltgs_metrics::{Score, oracle_pick, score_path};
 use vltgs_sim::{MapLayer, render_map_layers};
 use vltgs_vlm::{Selection, Selector};
 
-use crate::HuskyError;
-use crate::control::{Outcome, resolve};
-use crate::perception::{Goal, GoalResolver, Perception, Prepared};
-use crate::robot::Robot;
-use crate::scene::Scene;
+use vltgs_husky::{Goal, GoalResolver, Outcome, Perception, Prepared, ReplayRobot, Robot, resolve};
+use vltgs_io::sim::scene::SceneTruth;
+use vltgs_io::{Recording, TopicMap};
+
+use crate::EvalError;
+
+/// A scenario scene of `fixtures/scenes/` read back ([`vltgs_io::sim::scene`]): its frames as
+/// a replay, and its ground truth (for the demo's scoring only; the selector never sees it).
+#[derive(Debug)]
+pub struct Scene {
+    /// `"<scenario> seed <n>"`, or the file name when the topic is missing.
+    pub name: String,
+    /// The frames.
+    pub replay: ReplayRobot,
+    /// The goal's fix.
+    pub goal_fix: vltgs_core::GeoFix,
+    /// Semantic ground truth in the first frame's robot frame.
+    pub semantic_map: vltgs_core::GridMap,
+    /// The human-like reference path in the first frame's robot frame.
+    pub reference_path: Path2,
+}
+
+impl Scene {
+    /// Reads a scene file.
+    pub fn open(path: impl AsRef<Path>) -> Result<Self, EvalError> {
+        let path = path.as_ref();
+        let source = path.display().to_string();
+        let rec = Recording::open(path)?;
+        let replay = ReplayRobot::from_recording(&rec, &TopicMap::husky(), &source)?;
+        let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or(source);
+        let truth = SceneTruth::read(&rec, &stem)?;
+        Ok(Scene {
+            name: truth.name,
+            replay,
+            goal_fix: truth.goal_fix,
+            semantic_map: truth.semantic_map,
+            reference_path: truth.reference_path,
+        })
+    }
+}
 
 /// One scenario of the demo.
 #[derive(Debug, Clone)]
@@ -61,8 +96,8 @@ fn with_origin(path: &Path2) -> Vec<Point2> {
     pts
 }
 
-fn save_png(img: &image::RgbImage, path: &Path) -> Result<(), HuskyError> {
-    img.save(path).map_err(|cause| HuskyError::Image { path: path.to_path_buf(), cause })
+fn save_png(img: &image::RgbImage, path: &Path) -> Result<(), EvalError> {
+    img.save(path).map_err(|e| EvalError::Output { path: path.to_path_buf(), reason: e.to_string() })
 }
 
 /// Runs one scene: the first frame through generator, pool, overlay and `selector`; scores every
@@ -74,14 +109,14 @@ pub fn run_scene(
     selector: &dyn Selector,
     budget: Duration,
     out: &Path,
-) -> Result<DemoScenario, HuskyError> {
-    std::fs::create_dir_all(out).map_err(|e| HuskyError::file(out, e))?;
+) -> Result<DemoScenario, EvalError> {
+    std::fs::create_dir_all(out).map_err(|e| EvalError::Output { path: out.to_path_buf(), reason: e.to_string() })?;
     perception.reset();
     let frame = scene
         .replay
         .sense(f64::INFINITY)?
         .frame
-        .ok_or_else(|| HuskyError::Recording { what: scene.name.clone(), reason: "no frame".into() })?;
+        .ok_or_else(|| vltgs_husky::HuskyError::Recording { what: scene.name.clone(), reason: "no frame".into() })?;
     let goal = GoalResolver::new(Goal::Gps(scene.goal_fix)).in_robot_frame(&frame)?;
     perception.push(&frame)?;
     let prepared = perception.prepare(&frame, goal)?;
@@ -115,7 +150,8 @@ pub fn run_scene(
     save_png(&camera.overlay.image, &p)?;
     files.push(p);
     let p = out.join("sent.jpg");
-    std::fs::write(&p, &prepared.jpeg.bytes).map_err(|e| HuskyError::file(&p, e))?;
+    std::fs::write(&p, &prepared.jpeg.bytes)
+        .map_err(|e| EvalError::Output { path: p.clone(), reason: e.to_string() })?;
     files.push(p);
 
     let mut layers: Vec<MapLayer> = Vec::new();

@@ -1,27 +1,28 @@
 //! The scenario scenes of `fixtures/scenes/`: one simulated frame per scenario as a ROS 2
-//! recording, with its ground truth, written and read through vltgs-io.
+//! recording, with its ground truth.
 //!
-//! A scene file holds what `vltgs_io::sim::write_frame` writes (3 VLP-16 scans, 10 odometry
-//! samples, the JPEG camera image and its calibration, the robot's and the goal's fixes, the
-//! reference path on `/reference_path`), plus the semantic ground-truth map on
-//! [`SEMANTIC_MAP_TOPIC`] (class ids in a `nav_msgs/OccupancyGrid`, `base_link`) and the
-//! scenario name and seed on [`SCENARIO_TOPIC`]. The ground truth is stored rather than
-//! regenerated from the seed, so a scene stays valid when vltgs-sim's generator changes.
+//! A scene file holds what [`write_frame`](super::write_frame) writes (3 VLP-16 scans, 10
+//! odometry samples, the JPEG camera image and its calibration, the robot's and the goal's fixes,
+//! the reference path on [`REFERENCE_PATH_TOPIC`](super::REFERENCE_PATH_TOPIC)), plus the
+//! semantic ground-truth map on [`SEMANTIC_MAP_TOPIC`] (class ids in a `nav_msgs/OccupancyGrid`,
+//! `base_link`) and the scenario name and seed on [`SCENARIO_TOPIC`]. The ground truth is stored
+//! rather than regenerated from the seed, so a scene stays valid when vltgs-sim's generator
+//! changes. Regenerate the fixtures with `cargo run -p vltgs-io --features sim --example
+//! make_scenes`.
 //!
 //! To keep each file well under 1 MB the scans are cropped to what the generator sees (the
 //! front 200° of the range image) plus every return within [`CROP_KEEP_RADIUS_M`] of the
 //! sensor all around (what the controller's footprint checks need).
 
+use std::io::{Seek, Write};
 use std::path::Path;
 
 use vltgs_core::{ClassTable, GeoFix, GridMap, LidarPoint, Path2, PointCloud};
-use vltgs_io::msg::{Header, NavSatFix};
-use vltgs_io::{Recording, RecordingWriter, TopicMap};
 use vltgs_sim::{Frame, FrameOptions, ScenarioKind, WorldConfig};
 
-use crate::HuskyError;
-use crate::robot::ReplayRobot;
-use vltgs_io::msg::{OccupancyGrid, StringMsg};
+use super::{GOAL_FIX_TOPIC, REFERENCE_PATH_TOPIC, sim_stamp_ns, write_frame};
+use crate::msg::{Header, NavSatFix, OccupancyGrid, StringMsg};
+use crate::{IoError, Recording, RecordingWriter, Result, TopicMap};
 
 /// Topic of the semantic ground-truth map (class ids, `base_link`).
 pub const SEMANTIC_MAP_TOPIC: &str = "/ground_truth/semantic_map";
@@ -43,34 +44,38 @@ pub fn crop_scan(cloud: &PointCloud) -> PointCloud {
 }
 
 /// Simulates the start frame of `kind` with `seed` (default world, its 640x360 camera).
-pub fn simulate_scene(kind: ScenarioKind, seed: u64) -> Result<Frame, HuskyError> {
+pub fn simulate_scene(kind: ScenarioKind, seed: u64) -> Result<Frame> {
     let world = vltgs_sim::generate(kind, seed, &WorldConfig::default())?;
     Ok(world.frame(world.start_pose(), &world.approach_velocities(), 0.0, &FrameOptions::default())?)
 }
 
 /// Writes a scene file from a simulated frame (scans cropped, see the module docs).
-pub fn write_scene(path: impl AsRef<Path>, frame: &Frame) -> Result<(), HuskyError> {
-    let path = path.as_ref();
-    let mut cropped = frame.clone();
-    for scan in &mut cropped.scans {
-        scan.cloud = crop_scan(&scan.cloud);
-    }
-    let mut w = RecordingWriter::create(path)?;
-    vltgs_io::sim::write_frame(&mut w, &cropped, &TopicMap::husky())?;
-    let t = vltgs_io::sim::sim_stamp_ns(frame.stamp);
-    w.write(SEMANTIC_MAP_TOPIC, t, &OccupancyGrid::from_class_map(&frame.semantic_map, Header::new(t, "base_link")))?;
-    w.write(SCENARIO_TOPIC, t, &StringMsg { data: format!("{} seed {}", frame.scenario.name(), frame.seed) })?;
+pub fn write_scene(path: impl AsRef<Path>, frame: &Frame) -> Result<()> {
+    let mut w = RecordingWriter::create(path.as_ref())?;
+    write_scene_into(&mut w, frame)?;
     w.finish()?;
     Ok(())
 }
 
-/// A scene read back: its frames as a replay, and its ground truth.
-#[derive(Debug)]
-pub struct Scene {
-    /// `"<scenario> seed <n>"`, or the file name when the topic is missing.
+/// Writes a scene into an open recording (e.g. one in memory); [`write_scene`] for a file.
+pub fn write_scene_into<W: Write + Seek>(w: &mut RecordingWriter<W>, frame: &Frame) -> Result<()> {
+    let mut cropped = frame.clone();
+    for scan in &mut cropped.scans {
+        scan.cloud = crop_scan(&scan.cloud);
+    }
+    write_frame(w, &cropped, &TopicMap::husky())?;
+    let t = sim_stamp_ns(frame.stamp);
+    w.write(SEMANTIC_MAP_TOPIC, t, &OccupancyGrid::from_class_map(&frame.semantic_map, Header::new(t, "base_link")))?;
+    w.write(SCENARIO_TOPIC, t, &StringMsg { data: format!("{} seed {}", frame.scenario.name(), frame.seed) })?;
+    Ok(())
+}
+
+/// A scene's ground truth, as [`write_scene`] stored it (who reads it knows the truth: the
+/// demo's and the benchmarks' scoring, never a selector).
+#[derive(Debug, Clone)]
+pub struct SceneTruth {
+    /// `"<scenario> seed <n>"`, or `fallback_name` when the topic is missing.
     pub name: String,
-    /// The frames.
-    pub replay: ReplayRobot,
     /// The goal's fix.
     pub goal_fix: GeoFix,
     /// Semantic ground truth in the first frame's robot frame ([`ClassTable::semantic`]).
@@ -79,35 +84,26 @@ pub struct Scene {
     pub reference_path: Path2,
 }
 
-fn missing(path: &Path, topic: &str) -> HuskyError {
-    HuskyError::Recording { what: path.display().to_string(), reason: format!("no message on {topic}") }
-}
-
-impl Scene {
-    /// Reads a scene file.
-    pub fn open(path: impl AsRef<Path>) -> Result<Self, HuskyError> {
-        let path = path.as_ref();
-        let rec = Recording::open(path)?;
-        let replay = ReplayRobot::from_recording(&rec, &TopicMap::husky(), &path.display().to_string())?;
+impl SceneTruth {
+    /// Reads the ground truth of a scene recording; `source` names it in errors (and is its name
+    /// when the scenario topic is missing).
+    pub fn read(rec: &Recording, source: &str) -> Result<Self> {
+        let missing =
+            |topic: &str| IoError::Recording { path: source.into(), reason: format!("no message on {topic}") };
         let name = rec
             .read_topic::<StringMsg>(SCENARIO_TOPIC)
             .ok()
             .and_then(|v| v.into_iter().next())
             .map(|(_, m)| m.data)
-            .unwrap_or_else(|| path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default());
-        let goal = rec.read_topic::<NavSatFix>(vltgs_io::sim::GOAL_FIX_TOPIC)?;
-        let goal_fix = goal
-            .first()
-            .map(|(_, m)| m.to_geo_fix())
-            .transpose()?
-            .flatten()
-            .ok_or_else(|| missing(path, vltgs_io::sim::GOAL_FIX_TOPIC))?;
+            .unwrap_or_else(|| source.to_string());
+        let goal = rec.read_topic::<NavSatFix>(GOAL_FIX_TOPIC)?;
+        let goal_fix =
+            goal.first().map(|(_, m)| m.to_geo_fix()).transpose()?.flatten().ok_or_else(|| missing(GOAL_FIX_TOPIC))?;
         let map = rec.read_topic::<OccupancyGrid>(SEMANTIC_MAP_TOPIC)?;
         let semantic_map =
-            map.first().ok_or_else(|| missing(path, SEMANTIC_MAP_TOPIC))?.1.to_class_map(ClassTable::semantic())?;
-        let reference = rec.read_topic::<vltgs_io::msg::Path>(vltgs_io::sim::REFERENCE_PATH_TOPIC)?;
-        let reference_path =
-            reference.first().ok_or_else(|| missing(path, vltgs_io::sim::REFERENCE_PATH_TOPIC))?.1.to_path2()?;
-        Ok(Scene { name, replay, goal_fix, semantic_map, reference_path })
+            map.first().ok_or_else(|| missing(SEMANTIC_MAP_TOPIC))?.1.to_class_map(ClassTable::semantic())?;
+        let reference = rec.read_topic::<crate::msg::Path>(REFERENCE_PATH_TOPIC)?;
+        let reference_path = reference.first().ok_or_else(|| missing(REFERENCE_PATH_TOPIC))?.1.to_path2()?;
+        Ok(SceneTruth { name, goal_fix, semantic_map, reference_path })
     }
 }

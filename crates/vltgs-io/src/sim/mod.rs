@@ -9,6 +9,8 @@
 //! simulated mounts) once, with the first frame, and `/tf` (`odom → base_link`) with every
 //! odometry message.
 
+pub mod scene;
+
 use std::io::{Seek, Write};
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};

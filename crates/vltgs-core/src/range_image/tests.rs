@@ -52,12 +52,12 @@ fn elevation_rows_without_ring() {
 fn typed_errors() {
     let cfg = RangeImageConfig::vlp16();
     let empty = PointCloud::new(vec![]);
-    assert!(matches!(RangeImage::from_cloud(&empty, &cfg), Err(CvaeError::EmptyCloud { index: 0 })));
+    assert!(matches!(RangeImage::from_cloud(&empty, &cfg), Err(CoreError::EmptyScan { index: 0 })));
     let ring = PointCloud::new(vec![ring_point(1.0, 0.0, 0.0, 31)]);
-    assert!(matches!(RangeImage::from_cloud(&ring, &cfg), Err(CvaeError::RingOutOfRange { ring: 31, rows: 16 })));
+    assert!(matches!(RangeImage::from_cloud(&ring, &cfg), Err(CoreError::RingOutOfRange { ring: 31, rows: 16 })));
     let bad = RangeImageConfig { columns: 0, ..cfg };
-    assert!(matches!(bad.validate(), Err(CvaeError::Parameter { .. })));
-    assert!(matches!(RangeImage::new(1, 1, 2, vec![1.0, f32::NAN]), Err(CvaeError::InvalidRange { column: 1, .. })));
+    assert!(matches!(bad.validate(), Err(CoreError::OutOfRange { .. })));
+    assert!(matches!(RangeImage::new(1, 1, 2, vec![1.0, f32::NAN]), Err(CoreError::InvalidRange { column: 1, .. })));
     assert!(RangeImage::new(1, 1, 2, vec![1.0]).is_err());
 }
 
@@ -113,7 +113,7 @@ fn elevation_rows_ignore_ring_ids() {
     // Ring 40 at +1°: no VLP-16 ring, but the +1° row by elevation.
     let e = 1.0f32.to_radians();
     let p = ring_point(10.0 * e.cos(), 0.0, 10.0 * e.sin(), 40);
-    assert!(matches!(ring.cell(&p), Err(CvaeError::RingOutOfRange { ring: 40, rows: 16 })));
+    assert!(matches!(ring.cell(&p), Err(CoreError::RingOutOfRange { ring: 40, rows: 16 })));
     assert_eq!(elev.cell(&p).unwrap().unwrap().0, 8);
     // A ring-3 point at -1° goes to row 7 by elevation, to row 3 by ring.
     let e = (-1.0f32).to_radians();
