@@ -9,11 +9,11 @@ use vltgs_core::{GeoFix, Point2};
 use vltgs_cvae::Generator;
 use vltgs_husky::extrinsics::Extrinsics;
 use vltgs_husky::log::DecisionLog;
-use vltgs_husky::plan::{PlanInput, check_lidar_fits, recorded_goal};
 use vltgs_husky::{
     Controller, Goal, GoalResolver, LoopConfig, Perception, ReplayRobot, ThreadedSink, run_realtime, selector_setup,
 };
 use vltgs_io::Recording;
+use vltgs_io::preflight::{PlanInput, check_lidar_fits, recorded_goal};
 use vltgs_vlm::PromptTemplate;
 
 use super::demo::{VlmArgs, load_profile};
@@ -94,7 +94,10 @@ pub fn run(args: &PlanArgs) -> Result<()> {
         profile.apply_lidar(Generator::embedded().context("cannot load the embedded trajectory generator")?)?;
     println!("{}", profile.lidar.describe(generator.range_image_config()));
     let generator = Arc::new(generator);
-    check_lidar_fits(&replay, generator.range_image_config(), profile.lidar.model.name(), &name)?;
+    if let Some(first) = replay.frames().first() {
+        let scans: Vec<_> = first.scans.iter().map(|s| s.as_ref().clone()).collect();
+        check_lidar_fits(&scans, first.stamp_s, generator.range_image_config(), profile.lidar.model.name(), &name)?;
+    }
     let span = replay.frames().last().map_or(0.0, |f| f.stamp_s);
     std::fs::create_dir_all(&args.out).with_context(|| format!("cannot create {}", args.out.display()))?;
     let log_path = args.out.join("decisions.mcap");

@@ -7,7 +7,6 @@ pub mod latest;
 pub mod live;
 pub mod log;
 mod perception;
-pub mod plan;
 mod profile;
 mod records;
 mod robot;

@@ -12,6 +12,7 @@ pub mod kitti;
 mod message;
 pub mod msg;
 pub mod pcd;
+pub mod preflight;
 mod recording;
 pub mod schema;
 #[cfg(feature = "sim")]
@@ -30,4 +31,4 @@ pub use frames::{Frames, event_of};
 pub use recording::{ChannelInfo, RawMessage, Recording, RecordingWriter};
 pub use still::STILL_ODOMETRY_TOPIC;
 pub use sync::{CameraImage, Frame, OdomSample, SensorEvent, Stamped, SyncConfig, Synchroniser};
-pub use topics::{CAMERA_INFO_TOPIC, ResolvedTopics, TopicMap};
+pub use topics::{CAMERA_INFO_TOPIC, GOAL_FIX_TOPIC, ResolvedTopics, TopicMap};

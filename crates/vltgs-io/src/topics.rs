@@ -4,6 +4,9 @@ use crate::message::{ChannelInfo, same_type};
 use crate::msg::{CompressedImage, Image, NavSatFix, Odometry, PointCloud2, Twist, TwistStamped, VelodyneScan};
 use crate::{IoError, Result, RosMessage};
 
+/// Topic of the goal's GNSS fix (what `vltgs sim` and the fixture scenes write, and where
+/// `vltgs plan` looks for a goal when none is given).
+pub const GOAL_FIX_TOPIC: &str = "/goal/fix";
 /// Topic of the camera calibration (`sensor_msgs/CameraInfo`) in the recordings vltgs writes.
 pub const CAMERA_INFO_TOPIC: &str = "/camera/color/camera_info";
 

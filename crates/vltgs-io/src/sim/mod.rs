@@ -24,8 +24,7 @@ use crate::{RecordingWriter, Result, TopicMap, tf};
 /// Added to sim-clock time, nanoseconds (10 s).
 pub const SIM_CLOCK_OFFSET_NS: u64 = 10_000_000_000;
 pub use crate::topics::CAMERA_INFO_TOPIC;
-/// Topic of the goal's GNSS fix.
-pub const GOAL_FIX_TOPIC: &str = "/goal/fix";
+pub use crate::topics::GOAL_FIX_TOPIC;
 /// Topic of the human-like reference path (ground truth), in `base_link`.
 pub const REFERENCE_PATH_TOPIC: &str = "/reference_path";
 

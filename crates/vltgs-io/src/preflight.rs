@@ -1,16 +1,14 @@
-//! What `vltgs plan` checks of a recording before it replays it through the loop: which topic
+//! What to check of a recording before it is replayed through the loop (`vltgs plan` does): which topic
 //! carries each sensor, that there is odometry (or a stand-in for a robot standing still), where
 //! the goal is when none is given, and that the LiDAR fits the generator's range image. Each
 //! check fails with the recording named and what it holds, before the loop would fail on its
 //! first frame.
 
-use vltgs_core::GeoFix;
-use vltgs_cvae::{RangeImage, RangeImageConfig};
-use vltgs_io::msg::NavSatFix;
-use vltgs_io::sim::GOAL_FIX_TOPIC;
-use vltgs_io::{Recording, ResolvedTopics, STILL_ODOMETRY_TOPIC, TopicMap};
+use vltgs_core::{GeoFix, PointCloud, RangeImage, RangeImageConfig};
 
-use crate::{HuskyError, ReplayRobot};
+use crate::msg::NavSatFix;
+use crate::topics::GOAL_FIX_TOPIC;
+use crate::{IoError, Recording, ResolvedTopics, STILL_ODOMETRY_TOPIC, TopicMap};
 
 /// Rate of the synthetic odometry of a recording without one, Hz.
 pub const STILL_ODOMETRY_HZ: f64 = 50.0;
@@ -39,14 +37,13 @@ impl PlanInput {
         mut topics: TopicMap,
         assume_still: bool,
         name: &str,
-    ) -> Result<PlanInput, HuskyError> {
-        let no_lidar =
-            |e: vltgs_io::IoError| HuskyError::Recording { what: name.into(), reason: format!("no LiDAR: {e}") };
+    ) -> Result<PlanInput, IoError> {
+        let no_lidar = |e: IoError| IoError::Recording { path: name.into(), reason: format!("no LiDAR: {e}") };
         let mut resolved = topics.resolve(&recording.channels()?).map_err(no_lidar)?;
         if assume_still {
             if let Some(odometry) = &resolved.odometry {
-                return Err(HuskyError::Recording {
-                    what: name.into(),
+                return Err(IoError::Recording {
+                    path: name.into(),
                     reason: format!("has odometry ({odometry}): a robot standing still is assumed only without one"),
                 });
             }
@@ -55,8 +52,8 @@ impl PlanInput {
             resolved = topics.resolve(&recording.channels()?).map_err(no_lidar)?;
         }
         let Some(odometry) = resolved.odometry.clone() else {
-            return Err(HuskyError::Recording {
-                what: name.into(),
+            return Err(IoError::Recording {
+                path: name.into(),
                 reason: format!(
                     "no odometry channel (nav_msgs/msg/Odometry, the profile names {}): the trajectory generator \
                      needs the last 10 body velocities of each LiDAR frame; the recording has {}. \
@@ -72,37 +69,34 @@ impl PlanInput {
 
 /// The goal a recording carries: its first fix on [`GOAL_FIX_TOPIC`] (the fixtures and
 /// `vltgs sim` write one); `None` when there is none.
-pub fn recorded_goal(rec: &Recording) -> Result<Option<GeoFix>, HuskyError> {
+pub fn recorded_goal(rec: &Recording) -> Result<Option<GeoFix>, IoError> {
     // a recording without the topic (or whose topic does not decode) simply has no goal
     let fixes = rec.read_topic::<NavSatFix>(GOAL_FIX_TOPIC).unwrap_or_default();
     Ok(fixes.first().map(|(_, m)| m.to_geo_fix()).transpose()?.flatten())
 }
 
 /// `topic (type), ...` of every channel, or `no channel`.
-fn channel_list(rec: &Recording) -> Result<String, HuskyError> {
+fn channel_list(rec: &Recording) -> Result<String, IoError> {
     let list: Vec<String> = rec.channels()?.iter().map(|c| format!("{} ({})", c.topic, c.schema_name)).collect();
     Ok(if list.is_empty() { "no channel".into() } else { list.join(", ") })
 }
 
-/// Checks that the replay's first LiDAR frame fits the generator's range image. The loop logs a
-/// frame it cannot use and goes on, so a LiDAR the image cannot take (e.g. 32 rings for its 16
-/// rows) would end in no decision at all; `lidar` names the profile's LiDAR model in the error.
+/// Checks that a replay's first LiDAR frame (`scans`, stamped `stamp_s` seconds) fits the
+/// generator's range image. The loop logs a frame it cannot use and goes on, so a LiDAR the
+/// image cannot take (e.g. 32 rings for its 16 rows) would end in no decision at all; `lidar`
+/// names the profile's LiDAR model in the error and `name` the recording.
 pub fn check_lidar_fits(
-    replay: &ReplayRobot,
+    scans: &[PointCloud],
+    stamp_s: f64,
     config: &RangeImageConfig,
     lidar: &str,
     name: &str,
-) -> Result<(), HuskyError> {
-    let Some(first) = replay.frames().first() else {
-        return Ok(());
-    };
-    let scans: Vec<_> = first.scans.iter().map(|s| s.as_ref().clone()).collect();
-    RangeImage::from_scans(&scans, config).map(|_| ()).map_err(|e| HuskyError::Recording {
-        what: name.into(),
+) -> Result<(), IoError> {
+    RangeImage::from_scans(scans, config).map(|_| ()).map_err(|e| IoError::Recording {
+        path: name.into(),
         reason: format!(
-            "the LiDAR frame at {:.3} s does not fit the generator's range image ({e}; profile LiDAR {lidar}; \
-             another sensor than a VLP-16 must be named in the profile's [lidar] model)",
-            first.stamp_s
+            "the LiDAR frame at {stamp_s:.3} s does not fit the generator's range image ({e}; profile LiDAR {lidar}; \
+             another sensor than a VLP-16 must be named in the profile's [lidar] model)"
         ),
     })
 }
@@ -112,8 +106,9 @@ mod tests {
     use std::io::Cursor;
 
     use vltgs_core::{LidarPoint, PointCloud};
-    use vltgs_io::RecordingWriter;
-    use vltgs_io::msg::{Header, PointCloud2};
+
+    use crate::RecordingWriter;
+    use crate::msg::{Header, PointCloud2};
 
     use super::*;
 
@@ -171,24 +166,16 @@ mod tests {
 
     #[test]
     fn a_lidar_with_more_rings_than_rows_is_refused() {
-        // rings 0..=31, as a 32-ring sensor reports them, on a still robot
-        let mut w = RecordingWriter::new(Cursor::new(Vec::new())).unwrap();
-        // 1 s of scans at 10 Hz, so that the still odometry gives full velocity histories
-        for t in (10..20u64).map(|k| k * 100_000_000) {
-            let points = (0..32u16)
-                .map(|r| LidarPoint { ring: Some(r), ..LidarPoint::xyz(5.0, 0.0, -1.0 + 0.06 * r as f32) })
-                .collect();
-            let cloud = PointCloud::new(points);
-            w.write("/velodyne_points", t, &PointCloud2::from_cloud(&cloud, Header::new(t, "velodyne"))).unwrap();
-        }
-        let rec = Recording::from_bytes(w.finish().unwrap().into_inner()).unwrap();
-        let input = PlanInput::open(rec, TopicMap::husky(), true, "vlp32.mcap").unwrap();
-        let replay = ReplayRobot::from_recording(&input.recording, &input.topics, "vlp32.mcap").unwrap();
-        assert!(!replay.frames().is_empty(), "the replay has frames to check");
-        let e = check_lidar_fits(&replay, &RangeImageConfig::vlp16(), "VLP-16", "vlp32.mcap").unwrap_err().to_string();
+        // rings 0..=31, as a 32-ring sensor reports them
+        let points = (0..32u16)
+            .map(|r| LidarPoint { ring: Some(r), ..LidarPoint::xyz(5.0, 0.0, -1.0 + 0.06 * r as f32) })
+            .collect();
+        let scans = vec![PointCloud::new(points); 3];
+        let e =
+            check_lidar_fits(&scans, 1.0, &RangeImageConfig::vlp16(), "VLP-16", "vlp32.mcap").unwrap_err().to_string();
         assert!(e.contains("vlp32.mcap") && e.contains("does not fit") && e.contains("VLP-16"), "{e}");
-        // the same frames resampled by elevation (as the profile does for another model) fit
-        let ok = RangeImageConfig { rows_from: vltgs_cvae::RowSource::Elevation, ..RangeImageConfig::vlp16() };
-        check_lidar_fits(&replay, &ok, "VLP-32C", "vlp32.mcap").unwrap();
+        // the same scans resampled by elevation (as the profile does for another model) fit
+        let ok = RangeImageConfig { rows_from: vltgs_core::RowSource::Elevation, ..RangeImageConfig::vlp16() };
+        check_lidar_fits(&scans, 1.0, &ok, "VLP-32C", "vlp32.mcap").unwrap();
     }
 }
