@@ -9,7 +9,7 @@ use vltgs_cvae::Generator;
 use vltgs_eval::closed_loop::drive::{DriveOptions, cut_route, drive};
 use vltgs_husky::log::DecisionLog;
 use vltgs_husky::selector_setup;
-use vltgs_husky::sim::Failure;
+use vltgs_husky::sim::DriveFailure;
 use vltgs_sim::{ScenarioKind, WorldConfig};
 
 use super::demo::{VlmArgs, load_profile};
@@ -125,21 +125,21 @@ pub fn run(args: &DriveArgs) -> Result<()> {
         r.time_s,
         r.wall_s
     );
-    let count = |f: fn(&Failure) -> bool| r.failures.iter().filter(|x| f(x)).count();
+    let count = |f: fn(&DriveFailure) -> bool| r.failures.iter().filter(|x| f(x)).count();
     println!(
         "failures: {} ({} collisions, {} left traversable ground, {} stuck > 10 s); {} decisions, {} fallbacks",
         r.failures.len(),
-        count(|f| matches!(f, Failure::Collision { .. })),
-        count(|f| matches!(f, Failure::LeftTraversable { .. })),
-        count(|f| matches!(f, Failure::Stuck { .. })),
+        count(|f| matches!(f, DriveFailure::Collision { .. })),
+        count(|f| matches!(f, DriveFailure::LeftTraversable { .. })),
+        count(|f| matches!(f, DriveFailure::Stuck { .. })),
         r.loop_report.decisions,
         r.loop_report.fallbacks
     );
     for f in &r.failures {
         let (what, at, p) = match f {
-            Failure::Collision { at_s, position } => ("collision", at_s, position),
-            Failure::LeftTraversable { at_s, position } => ("left traversable ground", at_s, position),
-            Failure::Stuck { at_s, position } => ("stuck", at_s, position),
+            DriveFailure::Collision { at_s, position } => ("collision", at_s, position),
+            DriveFailure::LeftTraversable { at_s, position } => ("left traversable ground", at_s, position),
+            DriveFailure::Stuck { at_s, position } => ("stuck", at_s, position),
         };
         println!("  {at:6.1} s  {what} at ({:.1}, {:.1}) m", p.x, p.y);
     }

@@ -6,8 +6,8 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use vltgs_vlm::{
-    Candidate, CandidateId, HttpOptions, HttpSelector, ImageData, ParseMode, ProviderConfig, ProviderKind, RetryPolicy,
-    SelectionQuery, Selector, sniff_mime,
+    CandidateId, HttpOptions, HttpSelector, ImageData, OfferedCandidate, ParseMode, ProviderConfig, ProviderKind,
+    RetryPolicy, SelectionQuery, Selector, sniff_mime,
 };
 
 /// Arguments of `vltgs select`.
@@ -80,7 +80,7 @@ fn read_image(path: &PathBuf) -> Result<ImageData> {
     ImageData::new(bytes, mime).with_context(|| format!("image {}", path.display()))
 }
 
-fn candidates(args: &SelectArgs) -> Result<Vec<Candidate>> {
+fn candidates(args: &SelectArgs) -> Result<Vec<OfferedCandidate>> {
     let n = args.candidates as usize;
     let distances = match &args.distances {
         Some(d) if d.len() != n => bail!("--distances has {} values for {n} candidates", d.len()),
@@ -91,7 +91,7 @@ fn candidates(args: &SelectArgs) -> Result<Vec<Candidate>> {
     };
     Ok((0..n)
         .zip(distances)
-        .map(|(id, goal_distance_m)| Candidate { id: CandidateId::new(id), goal_distance_m })
+        .map(|(id, goal_distance_m)| OfferedCandidate { id: CandidateId::new(id), goal_distance_m })
         .collect())
 }
 

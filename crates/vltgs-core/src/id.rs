@@ -6,7 +6,7 @@
 ///
 /// Two lists are numbered this way and both use this type: the planner's shortlist
 /// (`vltgs_candidates::Candidate::id`, every candidate in goal order) and the candidates drawn
-/// and offered to a selector (`vltgs_vlm::Candidate::id`: only those in the camera's view,
+/// and offered to a selector (`vltgs_vlm::OfferedCandidate::id`: only those in the camera's view,
 /// renumbered in goal order without gaps). Whoever drops candidates between the two keeps the
 /// map back (`vltgs_husky::Prepared::shown`).
 ///

@@ -7,13 +7,13 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use vltgs_cvae::Generator;
-use vltgs_metrics::{Score, score_path, stopped_score};
+use vltgs_metrics::{PathScore, score_path, stopped_score};
 use vltgs_sim::{ScenarioKind, generate};
 
 use crate::methods::{CandidateSet, CvaeOutputs};
 use crate::select::{Chosen, GroundTruth, SelectorKind, Selectors, VlmSetup, choose, offered};
 use crate::spec::{BenchConfig, FigureData, MethodSpec, row_name};
-use crate::summary::{BenchReport, Failure, FrameRecord, summarise};
+use crate::summary::{BenchReport, FrameFailure, FrameRecord, summarise};
 use crate::{EvalError, EvalFrame, scene_frames};
 
 /// How far along the reference a robot that stops is compared, metres ([`stopped_score`]):
@@ -95,8 +95,8 @@ fn record(
         error: None,
     };
     let mut kept = None;
-    let outcome: Result<Score, (Failure, String, bool)> = match run {
-        Err(e) => Err((Failure::of(&e), e.to_string(), false)),
+    let outcome: Result<PathScore, (FrameFailure, String, bool)> = match run {
+        Err(e) => Err((FrameFailure::of(&e), e.to_string(), false)),
         Ok(run) => {
             rec.candidates = run.set.len();
             rec.offered = run.offered.len();
@@ -112,9 +112,9 @@ fn record(
             let result = match &run.chosen {
                 Ok(c) => score_path(&c.path, &f.reference_path, &f.semantic_map).map_err(|e| {
                     let e = EvalError::from(e);
-                    (Failure::of(&e), e.to_string())
+                    (FrameFailure::of(&e), e.to_string())
                 }),
-                Err(e) => Err((Failure::of(e), e.to_string())),
+                Err(e) => Err((FrameFailure::of(e), e.to_string())),
             };
             let can_fall_back = !run.offered.is_empty();
             kept = Some(run);
@@ -126,7 +126,7 @@ fn record(
         Err((cause, message, can_fall_back)) => {
             // the live loop falls back to the shortest-to-goal candidate when the selector
             // fails and there are candidates; the means count the frame as a stop
-            rec.fallback = can_fall_back && cause != Failure::NoCandidates;
+            rec.fallback = can_fall_back && cause != FrameFailure::NoCandidates;
             rec.failure = Some(cause);
             rec.error = Some(message);
             rec.stop_score = Some(stopped_score(&f.reference_path, STOP_HORIZON_M)?);

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use vltgs_core::{CandidateId, Path2, Point2};
-use vltgs_metrics::{Score, oracle_pick, score_path};
+use vltgs_metrics::{PathScore, oracle_pick, score_path};
 use vltgs_sim::{MapLayer, render_map_layers};
 use vltgs_vlm::{Selection, Selector};
 
@@ -70,7 +70,7 @@ pub struct DemoScenario {
     pub oracle: Option<CandidateId>,
     /// Every pooled candidate's score ([`vltgs_metrics::score_path`], the benchmark's), in
     /// pool order (drawn or not).
-    pub scores: Vec<Score>,
+    pub scores: Vec<PathScore>,
     /// The reference path's own traversability (1 unless the map and path disagree).
     pub reference_traversability: f64,
     /// Files written.
@@ -79,7 +79,7 @@ pub struct DemoScenario {
 
 impl DemoScenario {
     /// The score of the candidate drawn as number `number`.
-    pub fn score(&self, number: Option<CandidateId>) -> Option<&Score> {
+    pub fn score(&self, number: Option<CandidateId>) -> Option<&PathScore> {
         self.scores.get(self.prepared.candidate(number?)?.id.index())
     }
 }

@@ -31,7 +31,9 @@ pub use select::{
     CONVOI_PROMPT, Chosen, GroundTruth, SelectorKind, Selectors, VlmSetup, annotated_image, choose, mark_ids, offered,
 };
 pub use spec::{BenchConfig, FigureData, MethodSpec, paper_methods, row_name};
-pub use summary::{BenchReport, CANDIDATE_CEILING_TRAVERSABILITY, Cell, Failure, FrameRecord, Improvement, MethodInfo};
+pub use summary::{
+    BenchReport, CANDIDATE_CEILING_TRAVERSABILITY, Cell, FrameFailure, FrameRecord, Improvement, MethodInfo,
+};
 pub use table::markdown_table;
 /// The one scoring of the workspace, from `vltgs-metrics`.
-pub use vltgs_metrics::{SCORE_SAMPLES, Score, oracle_pick, score_path, stopped_score, traversability_over};
+pub use vltgs_metrics::{PathScore, SCORE_SAMPLES, oracle_pick, score_path, stopped_score, traversability_over};

@@ -21,7 +21,7 @@
 
 use vltgs_core::{Point2, Pose2, Twist2};
 use vltgs_metrics::path::point_at;
-use vltgs_sim::{Frame, FrameOptions, ODOMETRY_HZ, ScenarioKind, VELOCITY_HISTORY, World};
+use vltgs_sim::{FrameOptions, ODOMETRY_HZ, ScenarioKind, SimFrame, VELOCITY_HISTORY, World};
 
 use crate::EvalError;
 use crate::observation::{Observation, OdometryModel, PastGeneration, odometry_seed};
@@ -117,10 +117,10 @@ impl Protocol {
 /// its [`EvalFrame::observation`]; the harness scores with the ground truth.
 #[derive(Debug, Clone)]
 pub struct EvalFrame {
-    /// Frame index within its scene.
+    /// SimFrame index within its scene.
     pub index: usize,
     /// The current frame (with the ground truth).
-    pub frame: Frame,
+    pub frame: SimFrame,
     /// The odometry pose now: the odometry frame is taken to coincide with the world now (only
     /// the motion since the previous generation matters for pooling).
     pub odom_from_robot: Pose2,

@@ -7,7 +7,7 @@ use image::RgbImage;
 use serde::{Deserialize, Serialize};
 use vltgs_core::{GridMap, Path2, Point2};
 use vltgs_overlay::{GroundProjection, OverlayRenderer, encode_jpeg};
-use vltgs_vlm::{Candidate, CandidateId, Heuristic, ImageData, PromptTemplate, SelectionQuery, Selector};
+use vltgs_vlm::{CandidateId, Heuristic, ImageData, OfferedCandidate, PromptTemplate, SelectionQuery, Selector};
 
 use vltgs_walkable::{
     CandidateScore, DEFAULT_TOLERANCE, Footprint, WalkableModel, footprint_score, pick_in_goal_order,
@@ -173,10 +173,13 @@ pub fn choose(
         });
     }
     let goal = obs.goal;
-    let candidates: Vec<Candidate> = offered
+    let candidates: Vec<OfferedCandidate> = offered
         .iter()
         .enumerate()
-        .map(|(j, &k)| Candidate { id: CandidateId::new(j), goal_distance_m: goal_distance(&set.paths[k], &goal) })
+        .map(|(j, &k)| OfferedCandidate {
+            id: CandidateId::new(j),
+            goal_distance_m: goal_distance(&set.paths[k], &goal),
+        })
         .collect();
     let number = match kind {
         SelectorKind::Heuristic => {
@@ -209,7 +212,7 @@ fn learned_pick(
     obs: &Observation<'_>,
     set: &CandidateSet,
     offered: &[usize],
-    candidates: &[Candidate],
+    candidates: &[OfferedCandidate],
 ) -> Result<usize, EvalError> {
     let mask = model.predict(obs.image)?;
     let footprint = Footprint::default();
@@ -229,7 +232,7 @@ fn ask_vlm(
     obs: &Observation<'_>,
     set: &CandidateSet,
     offered: &[usize],
-    candidates: Vec<Candidate>,
+    candidates: Vec<OfferedCandidate>,
 ) -> Result<Chosen, EvalError> {
     let annotated = annotated_image(obs, set, offered, None)?;
     let jpeg = encode_jpeg(&annotated, 85)?;
@@ -242,11 +245,11 @@ fn ask_vlm(
         return Ok(Chosen { path: set.paths[index].clone(), index: Some(index) });
     }
     let goal = obs.goal;
-    let marks: Vec<Candidate> = set
+    let marks: Vec<OfferedCandidate> = set
         .marks
         .iter()
         .enumerate()
-        .map(|(k, m)| Candidate { id: CandidateId::new(k), goal_distance_m: (m - goal).norm() })
+        .map(|(k, m)| OfferedCandidate { id: CandidateId::new(k), goal_distance_m: (m - goal).norm() })
         .collect();
     let query = SelectionQuery::new(image, marks, CONVOI_PROMPT)?;
     // A CoNVOI answer names several marks, which the one-id answer rules of vltgs-vlm call

@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 
 use serde::Serialize;
-use vltgs_metrics::Score;
+use vltgs_metrics::PathScore;
 use vltgs_vlm::VlmError;
 
 use crate::score::{Better, Summary, improvement_percent};
@@ -14,7 +14,7 @@ use crate::{EvalError, SelectorKind};
 /// Why a method gave no path on a frame.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
 #[serde(rename_all = "snake_case")]
-pub enum Failure {
+pub enum FrameFailure {
     /// The generator proposed nothing.
     NoCandidates,
     /// The selector did not answer in time.
@@ -27,26 +27,26 @@ pub enum Failure {
     Error,
 }
 
-impl Failure {
+impl FrameFailure {
     /// The cause of `e`.
-    pub fn of(e: &EvalError) -> Failure {
+    pub fn of(e: &EvalError) -> FrameFailure {
         match e {
-            EvalError::NoCandidates { .. } => Failure::NoCandidates,
-            EvalError::Vlm(VlmError::DeadlineExceeded { .. }) => Failure::Timeout,
-            EvalError::Vlm(VlmError::Unparseable { .. } | VlmError::Truncated { .. }) => Failure::Unparseable,
-            EvalError::Vlm(VlmError::InvalidId { .. }) => Failure::InvalidId,
-            _ => Failure::Error,
+            EvalError::NoCandidates { .. } => FrameFailure::NoCandidates,
+            EvalError::Vlm(VlmError::DeadlineExceeded { .. }) => FrameFailure::Timeout,
+            EvalError::Vlm(VlmError::Unparseable { .. } | VlmError::Truncated { .. }) => FrameFailure::Unparseable,
+            EvalError::Vlm(VlmError::InvalidId { .. }) => FrameFailure::InvalidId,
+            _ => FrameFailure::Error,
         }
     }
 
     /// `no_candidates`, `timeout`, `unparseable`, `invalid_id` or `error`.
     pub fn as_str(self) -> &'static str {
         match self {
-            Failure::NoCandidates => "no_candidates",
-            Failure::Timeout => "timeout",
-            Failure::Unparseable => "unparseable",
-            Failure::InvalidId => "invalid_id",
-            Failure::Error => "error",
+            FrameFailure::NoCandidates => "no_candidates",
+            FrameFailure::Timeout => "timeout",
+            FrameFailure::Unparseable => "unparseable",
+            FrameFailure::InvalidId => "invalid_id",
+            FrameFailure::Error => "error",
         }
     }
 }
@@ -69,7 +69,7 @@ pub struct FrameRecord {
     /// How many of them were offered to the selector (in the camera's view, for image rows).
     pub offered: usize,
     /// The chosen path's score, or `None` when the method failed on this frame.
-    pub score: Option<Score>,
+    pub score: Option<PathScore>,
     /// The best semantic traversability among the offered candidates (each scored as the
     /// chosen path is): what a perfect selector could reach.
     pub best_candidate_traversability: Option<f64>,
@@ -77,20 +77,20 @@ pub struct FrameRecord {
     /// the camera's view too): the generator's ceiling before the camera's field of view.
     pub best_generated_traversability: Option<f64>,
     /// Why it failed.
-    pub failure: Option<Failure>,
+    pub failure: Option<FrameFailure>,
     /// Whether the live loop would have driven a fallback (the shortest-to-goal candidate)
     /// after this failure.
     pub fallback: bool,
     /// On a failure: the score of stopping ([`vltgs_metrics::stopped_score`]), which the
     /// all-frames means count.
-    pub stop_score: Option<Score>,
+    pub stop_score: Option<PathScore>,
     /// The failure's message.
     pub error: Option<String>,
 }
 
 impl FrameRecord {
     /// The score that the all-frames means count: the path's, or stopping's on a failure.
-    pub fn counted(&self) -> Option<Score> {
+    pub fn counted(&self) -> Option<PathScore> {
         self.score.or(self.stop_score)
     }
 }
@@ -246,8 +246,8 @@ impl BenchReport {
 }
 
 fn cell(method: &str, scenario: &'static str, mine: &[&FrameRecord]) -> Cell {
-    let answered: Vec<&Score> = mine.iter().filter_map(|r| r.score.as_ref()).collect();
-    let counted: Vec<Score> = mine.iter().filter_map(|r| r.counted()).collect();
+    let answered: Vec<&PathScore> = mine.iter().filter_map(|r| r.score.as_ref()).collect();
+    let counted: Vec<PathScore> = mine.iter().filter_map(|r| r.counted()).collect();
     let mut failures_by_cause = BTreeMap::new();
     for f in mine.iter().filter_map(|r| r.failure) {
         *failures_by_cause.entry(f.as_str()).or_insert(0) += 1;

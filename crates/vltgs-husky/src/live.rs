@@ -18,7 +18,7 @@ use std::sync::Arc;
 
 use vltgs_core::{PointCloud, Pose2};
 use vltgs_io::msg::{NavSatFix, Odometry, PointCloud2};
-use vltgs_io::{CameraImage, Frame, OdomSample, SensorEvent, Stamped, SyncConfig, Synchroniser};
+use vltgs_io::{CameraImage, OdomSample, SensorEvent, Stamped, SyncConfig, SyncedFrame, Synchroniser};
 
 use crate::perception::SensorFrame;
 use crate::profile::TopicProfile;
@@ -164,7 +164,7 @@ impl LiveInputs {
         // The synchroniser wants arrival order by time; topics were drained one after another.
         let mut events = std::mem::take(&mut self.events);
         events.sort_by_key(event_stamp);
-        let frame: Option<Frame> = events.into_iter().flat_map(|e| self.sync.push(e)).last();
+        let frame: Option<SyncedFrame> = events.into_iter().flat_map(|e| self.sync.push(e)).last();
         if let Some(f) = frame {
             self.ready = Some(self.sensor_frame(f));
         }
@@ -192,7 +192,7 @@ impl LiveInputs {
         self.take_sensed()
     }
 
-    fn sensor_frame(&mut self, f: Frame) -> SensorFrame {
+    fn sensor_frame(&mut self, f: SyncedFrame) -> SensorFrame {
         let image = match f.image.as_ref().map(|img| img.value.to_rgb()) {
             Some(Ok(rgb)) => Some((Arc::new(rgb), f.image.as_ref().map_or(f.stamp_ns, |i| i.stamp_ns))),
             Some(Err(e)) => {

@@ -19,7 +19,7 @@ use crate::watchdog::Arrivals;
 
 /// Something that would need a person to step in, as in the paper's real-robot table.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Failure {
+pub enum DriveFailure {
     /// The footprint touched ground that is not geometrically traversable (an obstacle, a
     /// building, a curb's step).
     Collision {
@@ -63,7 +63,7 @@ pub struct SimRobot {
     off_distance: f64,
     /// `distance` at the last check.
     checked_distance: f64,
-    failures: Vec<Failure>,
+    failures: Vec<DriveFailure>,
     in_collision: bool,
     off_ground: bool,
     stuck: bool,
@@ -84,7 +84,7 @@ pub struct Intervention {
     /// Loop time, seconds.
     pub at_s: f64,
     /// The failure it answered.
-    pub failure: Failure,
+    pub failure: DriveFailure,
     /// Where the robot was put (world frame).
     pub to: Pose2,
 }
@@ -138,7 +138,7 @@ impl SimRobot {
         &self.interventions
     }
 
-    fn intervene(&mut self, failure: Failure) {
+    fn intervene(&mut self, failure: DriveFailure) {
         let Some(route) = &self.operator_route else { return };
         let here = self.pose.translation();
         let mut walked = 0.0;
@@ -206,7 +206,7 @@ impl SimRobot {
     }
 
     /// The failures so far.
-    pub fn failures(&self) -> &[Failure] {
+    pub fn failures(&self) -> &[DriveFailure] {
         &self.failures
     }
 
@@ -242,7 +242,7 @@ impl SimRobot {
         let here = self.pose.translation();
         let hit = self.footprint_points().any(|p| !self.world.is_geometrically_traversable(&p));
         if hit && !self.in_collision {
-            self.failures.push(Failure::Collision { at_s: self.now_s, position: here });
+            self.failures.push(DriveFailure::Collision { at_s: self.now_s, position: here });
         }
         self.in_collision = hit;
         let off = !self.world.is_traversable(&here);
@@ -252,7 +252,7 @@ impl SimRobot {
         }
         self.checked_distance = self.distance;
         if off && !self.off_ground {
-            self.failures.push(Failure::LeftTraversable { at_s: self.now_s, position: here });
+            self.failures.push(DriveFailure::LeftTraversable { at_s: self.now_s, position: here });
         }
         self.off_ground = off;
         // One stuck episode per stop: it ends when the robot makes progress again.
@@ -260,7 +260,7 @@ impl SimRobot {
             self.progress_mark = (self.now_s, here);
             self.stuck = false;
         } else if !self.stuck && self.now_s - self.progress_mark.0 > 10.0 {
-            self.failures.push(Failure::Stuck { at_s: self.now_s, position: here });
+            self.failures.push(DriveFailure::Stuck { at_s: self.now_s, position: here });
             self.stuck = true;
         }
         if self.arrived_at.is_none() && (here - self.world.goal()).norm() <= self.goal_radius {

@@ -6,7 +6,7 @@ use std::sync::Arc;
 use crate::Result;
 use crate::msg::{CompressedImage, Image, NavSatFix, Odometry, PointCloud2, Time, Twist, TwistStamped, VelodyneScan};
 use crate::recording::{RawMessage, Recording};
-use crate::sync::{CameraImage, Frame, OdomSample, SensorEvent, Stamped, SyncConfig, Synchroniser};
+use crate::sync::{CameraImage, OdomSample, SensorEvent, Stamped, SyncConfig, SyncedFrame, Synchroniser};
 use crate::topics::{ResolvedTopics, TopicMap};
 
 /// The header stamp, or the log time when the stamp is zero (some drivers leave it unset).
@@ -74,7 +74,7 @@ pub struct Frames<'a> {
     messages: Box<dyn Iterator<Item = Result<RawMessage<'a>>> + 'a>,
     topics: ResolvedTopics,
     sync: Synchroniser,
-    ready: VecDeque<Frame>,
+    ready: VecDeque<SyncedFrame>,
     done: bool,
     /// A container error, reported after the frames that were complete.
     error: Option<crate::IoError>,
@@ -88,9 +88,9 @@ impl<'a> Frames<'a> {
 }
 
 impl Iterator for Frames<'_> {
-    type Item = Result<Frame>;
+    type Item = Result<SyncedFrame>;
 
-    fn next(&mut self) -> Option<Result<Frame>> {
+    fn next(&mut self) -> Option<Result<SyncedFrame>> {
         loop {
             if let Some(f) = self.ready.pop_front() {
                 return Some(Ok(f));

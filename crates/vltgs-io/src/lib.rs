@@ -30,5 +30,5 @@ pub use error::{IoError, Result};
 pub use frames::{Frames, event_of};
 pub use recording::{ChannelInfo, RawMessage, Recording, RecordingWriter};
 pub use still::STILL_ODOMETRY_TOPIC;
-pub use sync::{CameraImage, Frame, OdomSample, SensorEvent, Stamped, SyncConfig, Synchroniser};
+pub use sync::{CameraImage, OdomSample, SensorEvent, Stamped, SyncConfig, SyncedFrame, Synchroniser};
 pub use topics::{CAMERA_INFO_TOPIC, GOAL_FIX_TOPIC, ResolvedTopics, TopicMap};

@@ -90,7 +90,7 @@ impl SensorEvent {
 
 /// Everything the planner needs at one instant.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Frame {
+pub struct SyncedFrame {
     /// The newest scan's stamp, nanoseconds.
     pub stamp_ns: u64,
     /// The last scans, oldest first; the last one is at `stamp_ns`.
@@ -204,7 +204,7 @@ impl Synchroniser {
     }
 
     /// Takes one message; returns the frames it completed, in scan order.
-    pub fn push(&mut self, event: SensorEvent) -> Vec<Frame> {
+    pub fn push(&mut self, event: SensorEvent) -> Vec<SyncedFrame> {
         self.watermark = self.watermark.max(event.stamp_ns());
         match event {
             SensorEvent::Scan(s) => {
@@ -239,15 +239,15 @@ impl Synchroniser {
     }
 
     /// Completes every frame still waiting (at the end of a recording).
-    pub fn finish(&mut self) -> Vec<Frame> {
+    pub fn finish(&mut self) -> Vec<SyncedFrame> {
         let pending: Vec<_> = self.pending.drain(..).collect();
         pending.into_iter().map(|s| self.make_frame(s)).collect()
     }
 
-    fn make_frame(&self, scans: Vec<Stamped<Arc<PointCloud>>>) -> Frame {
+    fn make_frame(&self, scans: Vec<Stamped<Arc<PointCloud>>>) -> SyncedFrame {
         let t = scans.last().map_or(0, |s| s.stamp_ns);
         let odom = self.odometry.last_n_at_or_before(t, self.config.velocities_per_frame);
-        Frame {
+        SyncedFrame {
             stamp_ns: t,
             image: self.images.nearest(t, self.config.max_image_offset_ns),
             velocities: odom.iter().map(|o| Stamped::new(o.stamp_ns, o.value.twist)).collect(),
@@ -289,7 +289,7 @@ mod tests {
     }
 
     /// 10 Hz scans, 15 Hz images, 50 Hz odometry, 1 Hz GPS, over 3 s, pushed interleaved by time.
-    fn run(config: SyncConfig) -> Vec<Frame> {
+    fn run(config: SyncConfig) -> Vec<SyncedFrame> {
         let mut events = Vec::new();
         for i in 0..30 {
             events.push(scan(1000 * MS + i * 100 * MS));
@@ -306,7 +306,7 @@ mod tests {
         }
         events.sort_by_key(SensorEvent::stamp_ns);
         let mut sync = Synchroniser::new(config);
-        let mut frames: Vec<Frame> = events.into_iter().flat_map(|e| sync.push(e)).collect();
+        let mut frames: Vec<SyncedFrame> = events.into_iter().flat_map(|e| sync.push(e)).collect();
         frames.extend(sync.finish());
         frames
     }

@@ -62,7 +62,7 @@ fn crosswalk_scene_round_trips_through_mcap() {
 
 /// Reads the file with the `mcap` crate alone (no vltgs-io codec) and decodes `/tf_static`'s CDR
 /// by hand: the channel, its schema and the mounts must be what a ROS 2 tool would see.
-fn check_tf_independently(bytes: &[u8], frame: &vltgs_sim::Frame) {
+fn check_tf_independently(bytes: &[u8], frame: &vltgs_sim::SimFrame) {
     let mut statics = Vec::new();
     let mut tf_count = 0;
     for m in mcap::MessageStream::new(bytes).unwrap() {

@@ -17,6 +17,6 @@ pub use hausdorff::{
     hausdorff_segment, hausdorff_vertex,
 };
 pub use path::{arc_length, resample, truncate};
-pub use score::{SCORE_SAMPLES, Score, oracle_pick, score_path, stopped_score, traversability_over};
+pub use score::{PathScore, SCORE_SAMPLES, oracle_pick, score_path, stopped_score, traversability_over};
 pub use stats::Summary;
 pub use traversability::{traversability, traversability_length};

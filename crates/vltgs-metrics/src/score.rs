@@ -30,7 +30,7 @@ pub const SCORE_SAMPLES: usize = 32;
 
 /// The two metrics of one path.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Score {
+pub struct PathScore {
     /// Fraction 0..1 of the sampled waypoints on semantically traversable ground.
     pub traversability: f64,
     /// Continuous Fréchet distance to the reference prefix, metres.
@@ -82,7 +82,7 @@ pub fn traversability_over(path: &Path2, length_m: f64, map: &GridMap) -> Result
 /// assert_eq!(vltgs_metrics::oracle_pick(&[veer, straight], &reference, &map)?, Some(1));
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
-pub fn score_path(path: &Path2, reference: &Path2, map: &GridMap) -> Result<Score, MetricsError> {
+pub fn score_path(path: &Path2, reference: &Path2, map: &GridMap) -> Result<PathScore, MetricsError> {
     let a = with_origin(path, "candidate")?;
     let r = with_origin(reference, "reference")?;
     let length = a.length().min(r.length());
@@ -91,14 +91,14 @@ pub fn score_path(path: &Path2, reference: &Path2, map: &GridMap) -> Result<Scor
     }
     let traversability = traversability_over(path, length, map)?;
     let frechet_m = frechet(&truncate(&a, length)?, &truncate(&r, length)?)?;
-    Ok(Score { traversability, frechet_m, compared_length_m: length })
+    Ok(PathScore { traversability, frechet_m, compared_length_m: length })
 }
 
 /// The score of a robot that stops instead of driving a path (a method that failed on a
 /// frame): no traversable waypoint (the empty path has none), and the Fréchet distance from
 /// the robot's position to the reference cut to `horizon_m` from the robot (for a straight
 /// reference, its length).
-pub fn stopped_score(reference: &Path2, horizon_m: f64) -> Result<Score, MetricsError> {
+pub fn stopped_score(reference: &Path2, horizon_m: f64) -> Result<PathScore, MetricsError> {
     if !(horizon_m > 0.0 && horizon_m.is_finite()) {
         return Err(MetricsError::InvalidParameter {
             what: "stop horizon (m)",
@@ -110,13 +110,13 @@ pub fn stopped_score(reference: &Path2, horizon_m: f64) -> Result<Score, Metrics
     let length = horizon_m.min(r.length());
     let here = Path2::new(vec![Point2::origin()]).map_err(|_| MetricsError::EmptyPath { which: "stop" })?;
     let frechet_m = frechet(&here, &truncate(&r, length)?)?;
-    Ok(Score { traversability: 0.0, frechet_m, compared_length_m: length })
+    Ok(PathScore { traversability: 0.0, frechet_m, compared_length_m: length })
 }
 
 /// The ground-truth oracle: the index of the best of `candidates` by [`score_path`] (highest
 /// traversability, then lowest Fréchet distance, then lowest index), `None` for no candidate.
 pub fn oracle_pick(candidates: &[Path2], reference: &Path2, map: &GridMap) -> Result<Option<usize>, MetricsError> {
-    let mut best: Option<(usize, Score)> = None;
+    let mut best: Option<(usize, PathScore)> = None;
     for (k, p) in candidates.iter().enumerate() {
         let s = score_path(p, reference, map)?;
         let better = match &best {

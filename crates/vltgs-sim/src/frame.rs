@@ -1,4 +1,4 @@
-//! [`Frame`]: everything the robot senses at one instant, plus the ground truth for it. This is
+//! [`SimFrame`]: everything the robot senses at one instant, plus the ground truth for it. This is
 //! where the world and its sensors meet: the world's configured [`Vlp16`] and [`Camera`] measure
 //! it, [`World::semantic_map`], [`World::geometric_map`] and [`crate::reference`] give the truth.
 
@@ -48,7 +48,7 @@ impl Default for FrameOptions {
 
 /// One instant of a simulated run.
 #[derive(Debug, Clone)]
-pub struct Frame {
+pub struct SimFrame {
     /// The scenario of the world.
     pub scenario: ScenarioKind,
     /// The world's seed.
@@ -108,7 +108,7 @@ impl World {
     }
 
     /// The frame at the start pose after the approach motion, at stamp 0 s, default options.
-    pub fn initial_frame(&self) -> Result<Frame, SimError> {
+    pub fn initial_frame(&self) -> Result<SimFrame, SimError> {
         self.frame(self.start, &self.approach_velocities(), 0.0, &FrameOptions::default())
     }
 
@@ -122,7 +122,7 @@ impl World {
         velocities: &[Twist2],
         stamp: f64,
         opts: &FrameOptions,
-    ) -> Result<Frame, SimError> {
+    ) -> Result<SimFrame, SimError> {
         if !world_from_robot.is_finite() || !stamp.is_finite() {
             return Err(SimError::InvalidParameter { what: "robot pose / stamp", expected: "finite", value: f64::NAN });
         }
@@ -165,7 +165,7 @@ impl World {
             Path2::empty()
         };
         let keep = VELOCITY_HISTORY.min(n);
-        Ok(Frame {
+        Ok(SimFrame {
             scenario: self.kind,
             seed: self.seed,
             stamp,

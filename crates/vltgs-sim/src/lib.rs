@@ -24,7 +24,7 @@ pub use camera::{Camera, SIM_IMAGE_HEIGHT, SIM_IMAGE_WIDTH};
 pub use clutter::{ClutterSpec, scatter_clutter};
 pub use config::WorldConfig;
 pub use error::SimError;
-pub use frame::{Frame, FrameOptions, ODOMETRY_HZ, Odometry, SCANS_PER_FRAME, VELOCITY_HISTORY};
+pub use frame::{FrameOptions, ODOMETRY_HZ, Odometry, SCANS_PER_FRAME, SimFrame, VELOCITY_HISTORY};
 pub use labels::{SKY_LABEL, is_walkable_label};
 pub use layout::{Building, Layout, Obstacle, ObstacleKind, Patch, Rect, offset_polyline};
 pub use lidar::{LidarScan, Vlp16};

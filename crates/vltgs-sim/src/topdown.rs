@@ -1,7 +1,7 @@
 //! Pictures for people: a top-down view of a frame and a LiDAR range image, drawn with
 //! `vltgs_core::draw` (the workspace's one drawing module).
 
-use crate::frame::Frame;
+use crate::frame::SimFrame;
 use crate::lidar::LidarScan;
 use image::{Rgb, RgbImage};
 use vltgs_core::draw::{LegendStyle, Stroke, fill_polygon, legend, polyline, ringed_disc};
@@ -155,7 +155,7 @@ fn draw_legend(img: &mut RgbImage, layers: &[MapLayer]) {
 }
 
 /// The top-down picture of a frame's semantic map, goal and reference path (2 px per cell).
-pub fn render_frame(frame: &Frame) -> RgbImage {
+pub fn render_frame(frame: &SimFrame) -> RgbImage {
     render_map(
         &frame.semantic_map,
         frame.reference_path.points(),

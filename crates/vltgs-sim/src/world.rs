@@ -1,6 +1,6 @@
 //! [`World`]: a layout turned into a ground raster, a ray-castable scene and the sunlight on it,
 //! with a start pose and a goal. It holds data only: the sensors that measure it
-//! ([`crate::Vlp16::scan`], [`crate::Camera::render`]) take a `&World`, and [`crate::Frame`]
+//! ([`crate::Vlp16::scan`], [`crate::Camera::render`]) take a `&World`, and [`crate::SimFrame`]
 //! puts their measurements and the ground truth together.
 
 use crate::config::WorldConfig;
@@ -166,7 +166,7 @@ impl World {
         &self.layout
     }
 
-    /// Its settings (the sensors it is sensed with included: [`crate::Frame`] uses them).
+    /// Its settings (the sensors it is sensed with included: [`crate::SimFrame`] uses them).
     pub fn config(&self) -> &WorldConfig {
         &self.config
     }

@@ -13,7 +13,7 @@ use std::time::Duration;
 use criterion::{Criterion, criterion_group, criterion_main};
 use vltgs_vlm::provider::{build_request, parse_response};
 use vltgs_vlm::{
-    Candidate, CandidateId, HttpOptions, HttpSelector, ImageData, PAPER_PROMPT, ProviderConfig, ProviderKind,
+    CandidateId, HttpOptions, HttpSelector, ImageData, OfferedCandidate, PAPER_PROMPT, ProviderConfig, ProviderKind,
     RetryPolicy, SelectionQuery, Selector, parse_answer,
 };
 
@@ -31,7 +31,7 @@ const IDS: [CandidateId; 8] = [
 fn query(image_bytes: usize) -> SelectionQuery {
     let mut bytes = vec![0u8; image_bytes];
     bytes[..3].copy_from_slice(&[0xFF, 0xD8, 0xFF]);
-    let c = IDS.iter().map(|&id| Candidate { id, goal_distance_m: id.index() as f64 }).collect();
+    let c = IDS.iter().map(|&id| OfferedCandidate { id, goal_distance_m: id.index() as f64 }).collect();
     SelectionQuery::new(ImageData::new(bytes, "image/jpeg").unwrap(), c, PAPER_PROMPT).unwrap()
 }
 

@@ -9,16 +9,16 @@ use std::time::Duration;
 
 use vltgs_vlm::provider::{build_request, parse_response};
 use vltgs_vlm::{
-    Candidate, CandidateId, Fallback, Heuristic, ImageData, Oracle, ParseMode, PromptTemplate, ProviderConfig,
+    CandidateId, Fallback, Heuristic, ImageData, OfferedCandidate, Oracle, ParseMode, PromptTemplate, ProviderConfig,
     ProviderKind, SelectionQuery, Selector, VlmError, Vote, parse_answer, parse_answer_with,
 };
 
 fn main() -> Result<(), VlmError> {
     // Three candidates as the overlay numbers them: 0 ends closest to the goal.
-    let candidates: Vec<Candidate> = [6.1, 7.4, 9.0]
+    let candidates: Vec<OfferedCandidate> = [6.1, 7.4, 9.0]
         .iter()
         .enumerate()
-        .map(|(i, &d)| Candidate { id: CandidateId::new(i), goal_distance_m: d })
+        .map(|(i, &d)| OfferedCandidate { id: CandidateId::new(i), goal_distance_m: d })
         .collect();
     let prompt = PromptTemplate::default().render(&candidates);
     println!("the paper's prompt:\n  {prompt}");

@@ -21,9 +21,9 @@ struct Stage {
 ///
 /// ```
 /// use std::time::Duration;
-/// use vltgs_vlm::{Candidate, CandidateId, Fallback, Heuristic, ImageData, Oracle, SelectionQuery, Selector};
+/// use vltgs_vlm::{OfferedCandidate, CandidateId, Fallback, Heuristic, ImageData, Oracle, SelectionQuery, Selector};
 /// let image = ImageData::new(vec![1], "image/png").unwrap();
-/// let c = vec![Candidate { id: CandidateId::new(1), goal_distance_m: 2.0 }, Candidate { id: CandidateId::new(2), goal_distance_m: 1.0 }];
+/// let c = vec![OfferedCandidate { id: CandidateId::new(1), goal_distance_m: 2.0 }, OfferedCandidate { id: CandidateId::new(2), goal_distance_m: 1.0 }];
 /// let q = SelectionQuery::new(image, c, "pick").unwrap();
 /// // The oracle has no scores, so it fails, and the heuristic answers.
 /// let chain = Fallback::new(Oracle::default()).then(Heuristic);
@@ -105,9 +105,9 @@ impl Selector for Fallback {
 ///
 /// ```
 /// use std::time::Duration;
-/// use vltgs_vlm::{Candidate, CandidateId, Heuristic, ImageData, Oracle, SelectionQuery, Selector, Vote};
+/// use vltgs_vlm::{OfferedCandidate, CandidateId, Heuristic, ImageData, Oracle, SelectionQuery, Selector, Vote};
 /// let image = ImageData::new(vec![1], "image/png").unwrap();
-/// let c = vec![Candidate { id: CandidateId::new(1), goal_distance_m: 2.0 }, Candidate { id: CandidateId::new(2), goal_distance_m: 1.0 }];
+/// let c = vec![OfferedCandidate { id: CandidateId::new(1), goal_distance_m: 2.0 }, OfferedCandidate { id: CandidateId::new(2), goal_distance_m: 1.0 }];
 /// let q = SelectionQuery::new(image, c, "pick").unwrap();
 /// let vote = Vote::new(vec![
 ///     Box::new(Heuristic),                             // votes 2
@@ -233,7 +233,7 @@ impl Selector for Vote {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Candidate, ImageData};
+    use crate::{ImageData, OfferedCandidate};
     use proptest::prelude::*;
 
     /// Answers a fixed id (valid or not) or fails, after a delay.
@@ -270,8 +270,9 @@ mod tests {
 
     fn query() -> SelectionQuery {
         let image = ImageData::new(vec![0u8; 4], "image/png").unwrap();
-        let c =
-            (1..=4u8).map(|id| Candidate { id: CandidateId::new(id.into()), goal_distance_m: f64::from(id) }).collect();
+        let c = (1..=4u8)
+            .map(|id| OfferedCandidate { id: CandidateId::new(id.into()), goal_distance_m: f64::from(id) })
+            .collect();
         SelectionQuery::new(image, c, "pick").unwrap()
     }
 

@@ -22,7 +22,7 @@ pub use offline::{Heuristic, Oracle, closest};
 pub use parse::{ParseMode, ParseRule, ParsedAnswer, parse_answer, parse_answer_with, split_thinking};
 pub use prompt::{PAPER_PROMPT, PLACEHOLDERS, PromptTemplate};
 pub use provider::{ApiKey, ProviderConfig, ProviderKind, api_key_for};
-pub use query::{Candidate, ImageData, Selection, SelectionQuery, TokenUsage, sniff_mime};
+pub use query::{ImageData, OfferedCandidate, Selection, SelectionQuery, TokenUsage, sniff_mime};
 pub use retry::{RetryPolicy, is_retryable_status, parse_http_date, retry_after};
 pub use selector::{AsyncSelection, Selector, deadline_after};
 pub use vltgs_core::CandidateId;

@@ -4,10 +4,10 @@ use std::collections::HashMap;
 use std::sync::{Mutex, PoisonError};
 use std::time::Instant;
 
-use crate::{Candidate, CandidateId, Selection, SelectionQuery, Selector, VlmError};
+use crate::{CandidateId, OfferedCandidate, Selection, SelectionQuery, Selector, VlmError};
 
 /// The candidate with the lowest goal distance, ties to the lower id; `None` when empty.
-pub fn closest(candidates: &[Candidate]) -> Option<&Candidate> {
+pub fn closest(candidates: &[OfferedCandidate]) -> Option<&OfferedCandidate> {
     candidates.iter().min_by(|a, b| a.goal_distance_m.total_cmp(&b.goal_distance_m).then(a.id.cmp(&b.id)))
 }
 
@@ -113,7 +113,7 @@ mod tests {
 
     fn query(c: &[(usize, f64)]) -> SelectionQuery {
         let image = ImageData::new(vec![0u8; 4], "image/png").unwrap();
-        let c = c.iter().map(|&(id, d)| Candidate { id: CandidateId::new(id), goal_distance_m: d }).collect();
+        let c = c.iter().map(|&(id, d)| OfferedCandidate { id: CandidateId::new(id), goal_distance_m: d }).collect();
         SelectionQuery::new(image, c, "pick").unwrap()
     }
 

@@ -2,7 +2,7 @@
 
 use serde::Deserialize;
 
-use crate::{Candidate, VlmError};
+use crate::{OfferedCandidate, VlmError};
 
 /// The paper's instruction ℓ (VL-TGS, Sec. III-C), verbatim.
 ///
@@ -102,13 +102,13 @@ impl PromptTemplate {
     /// The instruction for these candidates.
     ///
     /// ```
-    /// use vltgs_vlm::{Candidate, CandidateId, PromptTemplate, PAPER_PROMPT};
-    /// let c = [Candidate { id: CandidateId::new(2), goal_distance_m: 4.5 }, Candidate { id: CandidateId::new(1), goal_distance_m: 3.0 }];
+    /// use vltgs_vlm::{OfferedCandidate, CandidateId, PromptTemplate, PAPER_PROMPT};
+    /// let c = [OfferedCandidate { id: CandidateId::new(2), goal_distance_m: 4.5 }, OfferedCandidate { id: CandidateId::new(1), goal_distance_m: 3.0 }];
     /// assert_eq!(PromptTemplate::default().render(&c), PAPER_PROMPT);
     /// let t = PromptTemplate::new("Pick one of {ids} ({count}); closest {closest}: {distances}", None).unwrap();
     /// assert_eq!(t.render(&c), "Pick one of 1, 2 (2); closest 1: 1: 3.0 m, 2: 4.5 m");
     /// ```
-    pub fn render(&self, candidates: &[Candidate]) -> String {
+    pub fn render(&self, candidates: &[OfferedCandidate]) -> String {
         let mut sorted = candidates.to_vec();
         sorted.sort_by_key(|c| c.id);
         let ids = sorted.iter().map(|c| c.id.to_string()).collect::<Vec<_>>().join(", ");
@@ -166,7 +166,7 @@ mod tests {
     fn the_paper_prompt_is_the_default_and_renders_unchanged() {
         let t = PromptTemplate::default();
         assert_eq!(t.template(), PAPER_PROMPT);
-        let c = [Candidate { id: CandidateId::new(1), goal_distance_m: 2.0 }];
+        let c = [OfferedCandidate { id: CandidateId::new(1), goal_distance_m: 2.0 }];
         assert_eq!(t.render(&c), PAPER_PROMPT);
         assert!(PAPER_PROMPT.starts_with("I am a wheeled robot that cannot go over high bumps."));
         assert!(PAPER_PROMPT.ends_with("Provide the answer in this form: {'trajectory': []}"));
@@ -211,8 +211,8 @@ mod tests {
     fn render_keeps_non_placeholder_braces() {
         let t = PromptTemplate::new("{count} {'trajectory': []} {", None).unwrap();
         let c = [
-            Candidate { id: CandidateId::new(3), goal_distance_m: 1.0 },
-            Candidate { id: CandidateId::new(1), goal_distance_m: 2.0 },
+            OfferedCandidate { id: CandidateId::new(3), goal_distance_m: 1.0 },
+            OfferedCandidate { id: CandidateId::new(1), goal_distance_m: 2.0 },
         ];
         assert_eq!(t.render(&c), "2 {'trajectory': []} {");
     }

@@ -92,7 +92,7 @@ pub fn sniff_mime(bytes: &[u8]) -> Option<&'static str> {
 /// and its goal distance (the planner's candidate, with its path, is `vltgs_candidates::Candidate`;
 /// both are numbered by the same [`CandidateId`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Candidate {
+pub struct OfferedCandidate {
     /// The number drawn next to the trajectory on the image.
     pub id: CandidateId,
     /// Distance from the trajectory's end to the goal, metres (lower is closer).
@@ -103,7 +103,7 @@ pub struct Candidate {
 #[derive(Debug, Clone, PartialEq)]
 pub struct SelectionQuery {
     image: ImageData,
-    candidates: Vec<Candidate>,
+    candidates: Vec<OfferedCandidate>,
     instruction: String,
 }
 
@@ -114,7 +114,11 @@ impl SelectionQuery {
     /// # Errors
     /// [`VlmError::InvalidQuery`] when there is no candidate, an id repeats, a goal distance is
     /// not finite, or the instruction is blank.
-    pub fn new(image: ImageData, candidates: Vec<Candidate>, instruction: impl Into<String>) -> Result<Self, VlmError> {
+    pub fn new(
+        image: ImageData,
+        candidates: Vec<OfferedCandidate>,
+        instruction: impl Into<String>,
+    ) -> Result<Self, VlmError> {
         let instruction = instruction.into();
         if candidates.is_empty() {
             return Err(VlmError::InvalidQuery { reason: "no candidate trajectories".into() });
@@ -141,7 +145,7 @@ impl SelectionQuery {
     }
 
     /// The candidates, in the order given.
-    pub fn candidates(&self) -> &[Candidate] {
+    pub fn candidates(&self) -> &[OfferedCandidate] {
         &self.candidates
     }
 

@@ -75,10 +75,10 @@ struct Job {
 ///
 /// ```
 /// use std::time::Duration;
-/// use vltgs_vlm::{AsyncSelection, Candidate, CandidateId, Heuristic, ImageData, SelectionQuery};
+/// use vltgs_vlm::{AsyncSelection, OfferedCandidate, CandidateId, Heuristic, ImageData, SelectionQuery};
 /// let mut worker = AsyncSelection::spawn(Heuristic);
 /// let image = ImageData::new(vec![1, 2, 3], "image/png").unwrap();
-/// let c = vec![Candidate { id: CandidateId::new(1), goal_distance_m: 5.0 }, Candidate { id: CandidateId::new(2), goal_distance_m: 3.0 }];
+/// let c = vec![OfferedCandidate { id: CandidateId::new(1), goal_distance_m: 5.0 }, OfferedCandidate { id: CandidateId::new(2), goal_distance_m: 3.0 }];
 /// worker.submit(SelectionQuery::new(image, c, "pick").unwrap(), Duration::from_secs(1)).unwrap();
 /// // A control loop would call `poll()` once per tick; here we wait for the answer.
 /// let selection = worker.wait(Duration::from_secs(1)).unwrap().unwrap();
@@ -186,7 +186,7 @@ impl AsyncSelection {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Candidate, CandidateId, ImageData};
+    use crate::{CandidateId, ImageData, OfferedCandidate};
 
     struct Slow(Duration);
     impl Selector for Slow {
@@ -218,7 +218,7 @@ mod tests {
 
     fn query() -> SelectionQuery {
         let image = ImageData::new(vec![0u8; 4], "image/png").unwrap();
-        let c = vec![Candidate { id: CandidateId::new(4), goal_distance_m: 1.0 }];
+        let c = vec![OfferedCandidate { id: CandidateId::new(4), goal_distance_m: 1.0 }];
         SelectionQuery::new(image, c, "pick").unwrap()
     }
 

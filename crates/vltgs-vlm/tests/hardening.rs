@@ -6,8 +6,8 @@ use std::time::{Duration, Instant};
 use httpmock::prelude::*;
 use serde_json::json;
 use vltgs_vlm::{
-    ApiKey, Candidate, CandidateId, HttpOptions, HttpSelector, ImageData, MAX_RESPONSE_BYTES, PAPER_PROMPT, ParseMode,
-    ProviderConfig, ProviderKind, RetryPolicy, SelectionQuery, Selector, VlmError,
+    ApiKey, CandidateId, HttpOptions, HttpSelector, ImageData, MAX_RESPONSE_BYTES, OfferedCandidate, PAPER_PROMPT,
+    ParseMode, ProviderConfig, ProviderKind, RetryPolicy, SelectionQuery, Selector, VlmError,
 };
 
 const KEY: &str = "sk-test-SECRET-hardening-42";
@@ -46,7 +46,7 @@ fn selector(kind: ProviderKind, server: &MockServer, parse: ParseMode) -> HttpSe
 
 fn query() -> SelectionQuery {
     let c = (0..4u8)
-        .map(|id| Candidate { id: CandidateId::new(id.into()), goal_distance_m: f64::from(id) + 1.0 })
+        .map(|id| OfferedCandidate { id: CandidateId::new(id.into()), goal_distance_m: f64::from(id) + 1.0 })
         .collect();
     SelectionQuery::new(ImageData::new(b"\x89PNG\r\n\x1a\n image".to_vec(), "image/png").unwrap(), c, PAPER_PROMPT)
         .unwrap()

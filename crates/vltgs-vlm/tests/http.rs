@@ -10,8 +10,8 @@ use base64::Engine as _;
 use httpmock::prelude::*;
 use serde_json::{Value, json};
 use vltgs_vlm::{
-    ApiKey, Candidate, CandidateId, HttpOptions, HttpSelector, ImageData, PAPER_PROMPT, ProviderConfig, ProviderKind,
-    RetryPolicy, SelectionQuery, Selector, VlmError,
+    ApiKey, CandidateId, HttpOptions, HttpSelector, ImageData, OfferedCandidate, PAPER_PROMPT, ProviderConfig,
+    ProviderKind, RetryPolicy, SelectionQuery, Selector, VlmError,
 };
 
 const KEY: &str = "sk-test-SECRET-0123456789";
@@ -84,7 +84,9 @@ fn selector(kind: ProviderKind, server: &str, timeout_ms: u64, attempts: u32) ->
 }
 
 fn query() -> SelectionQuery {
-    let c = (1..=5u8).map(|id| Candidate { id: CandidateId::new(id.into()), goal_distance_m: f64::from(id) }).collect();
+    let c = (1..=5u8)
+        .map(|id| OfferedCandidate { id: CandidateId::new(id.into()), goal_distance_m: f64::from(id) })
+        .collect();
     SelectionQuery::new(ImageData::new(PNG.to_vec(), "image/png").unwrap(), c, PAPER_PROMPT).unwrap()
 }
 

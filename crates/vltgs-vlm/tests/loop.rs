@@ -6,8 +6,8 @@ use std::time::{Duration, Instant};
 use httpmock::prelude::*;
 use serde_json::json;
 use vltgs_vlm::{
-    AsyncSelection, Candidate, CandidateId, Fallback, Heuristic, HttpOptions, HttpSelector, ImageData, PromptTemplate,
-    ProviderConfig, ProviderKind, RetryPolicy, SelectionQuery, Selector, Vote,
+    AsyncSelection, CandidateId, Fallback, Heuristic, HttpOptions, HttpSelector, ImageData, OfferedCandidate,
+    PromptTemplate, ProviderConfig, ProviderKind, RetryPolicy, SelectionQuery, Selector, Vote,
 };
 
 fn ollama(server: &MockServer, timeout_ms: u64) -> HttpSelector {
@@ -36,9 +36,9 @@ fn answering(text: &str, delay_ms: u64) -> MockServer {
 }
 
 fn query() -> SelectionQuery {
-    let candidates: Vec<Candidate> = [(1, 6.0), (2, 4.0), (3, 9.0)]
+    let candidates: Vec<OfferedCandidate> = [(1, 6.0), (2, 4.0), (3, 9.0)]
         .iter()
-        .map(|&(id, d)| Candidate { id: CandidateId::new(id), goal_distance_m: d })
+        .map(|&(id, d)| OfferedCandidate { id: CandidateId::new(id), goal_distance_m: d })
         .collect();
     let prompt = PromptTemplate::default().render(&candidates);
     SelectionQuery::new(ImageData::new(b"\xFF\xD8\xFF fake jpeg".to_vec(), "image/jpeg").unwrap(), candidates, prompt)

@@ -13,8 +13,8 @@ use std::time::{Duration, Instant};
 use httpmock::prelude::*;
 use serde_json::json;
 use vltgs_vlm::{
-    ApiKey, Candidate, CandidateId, HttpOptions, HttpSelector, ImageData, PAPER_PROMPT, ProviderConfig, ProviderKind,
-    RetryPolicy, SelectionQuery, Selector,
+    ApiKey, CandidateId, HttpOptions, HttpSelector, ImageData, OfferedCandidate, PAPER_PROMPT, ProviderConfig,
+    ProviderKind, RetryPolicy, SelectionQuery, Selector,
 };
 
 const KEY: &str = "sk-test-SECRET-proxy-7";
@@ -84,8 +84,9 @@ fn child_sends_one_request_with_a_key() {
         ..HttpOptions::default()
     };
     let selector = HttpSelector::new(config, options).unwrap();
-    let candidates =
-        (0..3u8).map(|i| Candidate { id: CandidateId::new(i.into()), goal_distance_m: 1.0 + f64::from(i) }).collect();
+    let candidates = (0..3u8)
+        .map(|i| OfferedCandidate { id: CandidateId::new(i.into()), goal_distance_m: 1.0 + f64::from(i) })
+        .collect();
     let image = ImageData::new(b"\x89PNG\r\n\x1a\n x".to_vec(), "image/png").unwrap();
     let query = SelectionQuery::new(image, candidates, PAPER_PROMPT).unwrap();
     let answer = selector.select(&query, Instant::now() + Duration::from_secs(3)).unwrap();

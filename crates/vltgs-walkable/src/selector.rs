@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use image::RgbImage;
 use vltgs_core::{CameraModel, CandidateId, Path2};
-use vltgs_vlm::{Candidate, Selection, SelectionQuery, Selector, VlmError};
+use vltgs_vlm::{OfferedCandidate, Selection, SelectionQuery, Selector, VlmError};
 
 use crate::WalkableError;
 use crate::error::in_range;
@@ -56,7 +56,11 @@ pub const DEFAULT_TOLERANCE: f64 = 0.1;
 
 /// [`pick`] with the goal order of `candidates` (the selector's candidates: nearest the goal
 /// first, ties to the lower id).
-pub fn pick_in_goal_order(scores: &[CandidateScore], candidates: &[Candidate], tolerance: f64) -> Option<CandidateId> {
+pub fn pick_in_goal_order(
+    scores: &[CandidateScore],
+    candidates: &[OfferedCandidate],
+    tolerance: f64,
+) -> Option<CandidateId> {
     let mut order = candidates.to_vec();
     order.sort_by(|a, b| a.goal_distance_m.total_cmp(&b.goal_distance_m).then(a.id.cmp(&b.id)));
     let order: Vec<CandidateId> = order.iter().map(|c| c.id).collect();

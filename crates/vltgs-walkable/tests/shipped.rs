@@ -7,7 +7,7 @@ use std::time::Duration;
 
 use vltgs_core::{CandidateId, Path2, Pose2};
 use vltgs_sim::{ScenarioKind, WorldConfig, generate, is_walkable_label};
-use vltgs_vlm::{Candidate, ImageData, SelectionQuery, Selector};
+use vltgs_vlm::{ImageData, OfferedCandidate, SelectionQuery, Selector};
 use vltgs_walkable::{LearnedSelector, WalkableModel};
 
 /// Walkable IoU of `model` on the frames seen from each world's start and three poses along its
@@ -100,10 +100,10 @@ fn the_learned_selector_keeps_off_the_road_where_the_heuristic_goes_onto_it() {
     // numbered in goal order, as the loop numbers them
     let offered: Vec<(CandidateId, &Path2)> =
         order.iter().enumerate().map(|(j, &k)| (CandidateId::new(j), &fan[k])).collect();
-    let candidates: Vec<Candidate> = order
+    let candidates: Vec<OfferedCandidate> = order
         .iter()
         .enumerate()
-        .map(|(j, &k)| Candidate { id: CandidateId::new(j), goal_distance_m: to_goal(&fan[k]) })
+        .map(|(j, &k)| OfferedCandidate { id: CandidateId::new(j), goal_distance_m: to_goal(&fan[k]) })
         .collect();
     let query = SelectionQuery::new(ImageData::new(vec![1u8], "image/png").unwrap(), candidates, "pick").unwrap();
     let view = selector.view(&image).unwrap();
@@ -118,7 +118,7 @@ fn the_learned_selector_keeps_off_the_road_where_the_heuristic_goes_onto_it() {
     // has no score for is refused
     let other = SelectionQuery::new(
         ImageData::new(vec![2u8], "image/png").unwrap(),
-        vec![Candidate { id: CandidateId::new(40), goal_distance_m: 1.0 }],
+        vec![OfferedCandidate { id: CandidateId::new(40), goal_distance_m: 1.0 }],
         "pick",
     )
     .unwrap();

@@ -8,7 +8,7 @@ use vltgs_core::{Path2, Point2};
 use vltgs_sim::World;
 use vltgs_vlm::PromptTemplate;
 
-use vltgs_husky::sim::{Failure, SimRobot};
+use vltgs_husky::sim::{DriveFailure, SimRobot};
 use vltgs_husky::{
     Controller, FrameSelector, Goal, GoalResolver, LoopConfig, LoopReport, LoopSink, Offer, Perception, Profile,
     TrajectoryGenerator, run_simulated,
@@ -30,7 +30,7 @@ pub struct DriveReport {
     /// Whether the goal was reached (within the goal radius).
     pub arrived: bool,
     /// Failures, in order.
-    pub failures: Vec<Failure>,
+    pub failures: Vec<DriveFailure>,
     /// Operator interventions ([`DriveOptions::operator`]), one per failure.
     pub interventions: usize,
     /// The loop's totals.

@@ -3,7 +3,7 @@
 
 use serde::Serialize;
 use vltgs_core::Point2;
-use vltgs_husky::sim::Failure;
+use vltgs_husky::sim::DriveFailure;
 
 use super::drive::DriveReport;
 use super::{CauseRecord, DecisionTrace, DriveMethod, RouteSpec, StatusCounts};
@@ -27,13 +27,13 @@ impl FailureCounts {
         self.collision + self.off_traversable + self.stuck + self.timeout
     }
 
-    fn of(failures: &[Failure], arrived: bool) -> Self {
+    fn of(failures: &[DriveFailure], arrived: bool) -> Self {
         let mut c = FailureCounts { timeout: usize::from(!arrived), ..Default::default() };
         for f in failures {
             match f {
-                Failure::Collision { .. } => c.collision += 1,
-                Failure::LeftTraversable { .. } => c.off_traversable += 1,
-                Failure::Stuck { .. } => c.stuck += 1,
+                DriveFailure::Collision { .. } => c.collision += 1,
+                DriveFailure::LeftTraversable { .. } => c.off_traversable += 1,
+                DriveFailure::Stuck { .. } => c.stuck += 1,
             }
         }
         c

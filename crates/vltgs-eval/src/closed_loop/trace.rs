@@ -7,7 +7,7 @@
 use serde::Serialize;
 use vltgs_core::Point2;
 use vltgs_dwa::TrackStatus;
-use vltgs_husky::sim::Failure;
+use vltgs_husky::sim::DriveFailure;
 use vltgs_husky::{DecisionRecord, HuskyError, LoopSink, Outcome, TickRecord};
 
 /// A candidate "shortens the way to the goal" when it ends at least this much closer to the
@@ -204,7 +204,7 @@ pub struct DriveFacts<'a> {
     /// The decision trace and control cycles.
     pub sink: &'a TraceSink,
     /// The failures, in order.
-    pub failures: &'a [Failure],
+    pub failures: &'a [DriveFailure],
     /// Whether the goal was reached.
     pub arrived: bool,
     /// Positions, one per LiDAR period (10 Hz), world frame.
@@ -223,9 +223,9 @@ pub fn classify(f: &DriveFacts<'_>) -> Vec<CauseRecord> {
     let mut out = Vec::new();
     for failure in f.failures {
         let (event, at_s) = match *failure {
-            Failure::Collision { at_s, .. } => ("collision", at_s),
-            Failure::LeftTraversable { at_s, .. } => ("off", at_s),
-            Failure::Stuck { at_s, .. } => ("stuck", at_s),
+            DriveFailure::Collision { at_s, .. } => ("collision", at_s),
+            DriveFailure::LeftTraversable { at_s, .. } => ("off", at_s),
+            DriveFailure::Stuck { at_s, .. } => ("stuck", at_s),
         };
         let blocked = blocked_share(f.sink, at_s - WINDOW_S, at_s);
         let decision = last_decision(f.sink, at_s);
@@ -333,10 +333,10 @@ mod tests {
             (0..800).map(|k| (k as f64 * 0.05, if (580..620).contains(&k) { blocked } else { drive })).collect();
         let p = Point2::origin();
         let failures = [
-            Failure::Collision { at_s: 5.0, position: p },
-            Failure::LeftTraversable { at_s: 12.0, position: p },
-            Failure::Collision { at_s: 30.0, position: p },
-            Failure::Collision { at_s: 25.0, position: p },
+            DriveFailure::Collision { at_s: 5.0, position: p },
+            DriveFailure::LeftTraversable { at_s: 12.0, position: p },
+            DriveFailure::Collision { at_s: 30.0, position: p },
+            DriveFailure::Collision { at_s: 25.0, position: p },
         ];
         // Straight on at 0.5 m/s, 40 m from a goal it never nears.
         let trace: Vec<Point2> = (0..400).map(|k| Point2::new(0.05 * k as f64, 0.0)).collect();

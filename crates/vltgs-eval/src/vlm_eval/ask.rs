@@ -7,7 +7,9 @@ use std::time::{Duration, Instant};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
-use vltgs_vlm::{Candidate, CandidateId, ImageData, PromptTemplate, SelectionQuery, Selector, TokenUsage, VlmError};
+use vltgs_vlm::{
+    CandidateId, ImageData, OfferedCandidate, PromptTemplate, SelectionQuery, Selector, TokenUsage, VlmError,
+};
 
 use super::SetFrame;
 
@@ -112,8 +114,8 @@ pub fn offline_answers(set: &[SetFrame], selector: OfflineSelector) -> Vec<Frame
 
 /// The query a selector gets for `frame`: its image, its drawn candidates, the prompt.
 pub fn frame_query(frame: &SetFrame, jpeg: Vec<u8>, prompt: &PromptTemplate) -> Result<SelectionQuery, VlmError> {
-    let candidates: Vec<Candidate> =
-        frame.candidates.iter().map(|c| Candidate { id: c.id, goal_distance_m: c.goal_distance_m }).collect();
+    let candidates: Vec<OfferedCandidate> =
+        frame.candidates.iter().map(|c| OfferedCandidate { id: c.id, goal_distance_m: c.goal_distance_m }).collect();
     let instruction = prompt.render(&candidates);
     SelectionQuery::new(ImageData::new(jpeg, "image/jpeg")?, candidates, instruction)
 }

@@ -9,7 +9,7 @@ use std::collections::BTreeMap;
 use rayon::prelude::*;
 use vltgs_core::{Path2, Point2};
 use vltgs_sim::{ScenarioKind, WorldConfig, generate};
-use vltgs_vlm::Candidate;
+use vltgs_vlm::OfferedCandidate;
 use vltgs_walkable::{
     CandidateScore, DEFAULT_TOLERANCE, Footprint, WalkableModel, footprint_score, pick_in_goal_order,
 };
@@ -73,8 +73,8 @@ fn answer(
         let path = Path2::new(c.path.iter().map(|p| Point2::new(p[0], p[1])).collect())?;
         scores.push(CandidateScore { id: c.id, score: footprint_score(&mask, camera, &path, &footprint) });
     }
-    let candidates: Vec<Candidate> =
-        f.candidates.iter().map(|c| Candidate { id: c.id, goal_distance_m: c.goal_distance_m }).collect();
+    let candidates: Vec<OfferedCandidate> =
+        f.candidates.iter().map(|c| OfferedCandidate { id: c.id, goal_distance_m: c.goal_distance_m }).collect();
     let outcome = pick_in_goal_order(&scores, &candidates, DEFAULT_TOLERANCE)
         .map_or_else(|| AnswerOutcome::Error("no candidate".into()), AnswerOutcome::Chosen);
     Ok(FrameAnswer {

@@ -349,10 +349,10 @@ impl Perception {
         };
         let jpeg = encode_jpeg(&overlay.image, self.jpeg_quality)?;
         // The selector sees 0..m without gaps; `shown` maps its answer back to the pool.
-        let query_candidates: Vec<vltgs_vlm::Candidate> = shown
+        let query_candidates: Vec<vltgs_vlm::OfferedCandidate> = shown
             .iter()
             .enumerate()
-            .map(|(j, &k)| vltgs_vlm::Candidate {
+            .map(|(j, &k)| vltgs_vlm::OfferedCandidate {
                 id: CandidateId::new(j),
                 goal_distance_m: candidates[k].goal_distance,
             })

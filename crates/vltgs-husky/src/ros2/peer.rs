@@ -19,7 +19,7 @@ use vltgs_sim::World;
 
 use super::{advertise, participant_error, ros2_error, subscribe};
 use crate::robot::Robot;
-use crate::sim::{Failure, SimRobot};
+use crate::sim::{DriveFailure, SimRobot};
 use crate::{HuskyError, Profile};
 
 enum CameraPub {
@@ -44,7 +44,7 @@ pub struct PeerReport {
     /// Commands received.
     pub commands: usize,
     /// What the simulator counted (collisions, leaving traversable ground, stuck).
-    pub failures: Vec<Failure>,
+    pub failures: Vec<DriveFailure>,
     /// The run ended with the robot stopped within the goal radius.
     pub arrived: bool,
 }

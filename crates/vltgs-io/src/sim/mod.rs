@@ -14,7 +14,7 @@ pub mod scene;
 use std::io::{Seek, Write};
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
-use vltgs_sim::{Camera, Frame, ODOMETRY_HZ, Vlp16};
+use vltgs_sim::{Camera, ODOMETRY_HZ, SimFrame, Vlp16};
 
 use crate::convert::Compression;
 use crate::msg::{CameraInfo, CompressedImage, Header, NavSatFix, Odometry, Path, PointCloud2};
@@ -54,7 +54,7 @@ pub fn robot_from_camera(camera: &Camera) -> Isometry3<f64> {
 /// with the matching `/tf`, camera image (JPEG, quality 90) with its calibration, the robot's
 /// and the goal's fixes and the reference path; and `/tf_static` (the frame's LiDAR and camera
 /// mounts) when the writer has none yet. Returns the number of messages written.
-pub fn write_frame<W: Write + Seek>(w: &mut RecordingWriter<W>, frame: &Frame, topics: &TopicMap) -> Result<usize> {
+pub fn write_frame<W: Write + Seek>(w: &mut RecordingWriter<W>, frame: &SimFrame, topics: &TopicMap) -> Result<usize> {
     let mut n = 0;
     let t_now = sim_stamp_ns(frame.stamp);
     let odo = &frame.odometry;

@@ -18,7 +18,7 @@ use std::io::{Seek, Write};
 use std::path::Path;
 
 use vltgs_core::{ClassTable, GeoFix, GridMap, LidarPoint, Path2, PointCloud};
-use vltgs_sim::{Frame, FrameOptions, ScenarioKind, WorldConfig};
+use vltgs_sim::{FrameOptions, ScenarioKind, SimFrame, WorldConfig};
 
 use super::{GOAL_FIX_TOPIC, REFERENCE_PATH_TOPIC, sim_stamp_ns, write_frame};
 use crate::msg::{Header, NavSatFix, OccupancyGrid, StringMsg};
@@ -44,13 +44,13 @@ pub fn crop_scan(cloud: &PointCloud) -> PointCloud {
 }
 
 /// Simulates the start frame of `kind` with `seed` (default world, its 640x360 camera).
-pub fn simulate_scene(kind: ScenarioKind, seed: u64) -> Result<Frame> {
+pub fn simulate_scene(kind: ScenarioKind, seed: u64) -> Result<SimFrame> {
     let world = vltgs_sim::generate(kind, seed, &WorldConfig::default())?;
     Ok(world.frame(world.start_pose(), &world.approach_velocities(), 0.0, &FrameOptions::default())?)
 }
 
 /// Writes a scene file from a simulated frame (scans cropped, see the module docs).
-pub fn write_scene(path: impl AsRef<Path>, frame: &Frame) -> Result<()> {
+pub fn write_scene(path: impl AsRef<Path>, frame: &SimFrame) -> Result<()> {
     let mut w = RecordingWriter::create(path.as_ref())?;
     write_scene_into(&mut w, frame)?;
     w.finish()?;
@@ -58,7 +58,7 @@ pub fn write_scene(path: impl AsRef<Path>, frame: &Frame) -> Result<()> {
 }
 
 /// Writes a scene into an open recording (e.g. one in memory); [`write_scene`] for a file.
-pub fn write_scene_into<W: Write + Seek>(w: &mut RecordingWriter<W>, frame: &Frame) -> Result<()> {
+pub fn write_scene_into<W: Write + Seek>(w: &mut RecordingWriter<W>, frame: &SimFrame) -> Result<()> {
     let mut cropped = frame.clone();
     for scan in &mut cropped.scans {
         scan.cloud = crop_scan(&scan.cloud);

@@ -4,7 +4,7 @@ use base64::Engine as _;
 use serde_json::Value;
 
 use super::*;
-use crate::{Candidate, CandidateId, ImageData, PAPER_PROMPT, SelectionQuery};
+use crate::{CandidateId, ImageData, OfferedCandidate, PAPER_PROMPT, SelectionQuery};
 
 const PNG: &[u8] = b"\x89PNG\r\n\x1a\n fake png body";
 const KEY: &str = "sk-test-SECRET-0123456789";
@@ -16,7 +16,9 @@ macro_rules! fixture {
 }
 
 fn query() -> SelectionQuery {
-    let c = (1..=3u8).map(|id| Candidate { id: CandidateId::new(id.into()), goal_distance_m: f64::from(id) }).collect();
+    let c = (1..=3u8)
+        .map(|id| OfferedCandidate { id: CandidateId::new(id.into()), goal_distance_m: f64::from(id) })
+        .collect();
     SelectionQuery::new(ImageData::sniff(PNG.to_vec()).unwrap(), c, PAPER_PROMPT).unwrap()
 }
 
