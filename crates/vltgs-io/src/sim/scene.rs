@@ -1,9 +1,9 @@
 //! The scenario scenes of `fixtures/scenes/`: one simulated frame per scenario as a ROS 2
 //! recording, with its ground truth.
 //!
-//! A scene file holds what [`write_frame`](super::write_frame) writes (3 VLP-16 scans, 10
+//! A scene file holds what [`write_frame`] writes (3 VLP-16 scans, 10
 //! odometry samples, the JPEG camera image and its calibration, the robot's and the goal's fixes,
-//! the reference path on [`REFERENCE_PATH_TOPIC`](super::REFERENCE_PATH_TOPIC)), plus the
+//! the reference path on [`REFERENCE_PATH_TOPIC`]), plus the
 //! semantic ground-truth map on [`SEMANTIC_MAP_TOPIC`] (class ids in a `nav_msgs/OccupancyGrid`,
 //! `base_link`) and the scenario name and seed on [`SCENARIO_TOPIC`]. The ground truth is stored
 //! rather than regenerated from the seed, so a scene stays valid when vltgs-sim's generator
