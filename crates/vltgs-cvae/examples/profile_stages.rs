@@ -1,5 +1,6 @@
 //! Per-stage timings of one `generate` (one thread), to see where the time goes:
-//! `cargo run --release -p vltgs-cvae --example profile_stages`.
+//! `cargo run --release -p vltgs-cvae --features bench --example profile_stages`. The stages
+//! are timed inside the pass `generate` runs (`Generator::profile_stages`, feature `bench`).
 
 use vltgs_core::Twist2;
 use vltgs_cvae::{Generator, MtgConfig, RangeImage};
@@ -17,7 +18,7 @@ fn main() -> Result<(), vltgs_cvae::CvaeError> {
         let mut totals: Vec<(&'static str, f64)> = Vec::new();
         let runs = 30;
         for _ in 0..runs {
-            for (i, (name, ms)) in g.profile_stages(&image, &vel).into_iter().enumerate() {
+            for (i, (name, ms)) in g.profile_stages(&image, &vel)?.into_iter().enumerate() {
                 if totals.len() <= i {
                     totals.push((name, 0.0));
                 }
@@ -48,7 +49,7 @@ fn main() -> Result<(), vltgs_cvae::CvaeError> {
             decoder[0]
         );
         for (name, ms) in totals {
-            println!("  {name:<14} {ms:8.3} ms");
+            println!("  {name:<26} {ms:8.3} ms");
         }
     }
     Ok(())

@@ -256,7 +256,7 @@ impl Generator {
         let rows = patches.len() / (b * size[0] * size[1]);
         let patches = Tensor::<3>::from_data(TensorData::new(patches, [b, rows, size[0] * size[1]]), &self.device);
         let vel = Tensor::<2>::from_data(TensorData::new(vel, [b, 2 * cfg.velocity_samples]), &self.device);
-        let out = self.model.infer_unfolded(patches, size, vel);
+        let out = self.model.infer_unfolded(patches, size, vel, &mut |_| {});
         let xy: Vec<f32> = out
             .into_data()
             .try_into_vec::<f32>()
@@ -311,7 +311,7 @@ impl Generator {
 
     /// The decoder alone on `batch` fixed inputs (context and code of ones, scaled), for the
     /// benchmark: `[batch, N, 2]` values flattened.
-    #[doc(hidden)]
+    #[cfg(feature = "bench")]
     pub fn bench_decoder(&self, batch: usize) -> Vec<f32> {
         let cfg = &self.config;
         let context = Tensor::<2>::ones([batch, cfg.encoder_out], &self.device).mul_scalar(0.1);
@@ -319,55 +319,32 @@ impl Generator {
         self.model.decoder.forward(context, code).into_data().try_into_vec::<f32>().unwrap_or_default()
     }
 
-    /// Mean wall time of each stage of one frame, milliseconds (for `examples/profile_stages`).
-    #[doc(hidden)]
-    pub fn profile_stages(&self, image: &RangeImage, velocities: &[Twist2]) -> Vec<(&'static str, f64)> {
+    /// Wall time of each stage of one frame's inference, milliseconds, in order (for
+    /// `examples/profile_stages`): the pass [`Generator::generate`] runs, timed between stages.
+    /// The backend runs eagerly on the CPU, so each stage's time is its own; the last stage
+    /// includes reading the waypoints back.
+    #[cfg(feature = "bench")]
+    pub fn profile_stages(
+        &self,
+        image: &RangeImage,
+        velocities: &[Twist2],
+    ) -> Result<Vec<(&'static str, f64)>, CvaeError> {
         let cfg = &self.config;
-        let m = &self.model;
         let mut out = Vec::new();
         let mut t = std::time::Instant::now();
-        let mut lap = |name, out: &mut Vec<(&'static str, f64)>| {
-            out.push((name, t.elapsed().as_secs_f64() * 1e3));
-            t = std::time::Instant::now();
-        };
+        let vel = self.velocity_row(velocities)?;
         let (patches, size) = unfold_conv1(&cfg.network_input(image.data()), 1, cfg.scans, cfg.rows, cfg.columns);
         let rows = patches.len() / (size[0] * size[1]);
         let patches = Tensor::<3>::from_data(TensorData::new(patches, [1, rows, size[0] * size[1]]), &self.device);
-        let vel = self.velocity_row(velocities).unwrap_or_default();
         let vel = Tensor::<2>::from_data(TensorData::new(vel, [1, 2 * cfg.velocity_samples]), &self.device);
-        lap("upload", &mut out);
-        let [c_out, c_in, kh, kw] = m.lidar.conv1.weight.dims();
-        let w = m.lidar.conv1.weight.val().reshape([1, c_out, c_in * kh * kw]);
-        let mut x = w.matmul(patches);
-        if let Some(b) = &m.lidar.conv1.bias {
-            x = x + b.val().reshape([1, c_out, 1]);
-        }
-        let x = burn::tensor::activation::leaky_relu(x.reshape([1, c_out, size[0], size[1]]), 0.2);
-        lap("conv1 (unfold)", &mut out);
-        let x = burn::tensor::activation::leaky_relu(m.lidar.conv2.forward(x), 0.2);
-        lap("conv2", &mut out);
-        let x = burn::tensor::activation::leaky_relu(m.lidar.conv3.forward(x), 0.2);
-        lap("conv3", &mut out);
-        let x = burn::tensor::activation::elu(m.lidar.conv4.forward(x), 1.0);
-        lap("conv4", &mut out);
-        let x: Tensor<2> = x.flatten(1, 3);
-        let x = m.lidar.fc3.forward(m.lidar.fc2.forward(m.lidar.fc1.forward(x)));
-        lap("lidar dense", &mut out);
-        let c = Tensor::cat(vec![x, m.velocity.forward(vel)], 1);
-        lap("velocity", &mut out);
-        let (h, mu, _) = m.encoder.forward(c);
-        lap("encoder", &mut out);
-        let (a, b) = m.diversity.forward(h.clone());
-        let codes = a * mu.unsqueeze_dim::<3>(1).repeat_dim(1, cfg.paths) + b;
-        lap("diversity", &mut out);
-        let attended = m.attention.forward(codes.clone());
-        lap("attention", &mut out);
-        let context = m.fusion.forward(attended, h);
-        lap("fusion", &mut out);
-        let w =
-            m.decoder.forward(context.reshape([cfg.paths, cfg.encoder_out]), codes.reshape([cfg.paths, cfg.latent]));
-        let _ = w.into_data();
-        lap("decoder", &mut out);
-        out
+        let mut lap = |name: &'static str| {
+            out.push((name, t.elapsed().as_secs_f64() * 1e3));
+            t = std::time::Instant::now();
+        };
+        lap("unfold and upload");
+        let waypoints = self.model.infer_unfolded(patches, size, vel, &mut lap);
+        let _ = waypoints.into_data();
+        lap("read back");
+        Ok(out)
     }
 }

@@ -96,14 +96,33 @@ impl Mtg {
 
     /// Inference waypoints `[B, K, N, 2]` (`z_k = μ`) from the first convolution's patches, with
     /// the second convolution unfolded on the host as well: the fastest CPU path, no gradients.
-    pub fn infer_unfolded(&self, patches: Tensor<3>, conv1_size: [usize; 2], velocity: Tensor<2>) -> Tensor<4> {
-        let lidar = self.lidar.infer_unfolded(patches, conv1_size[0], conv1_size[1]);
+    /// `lap` is called after each stage with its name: the stage profile (feature `bench`) times
+    /// this same pass rather than a copy of it.
+    pub fn infer_unfolded(
+        &self,
+        patches: Tensor<3>,
+        conv1_size: [usize; 2],
+        velocity: Tensor<2>,
+        lap: &mut dyn FnMut(&'static str),
+    ) -> Tensor<4> {
+        let lidar = self.lidar.infer_unfolded(patches, conv1_size[0], conv1_size[1], lap);
         let c = Tensor::cat(vec![lidar, self.velocity.forward(velocity)], 1);
-        self.forward_condition(c, None).waypoints
+        lap("velocity");
+        self.forward_condition_staged(c, None, lap).waypoints
     }
 
     fn forward_condition(&self, c: Tensor<2>, noise: Option<Tensor<3>>) -> MtgOutput {
+        self.forward_condition_staged(c, noise, &mut |_| {})
+    }
+
+    fn forward_condition_staged(
+        &self,
+        c: Tensor<2>,
+        noise: Option<Tensor<3>>,
+        lap: &mut dyn FnMut(&'static str),
+    ) -> MtgOutput {
         let (h, mu, logvar) = self.encoder.forward(c);
+        lap("encoder");
         let [batch, latent] = mu.dims();
         let paths = self.diversity.paths;
         let per_path = |t: Tensor<2>| t.unsqueeze_dim::<3>(1).repeat_dim(1, paths);
@@ -113,14 +132,18 @@ impl Mtg {
         };
         let (a, b) = self.diversity.forward(h.clone());
         let codes = a.clone() * z + b.clone();
+        lap("diversity");
         let attended = self.attention.forward(codes.clone());
+        lap("attention");
         let context = self.fusion.forward(attended, h);
+        lap("fusion");
         let width = context.dims()[2];
         let n = self.decoder.waypoints;
         let waypoints = self
             .decoder
             .forward(context.reshape([batch * paths, width]), codes.reshape([batch * paths, latent]))
             .reshape([batch, paths, n, 2]);
+        lap("decoder");
         MtgOutput { waypoints, mu, logvar, a, b }
     }
 }
@@ -159,7 +182,7 @@ mod tests {
         let unfolded = model.forward_unfolded(patches.clone(), size, vel.clone(), None).waypoints;
         let diff = (direct.clone() - unfolded).abs().max().into_scalar::<f32>();
         assert!(diff < 1e-5, "{diff}");
-        let inferred = model.infer_unfolded(patches, size, vel);
+        let inferred = model.infer_unfolded(patches, size, vel, &mut |_| {});
         let diff = (direct - inferred).abs().max().into_scalar::<f32>();
         assert!(diff < 1e-5, "{diff}");
     }

@@ -62,19 +62,31 @@ impl LidarEncoder {
 
     /// Inference only: like [`LidarEncoder::forward_unfolded`], and the second convolution is
     /// unfolded on the host too (its input is read back, so no gradient would flow through it).
-    pub fn infer_unfolded(&self, patches: Tensor<3>, h1: usize, w1: usize) -> Tensor<2> {
+    /// `lap` is called after each stage with its name (the stage profile times the real pass).
+    pub fn infer_unfolded(
+        &self,
+        patches: Tensor<3>,
+        h1: usize,
+        w1: usize,
+        lap: &mut dyn FnMut(&'static str),
+    ) -> Tensor<2> {
         let x1 = leaky_relu(conv_as_matmul(&self.conv1, patches, [h1, w1]), 0.2);
+        lap("conv1 (unfolded)");
         let [batch, c1, _, _] = x1.dims();
         let device = x1.device();
-        match x1.clone().into_data().try_into_vec::<f32>() {
+        let x2 = match x1.clone().into_data().try_into_vec::<f32>() {
             Ok(values) => {
                 let (p2, size) = unfold(&values, [batch, c1, h1, w1], CONV_KERNELS[1], CONV_STRIDES[1]);
                 let rows = c1 * CONV_KERNELS[1] * CONV_KERNELS[1];
                 let p2 = Tensor::<3>::from_data(TensorData::new(p2, [batch, rows, size[0] * size[1]]), &device);
-                self.after_conv2(leaky_relu(conv_as_matmul(&self.conv2, p2, size), 0.2))
+                leaky_relu(conv_as_matmul(&self.conv2, p2, size), 0.2)
             }
-            Err(_) => self.after_conv2(leaky_relu(self.conv2.forward(x1), 0.2)),
-        }
+            Err(_) => leaky_relu(self.conv2.forward(x1), 0.2),
+        };
+        lap("conv2 (unfolded)");
+        let out = self.after_conv2(x2);
+        lap("conv3, conv4, lidar dense");
+        out
     }
 
     fn after_conv1(&self, conv1: Tensor<4>) -> Tensor<2> {
