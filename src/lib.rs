@@ -1,8 +1,8 @@
 //! VL-TGS for wheeled robots: one dependency for the whole system.
 //!
-//! This facade re-exports the vltgs crates under short names; the `vltgs` binary is the
-//! command-line tool (`vltgs --help`). Depend on a single crate instead (e.g. `vltgs-metrics`)
-//! to pull only what it needs.
+//! This facade re-exports the vltgs crates under short names; the `vltgs` command-line tool
+//! is the `vltgs-cli` package (`cargo install vltgs-cli`, `vltgs --help`). Depend on a single
+//! crate instead (e.g. `vltgs-metrics`) to pull only what it needs.
 //!
 //! ```
 //! use vltgs::core::Path2;
@@ -30,9 +30,11 @@
 //! | [`eval`] | `vltgs-eval` | the benchmarks: Table I (methods, protocol, tables, figures) and Table II in closed loop |
 //! | [`husky`] | `vltgs-husky` | the loop on a robot: profiles, schedules, watchdogs, simulated and ROS 2 robots |
 //!
-//! Features: `cli` (default) builds the `vltgs` binary and turns on `vltgs-cvae/train` and
-//! `vltgs-walkable/train` (burn's autodiff, for `vltgs train` and `vltgs walkable-train`); `ros2` adds `vltgs run` and `vltgs sim-robot`. A library user
-//! who wants the crates without the tool says `default-features = false`.
+//! Features: `http` (default) a VLM over HTTP (`vlm::HttpSelector`; reqwest, tokio). No clap,
+//! no burn autodiff and no DDS by default: `train` turns on
+//! `vltgs-cvae/train` and `vltgs-walkable/train` (burn's autodiff); `ros2` the live robot
+//! (`husky::ros2`, pure-Rust DDS); `recordings` rosbag2 `.db3` bags and libpcap captures in
+//! `io`.
 
 // The README's examples run as doctests.
 #[cfg(doctest)]

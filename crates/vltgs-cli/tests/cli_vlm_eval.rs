@@ -13,7 +13,7 @@ use vltgs_core::CandidateId;
 use vltgs_eval::vlm_eval::SetFrame;
 
 fn fixture_set() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/vlm-eval")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/vlm-eval")
 }
 
 fn read_frames(dir: &Path) -> Vec<SetFrame> {

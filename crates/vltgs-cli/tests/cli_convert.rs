@@ -48,7 +48,7 @@ fn convert_a_pcd_folder_and_refuse_bad_arguments() {
 /// KITTI object frames (an HDL-64E without ring numbers) → MCAP → `vltgs plan`.
 #[test]
 fn converted_kitti_object_frames_replay_through_plan() {
-    let data = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/realdata/kitti_object_more");
+    let data = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/realdata/kitti_object_more");
     if !data.exists() {
         println!("skipping: {} not found (real data is optional)", data.display());
         return;

@@ -11,7 +11,7 @@ fn vltgs(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_vltgs")).args(args).output().expect("the vltgs binary runs")
 }
 
-const SCENE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/scenes/curb.mcap");
+const SCENE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/scenes/curb.mcap");
 
 #[test]
 fn plan_writes_the_decision_log() {
@@ -115,7 +115,7 @@ fn drive_reports_failures_distance_and_time() {
 /// `plan` says before the loop.
 #[test]
 fn plan_reads_rosbag2_sqlite_packet_bags() {
-    let data = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/realdata/tier4_nebula");
+    let data = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/realdata/tier4_nebula");
     if !data.exists() {
         println!("skipping: {} not found (real data is optional)", data.display());
         return;

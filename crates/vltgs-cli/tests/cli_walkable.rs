@@ -10,8 +10,8 @@ fn vltgs(args: &[&str]) -> std::process::Output {
 #[test]
 fn the_mask_has_the_images_size_and_marks_the_pavement_under_the_robot() {
     let dir = tempfile::tempdir().unwrap();
-    let config = vltgs::sim::WorldConfig::default();
-    let world = vltgs::sim::generate(vltgs::sim::ScenarioKind::Curb, 2, &config).unwrap();
+    let config = vltgs_sim::WorldConfig::default();
+    let world = vltgs_sim::generate(vltgs_sim::ScenarioKind::Curb, 2, &config).unwrap();
     let image = config.camera.render(&world, &world.start_pose());
     let input = dir.path().join("frame.png");
     image.save(&input).unwrap();

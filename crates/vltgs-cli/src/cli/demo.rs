@@ -85,8 +85,10 @@ pub fn run(args: &DemoArgs) -> Result<()> {
     let generator =
         Arc::new(profile.apply_lidar(Generator::embedded().context("cannot load the embedded trajectory generator")?)?);
     let mut perception = Perception::new(generator, &profile, PromptTemplate::default())?.with_learned(setup.learned);
-    let scenes =
-        args.scenes.clone().unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/scenes")));
+    let scenes = args
+        .scenes
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/scenes")));
     std::fs::create_dir_all(&args.out).with_context(|| format!("cannot create {}", args.out.display()))?;
     let offline = profile.selector.provider.is_offline();
     println!(
