@@ -16,6 +16,10 @@ use vltgs_overlay::{CameraModel, Intrinsics, PlumbBob, camera_from_mount};
 
 use crate::HuskyError;
 
+/// Image size of the default camera profile: the D435i preset's field of view at 640x360, the
+/// colour stream's size the fixtures, the shipped learned selector and the simulator use.
+const DEFAULT_IMAGE_SIZE: (u32, u32) = (640, 360);
+
 mod candidates;
 mod lidar;
 mod planner;
@@ -176,11 +180,15 @@ impl Default for Profile {
 impl Default for CameraProfile {
     fn default() -> Self {
         // The workspace's one preset (`CameraModel::d435i_on_husky`, a RealSense D435i on the
-        // front of a Husky) as vltgs-sim renders it (resized to 640x360), so fixtures and drives
-        // match; a real unit's CameraInfo and TF replace it at run time when a recording has them.
-        let sim = vltgs_sim::Camera::default().model;
-        let k = sim.intrinsics();
-        let d = sim.distortion();
+        // front of a Husky) at `DEFAULT_IMAGE_SIZE`; a real unit's CameraInfo and TF replace it at
+        // run time when a recording has them. (The simulator renders the same model: a test
+        // checks that the two agree.)
+        let preset = CameraModel::d435i_on_husky();
+        let (width, height) = DEFAULT_IMAGE_SIZE;
+        // A positive size cannot be refused; the full-size preset all the same if it were.
+        let model = preset.resized(width, height).unwrap_or(preset);
+        let k = model.intrinsics();
+        let d = model.distortion();
         CameraProfile {
             width: k.width,
             height: k.height,
