@@ -54,10 +54,6 @@ use crate::profile::TopicProfile;
 use crate::robot::{Dropped, Robot, Sensed};
 use crate::{HuskyError, Profile};
 
-mod peer;
-
-pub use peer::{PeerReport, SimPeer};
-
 /// The frame `cmd_vel` is expressed in (REP-105 body frame), for `TwistStamped`.
 pub const COMMAND_FRAME_ID: &str = "base_link";
 
@@ -419,7 +415,9 @@ fn topic_of<M: RosMessage>(node: &mut Node, topic: &str, qos: &QosProfile) -> Re
     node.create_topic(&name, message_type_name::<M>(), qos).map_err(|e| ros2_error(topic, e))
 }
 
-fn subscribe<M>(node: &mut Node, topic: &str, qos: QosProfile) -> Result<Subscription<M>, HuskyError>
+/// A subscription to `topic` with `qos`, its type named as ROS 2 names it (what a node of ours
+/// on the same DDS domain uses: `vltgs sim-robot`'s simulated Husky is one).
+pub fn subscribe<M>(node: &mut Node, topic: &str, qos: QosProfile) -> Result<Subscription<M>, HuskyError>
 where
     M: RosMessage + DeserializeOwned + 'static,
 {
@@ -427,7 +425,8 @@ where
     node.create_subscription(&t, Some(qos)).map_err(|e| ros2_error(topic, e))
 }
 
-fn advertise<M: RosMessage + Serialize>(
+/// A publisher on `topic` with `qos`, its type named as ROS 2 names it.
+pub fn advertise<M: RosMessage + Serialize>(
     node: &mut Node,
     topic: &str,
     qos: QosProfile,
@@ -436,11 +435,13 @@ fn advertise<M: RosMessage + Serialize>(
     node.create_publisher(&t, Some(qos)).map_err(|e| ros2_error(topic, e))
 }
 
-fn ros2_error(topic: &str, e: impl fmt::Debug) -> HuskyError {
+/// The error of a failed DDS call on `topic` (or any other entity named so).
+pub fn ros2_error(topic: &str, e: impl fmt::Debug) -> HuskyError {
     HuskyError::Ros2 { topic: topic.to_string(), reason: format!("{e:?}") }
 }
 
-fn participant_error(domain_id: u16, e: impl fmt::Debug) -> HuskyError {
+/// The error of a DDS participant that could not be created on `domain_id`.
+pub fn participant_error(domain_id: u16, e: impl fmt::Debug) -> HuskyError {
     HuskyError::Ros2 { topic: format!("participant (domain {domain_id})"), reason: format!("{e:?}") }
 }
 

@@ -5,7 +5,9 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use vltgs_core::Point2;
-use vltgs_husky::ros2::SimPeer;
+mod peer;
+
+use peer::SimPeer;
 use vltgs_sim::{ScenarioKind, WorldConfig};
 
 use super::demo::load_profile;

@@ -17,10 +17,9 @@ use vltgs_io::Compression;
 use vltgs_io::msg::{CompressedImage, Header, Image, NavSatFix, Odometry, PointCloud2, Twist, TwistStamped};
 use vltgs_sim::World;
 
-use super::{advertise, participant_error, ros2_error, subscribe};
-use crate::robot::Robot;
-use crate::sim::{DriveFailure, SimRobot};
-use crate::{HuskyError, Profile};
+use vltgs_husky::ros2::{advertise, participant_error, ros2_error, subscribe};
+use vltgs_husky::sim::{DriveFailure, SimRobot};
+use vltgs_husky::{HuskyError, Profile, Robot};
 
 enum CameraPub {
     Compressed(Publisher<CompressedImage>),
@@ -72,7 +71,7 @@ impl std::fmt::Debug for SimPeer {
 
 impl SimPeer {
     /// The robot at `world`'s start pose on DDS domain `domain_id` (restricted to the
-    /// interfaces `only_networks`, as [`super::Ros2Robot::connect`]); its goal is `goal` (world
+    /// interfaces `only_networks`, as [`vltgs_husky::ros2::Ros2Robot::connect`]); its goal is `goal` (world
     /// frame, metres).
     pub fn connect(
         profile: &Profile,
@@ -132,11 +131,6 @@ impl SimPeer {
     /// The goal as a fix (what is published on the goal topic).
     pub fn goal_fix(&self) -> GeoFix {
         self.goal_fix
-    }
-
-    /// The simulated robot.
-    pub fn robot(&self) -> &SimRobot {
-        &self.robot
     }
 
     /// The newest command waiting, if any; counts them.
