@@ -81,9 +81,6 @@ pub enum HuskyError {
     /// The simulator refused a request.
     #[error("simulator: {0}")]
     Sim(vltgs_sim::SimError),
-    /// A metric could not be computed.
-    #[error("metrics: {0}")]
-    Metrics(vltgs_metrics::MetricsError),
     /// Core geometry refused a value.
     #[error("geometry: {0}")]
     Core(vltgs_core::CoreError),
@@ -127,7 +124,6 @@ wraps!(
     Dwa(vltgs_dwa::DwaError),
     Io(vltgs_io::IoError),
     Sim(vltgs_sim::SimError),
-    Metrics(vltgs_metrics::MetricsError),
     Core(vltgs_core::CoreError),
 );
 
