@@ -18,10 +18,10 @@
 //! let scored = score_paths(&paths, goal, free, None, None, &config)?;
 //! assert_eq!(best(&scored), Some(1));
 //!
-//! // A fresh pick of the left path steers there; the same pick 20 s old no longer does.
+//! // A fresh pick of the left path steers there; the same pick 40 s old no longer does.
 //! let fresh = Advice { path: &paths[0], age_s: 0.5 };
 //! assert_eq!(best(&score_paths(&paths, goal, free, None, Some(fresh), &config)?), Some(0));
-//! let stale = Advice { path: &paths[0], age_s: 20.0 };
+//! let stale = Advice { path: &paths[0], age_s: 40.0 };
 //! assert_eq!(best(&score_paths(&paths, goal, free, None, Some(stale), &config)?), Some(1));
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
@@ -70,7 +70,7 @@ impl Default for PlannerConfig {
             contact_horizon_m: 3.0,
             consistency_weight: 0.3,
             advice_weight: 3.0,
-            advice_decay_s: 4.0,
+            advice_decay_s: 8.0,
             step_m: 0.25,
         }
     }

@@ -88,7 +88,7 @@ impl Default for PlannerProfile {
             switch_margin: 1.5,
             advice_weight: c.advice_weight,
             advice_decay_s: c.advice_decay_s,
-            approach_m: 8.0,
+            approach_m: 5.0,
             stall_s: 6.0,
             stall_m: 0.3,
             backup_m: 0.6,
