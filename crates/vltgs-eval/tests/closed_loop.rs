@@ -43,10 +43,11 @@ fn bad_settings_are_refused_by_name() {
 }
 
 #[test]
-fn mtg_is_offered_every_candidate_and_vltgs_only_those_in_view() {
+fn mtg_is_offered_every_candidate_and_vltgs_only_those_in_view_or_with_the_inset_all_drawn() {
     let profile = Profile::husky();
     let generator = Arc::new(vltgs_cvae::Generator::embedded().unwrap());
-    for (offer, all) in [(Offer::All, true), (Offer::InView, false)] {
+    for offer in [Offer::All, Offer::InView, Offer::Inset] {
+        let all = offer == Offer::All;
         let mut world = vltgs_sim::generate(ScenarioKind::Corner, 0, &WorldConfig::default()).unwrap();
         cut_route(&mut world, 6.0).unwrap();
         let options = DriveOptions {
@@ -62,11 +63,22 @@ fn mtg_is_offered_every_candidate_and_vltgs_only_those_in_view() {
         assert!(!rec.decisions.is_empty());
         for d in &rec.decisions {
             let p = &d.prepared;
-            if all {
-                assert_eq!(p.shown, (0..p.candidates.len()).collect::<Vec<_>>());
-            } else {
-                assert!(p.shown.len() <= p.candidates.len());
-                assert_eq!(p.shown.len(), p.overlay.labels.len(), "offered = drawn");
+            match offer {
+                Offer::All => assert_eq!(p.shown, (0..p.candidates.len()).collect::<Vec<_>>()),
+                Offer::InView => {
+                    assert!(p.shown.len() <= p.candidates.len());
+                    assert_eq!(p.shown.len(), p.overlay.labels.len(), "offered = drawn");
+                }
+                Offer::Inset => {
+                    // Every candidate offered, each number drawn once, on the image or the panel.
+                    let mut sorted = p.shown.clone();
+                    sorted.sort_unstable();
+                    assert_eq!(sorted, (0..p.candidates.len()).collect::<Vec<_>>());
+                    assert_eq!(p.overlay.labels.len(), p.shown.len());
+                    assert!(p.overlay.labels.iter().all(|l| l.center.is_some()), "every number drawn");
+                    assert_eq!(p.overlay.image.width(), p.overlay.image.height() + 640, "the panel beside the image");
+                    assert!(p.query.instruction().ends_with(vltgs_vlm::INSET_NOTE));
+                }
             }
             assert_eq!(p.query.candidates().len(), p.shown.len());
         }

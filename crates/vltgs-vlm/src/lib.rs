@@ -20,7 +20,7 @@ pub use error::VlmError;
 pub use http::{HttpOptions, HttpSelector, MAX_RESPONSE_BYTES, install_crypto_provider};
 pub use offline::{Heuristic, Oracle, closest};
 pub use parse::{ParseMode, ParseRule, ParsedAnswer, parse_answer, parse_answer_with, split_thinking};
-pub use prompt::{PAPER_PROMPT, PLACEHOLDERS, PromptTemplate};
+pub use prompt::{INSET_NOTE, PAPER_PROMPT, PLACEHOLDERS, PromptTemplate};
 pub use provider::{ApiKey, ProviderConfig, ProviderKind, api_key_for};
 pub use query::{ImageData, OfferedCandidate, Selection, SelectionQuery, TokenUsage, sniff_mime};
 pub use retry::{RetryPolicy, is_retryable_status, parse_http_date, retry_after};

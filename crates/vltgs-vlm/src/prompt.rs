@@ -10,6 +10,10 @@ use crate::{OfferedCandidate, VlmError};
 /// text here joins those lines with single spaces, as the issue that specifies it does.
 pub const PAPER_PROMPT: &str = "I am a wheeled robot that cannot go over high bumps. This is the image I am seeing right now. Pick one path that I should follow to navigate safely towards the goal, like what humans do. Remember that I must walk on pavements, avoid rough, bumpy terrains, and follow the rules. I cannot go over/under the curbs. The lowest number indicates the shortest path to the goal. Pick only one. Provide the answer in this form: {'trajectory': []}";
 
+/// Said after the prompt when the image has a top-down panel of the candidates out of the
+/// camera's view beside it (`vltgs_overlay::OverlayRenderer::render_with_inset`).
+pub const INSET_NOTE: &str = "The square panel at the right of the image is a top view around me (I am the triangle at its centre, facing up; the grey lines are my camera's view): it shows the paths my camera cannot see, numbered after the others, and you may pick them too.";
+
 /// The placeholders a template may use.
 pub const PLACEHOLDERS: [&str; 4] = ["ids", "count", "distances", "closest"];
 

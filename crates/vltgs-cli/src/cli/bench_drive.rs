@@ -51,7 +51,8 @@ pub struct BenchDriveArgs {
     #[arg(long, default_value = "no-help")]
     protocol: String,
     /// How the ground-truth oracle ranks: route (traversability, then progress along the
-    /// route) or frechet (traversability, then Fréchet distance: the oracle before issue 32).
+    /// route), progress (progress along the route less the metres off it and off walkable
+    /// ground, one cost) or frechet (traversability, then Fréchet distance: the oracle before issue 32).
     #[arg(long, default_value = "route")]
     oracle_ranking: String,
     /// A robot profile TOML (default: the Husky).
@@ -117,8 +118,9 @@ pub fn run(args: &BenchDriveArgs) -> Result<()> {
     };
     let oracle = match args.oracle_ranking.trim() {
         "route" => OracleRanking::Route,
+        "progress" => OracleRanking::Progress,
         "frechet" => OracleRanking::Frechet,
-        other => bail!("unknown --oracle-ranking {other:?} (route, frechet)"),
+        other => bail!("unknown --oracle-ranking {other:?} (route, progress, frechet)"),
     };
     let settings = DriveSettings { latency_s: args.latency_s, protocol, oracle, ..DriveSettings::default() };
     let bench = BenchDrive::new(profile, generator).with_settings(settings)?;

@@ -106,7 +106,7 @@ pub fn run(args: &DriveArgs) -> Result<()> {
         latency,
         max_time,
         goal_radius: args.goal_radius,
-        offer: vltgs_husky::Offer::InView,
+        offer: vltgs_husky::Offer::for_profile(&profile),
         operator: false,
         learned: setup.learned,
     };

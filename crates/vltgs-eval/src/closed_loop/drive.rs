@@ -64,8 +64,8 @@ pub struct DriveOptions {
     pub max_time: Duration,
     /// Arrived within this distance of the goal, metres.
     pub goal_radius: f64,
-    /// Which candidates the selector is offered (the live loop's [`Offer::InView`] unless the
-    /// selector ignores the image).
+    /// Which candidates the selector is offered (the live loop's, [`Offer::for_profile`], unless
+    /// the selector ignores the image).
     pub offer: Offer,
     /// An operator puts the robot back on the reference route after each failure
     /// ([`vltgs_husky::sim::Intervention`], the paper's protocol).

@@ -47,7 +47,7 @@ use vltgs_sim::{World, WorldConfig};
 use vltgs_vlm::{Heuristic, Selector};
 
 pub use convoi::ConvoiGenerator;
-pub use oracle::{GroundTruthOracle, TRAVERSABILITY_TOLERANCE, route_pick};
+pub use oracle::{GroundTruthOracle, OFF_WALKABLE_COST, TRAVERSABILITY_TOLERANCE, progress_pick, route_pick};
 
 pub use picture::route_picture;
 pub use routes::{ROUTE_SCENARIOS, RouteSpec, default_routes};
@@ -149,6 +149,10 @@ pub enum OracleRanking {
     /// Traversability, then progress along the remaining route ([`route_pick`]).
     #[default]
     Route,
+    /// Progress along the remaining route less the metres off it and off walkable ground, in
+    /// one cost ([`progress_pick`]): a path that goes back along a walkable sidewalk does not
+    /// beat one that turns the route's corner over a kerb ramp.
+    Progress,
     /// Traversability, then Fréchet distance to the route (Table I's
     /// [`vltgs_metrics::oracle_pick`]; the closed-loop oracle before issue 32).
     Frechet,
@@ -283,7 +287,7 @@ impl BenchDrive {
     pub fn drive_one(&self, route: &RouteSpec, method: &DriveMethod) -> Result<DriveRun, EvalError> {
         let (world, route_m) = self.world(route)?;
         let mut profile = self.profile.clone();
-        let mut offer = Offer::InView;
+        let mut offer = Offer::for_profile(&profile);
         let mut generator = self.generator.clone();
         let oracle;
         let learned;

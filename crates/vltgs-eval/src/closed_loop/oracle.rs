@@ -70,6 +70,7 @@ impl FrameSelector for GroundTruthOracle {
         let offered: Vec<Path2> = prepared.shown.iter().map(|&k| prepared.candidates[k].path.clone()).collect();
         let pick = match self.ranking {
             OracleRanking::Route => route_pick(&offered, &reference, &map),
+            OracleRanking::Progress => progress_pick(&offered, &reference, &map),
             OracleRanking::Frechet => vltgs_metrics::oracle_pick(&offered, &reference, &map),
         };
         let pick = pick
@@ -83,6 +84,9 @@ impl FrameSelector for GroundTruthOracle {
             reasoning: Some(
                 match self.ranking {
                     OracleRanking::Route => "ground-truth traversability, then progress along the reference route",
+                    OracleRanking::Progress => {
+                        "progress along the reference route less the metres off it and off ground-truth walkable ground"
+                    }
                     OracleRanking::Frechet => {
                         "highest ground-truth traversability, then Fréchet to the reference route"
                     }
@@ -125,22 +129,59 @@ pub fn route_pick(candidates: &[Path2], reference: &Path2, map: &GridMap) -> Res
         .map(|(i, _)| i))
 }
 
+/// What a metre of path off semantically traversable ground costs in [`progress_pick`], in
+/// metres of progress along the route: a lawn shortcut must gain four times its length.
+pub const OFF_WALKABLE_COST: f64 = 4.0;
+
+/// The index of the candidate with the most progress along the route from the robot
+/// (`reference`, robot frame, origin excluded), less twice its end's distance from the route and
+/// [`OFF_WALKABLE_COST`] times its metres off walkable ground (the share of its waypoints off
+/// it times its length); `None` without candidates.
+///
+/// # Errors
+/// An empty candidate path, a map the metrics refuse.
+pub fn progress_pick(candidates: &[Path2], reference: &Path2, map: &GridMap) -> Result<Option<usize>, MetricsError> {
+    let route: Vec<Point2> = std::iter::once(Point2::origin()).chain(reference.points().iter().copied()).collect();
+    let mut best: Option<(usize, f64)> = None;
+    for (i, path) in candidates.iter().enumerate() {
+        let trav = traversability(path, map)?;
+        let end = path.last().ok_or(MetricsError::EmptyPath { which: "candidate" })?;
+        let length = (path.points()[0] - Point2::origin()).norm() + path.length();
+        let score = progress_along(&route, &end)
+            - 2.0 * point_polyline_distance(&end, &route)
+            - OFF_WALKABLE_COST * (1.0 - trav) * length;
+        if best.is_none_or(|(_, b)| score > b) {
+            best = Some((i, score));
+        }
+    }
+    Ok(best.map(|(i, _)| i))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use vltgs_core::{ClassTable, Pose2, SemanticClass};
 
-    #[test]
-    fn the_pick_follows_the_route_round_its_corner_on_walkable_ground() {
-        // All sidewalk but a grass strip at y < -2.
+    /// 20 m x 20 m of sidewalk round the robot at 0.1 m, grass on the cells `grass(i, j)`
+    /// picks (i along x, j along y, from the corner at (-10, -10)).
+    fn sidewalk_with_grass(grass: impl Fn(usize, usize) -> bool) -> GridMap {
         let origin = Pose2::new(-10.0, -10.0, 0.0);
         let mut map =
             GridMap::filled(0.1, origin, 200, 200, SemanticClass::Sidewalk.id(), ClassTable::semantic()).unwrap();
-        for j in 0..80 {
+        for j in 0..200 {
             for i in 0..200 {
-                map.set(i, j, SemanticClass::Grass.id());
+                if grass(i, j) {
+                    map.set(i, j, SemanticClass::Grass.id());
+                }
             }
         }
+        map
+    }
+
+    #[test]
+    fn the_pick_follows_the_route_round_its_corner_on_walkable_ground() {
+        // All sidewalk but a grass strip at y < -2.
+        let map = sidewalk_with_grass(|_, j| j < 80);
         // The route goes 2 m ahead, then left.
         let reference = Path2::from_xy(&[(1.0, 0.0), (2.0, 0.0), (2.0, 2.0), (2.0, 6.0)]).unwrap();
         let straight = Path2::from_xy(&[(2.0, 0.0), (4.0, 0.0), (8.0, 0.0)]).unwrap();
@@ -152,5 +193,30 @@ mod tests {
         let grass_left = Path2::from_xy(&[(1.5, -2.5), (2.0, -2.5), (2.0, 6.0)]).unwrap();
         assert_eq!(route_pick(&[grass_left, straight], &reference, &map).unwrap(), Some(1));
         assert_eq!(route_pick(&[], &reference, &map).unwrap(), None);
+    }
+
+    #[test]
+    fn progress_ranking_turns_the_corner_over_a_short_stretch_of_grass_rather_than_go_back() {
+        // Sidewalk everywhere but a grass strip 0.5 m wide across the way ahead (x in 1.5..2);
+        // the route goes 3 m ahead, then left.
+        let strip = |i: usize| (115..120).contains(&i);
+        let map = sidewalk_with_grass(|i, _| strip(i));
+        let reference = Path2::from_xy(&[(1.0, 0.0), (3.0, 0.0), (3.0, 3.0), (3.0, 8.0)]).unwrap();
+        let onward: Vec<(f64, f64)> =
+            (1..=8).map(|i| f64::from(i) * 0.5).map(|x| (x.min(3.0), (x - 3.0).max(0.0) * 4.0)).collect();
+        let onward = Path2::from_xy(&onward).unwrap();
+        let back: Vec<(f64, f64)> = (1..=8).map(|i| (-f64::from(i) * 0.5, 0.0)).collect();
+        let back = Path2::from_xy(&back).unwrap();
+        let candidates = [back.clone(), onward.clone()];
+        // Traversability first keeps the walkable way back; one cost turns the corner.
+        assert_eq!(route_pick(&candidates, &reference, &map).unwrap(), Some(0));
+        assert_eq!(progress_pick(&candidates, &reference, &map).unwrap(), Some(1));
+        // A long way over grass does not pay for its progress.
+        let lawn: Vec<(f64, f64)> = (1..=8).map(|i| (f64::from(i) * 0.5, 0.0)).collect();
+        let grass = sidewalk_with_grass(|i, j| strip(i) || (i >= 100 && (95..105).contains(&j)));
+        let short_on_walk = Path2::from_xy(&[(0.0, 0.5), (0.0, 1.0)]).unwrap();
+        let lawn = Path2::from_xy(&lawn).unwrap();
+        assert_eq!(progress_pick(&[lawn, short_on_walk], &reference, &grass).unwrap(), Some(1));
+        assert_eq!(progress_pick(&[], &reference, &map).unwrap(), None);
     }
 }

@@ -161,6 +161,8 @@ pub struct Controller {
     recoveries: usize,
     /// When and where the robot last moved `stall_m` (`None`: from the next tick on).
     stall_mark: Option<(f64, Point2)>,
+    /// Where the last recovery started (odometry frame): one that starts there again escalates.
+    last_recovery_at: Option<Point2>,
     /// The footprint's rear overhang and half width, metres.
     rear_extent: (f64, f64),
     /// Obstacles near the robot from recent scans (`[planner] memory_s`), and the field that
@@ -197,6 +199,7 @@ impl Controller {
             recovery: None,
             recoveries: 0,
             stall_mark: None,
+            last_recovery_at: None,
             rear_extent,
             memory: if profile.planner.memory_s > 0.0 {
                 let m = ObstacleMemory::new(profile.planner.memory_s, profile.planner.memory_radius_m, 0.1);
@@ -242,6 +245,7 @@ impl Controller {
         self.advice = None;
         self.recovery = None;
         self.stall_mark = None;
+        self.last_recovery_at = None;
         // `closer_mark` is kept on purpose: after an operator puts the robot back, the old mark
         // (usually stale) lets it turn at once to look for a goal out of view. Clearing it made
         // the robot wait 5 s first and cost the oracle an arrival in protocol (b) (22 December,

@@ -35,6 +35,9 @@ impl RecoveryPhase {
 pub(super) struct Recovery {
     pub(super) phase: RecoveryPhase,
     until_s: f64,
+    /// A spin that runs its whole time instead of ending once the goal is ahead: the robot is
+    /// stuck where the last recovery started, facing the goal already.
+    full: bool,
 }
 
 /// Backing-up speed, m/s.
@@ -48,6 +51,15 @@ const SPIN_DONE_RAD: f64 = 0.3;
 const LOOK_EVERY_S: f64 = 15.0;
 /// Coming this much nearer to the goal counts as progress for `[planner] look_after_s`, metres.
 const LOOK_PROGRESS_M: f64 = 1.0;
+/// A recovery that starts within this distance of where the last one started is a repeat,
+/// metres: the first did not get the robot free.
+const REPEAT_RADIUS_M: f64 = 0.5;
+/// The clearance behind the robot a first back-up needs, metres; a repeat backs up with
+/// [`REPEAT_REAR_CLEARANCE_M`] (wedged at a kerb with something behind, the cautious check
+/// kept the robot where it was for the rest of the drive: 24 December, docs/BENCHMARK.md).
+const REAR_CLEARANCE_M: f64 = 0.3;
+/// The clearance behind the robot a repeated recovery's back-up needs, metres.
+const REPEAT_REAR_CLEARANCE_M: f64 = 0.05;
 
 impl Controller {
     /// The recovery's command this cycle, if one runs (or starts now). Watches the motion:
@@ -62,7 +74,7 @@ impl Controller {
         if let Some(r) = self.recovery {
             let turn = goal.map_or(0.0, |g| g.y.atan2(g.x));
             let turning = matches!(r.phase, RecoveryPhase::Spin | RecoveryPhase::Look);
-            let done = now_s >= r.until_s || (turning && turn.abs() < SPIN_DONE_RAD);
+            let done = now_s >= r.until_s || (turning && !r.full && turn.abs() < SPIN_DONE_RAD);
             if !done {
                 return Some(match r.phase {
                     RecoveryPhase::BackUp => Twist2::new(-BACKUP_SPEED, 0.0),
@@ -70,7 +82,7 @@ impl Controller {
                 });
             }
             if r.phase == RecoveryPhase::BackUp && p.spin_s > 0.0 {
-                self.recovery = Some(Recovery { phase: RecoveryPhase::Spin, until_s: now_s + p.spin_s });
+                self.recovery = Some(Recovery { phase: RecoveryPhase::Spin, until_s: now_s + p.spin_s, full: false });
                 return self.recover(now_s, odom_from_robot);
             }
             // Done: plan afresh, without the path and the pick that led into the stall (a
@@ -94,10 +106,15 @@ impl Controller {
         }
         self.recoveries += 1;
         self.tracker.clear_path();
-        let phase = if p.backup_m > 0.0 && self.rear_clear() {
-            Recovery { phase: RecoveryPhase::BackUp, until_s: now_s + p.backup_m / BACKUP_SPEED }
+        // A repeat where the last one started: back up with less room behind, else turn for the
+        // whole spin (a spin towards a goal already ahead ends at once and changes nothing).
+        let repeat = self.last_recovery_at.is_some_and(|q| (here - q).norm() < REPEAT_RADIUS_M);
+        self.last_recovery_at = Some(here);
+        let rear = if repeat { REPEAT_REAR_CLEARANCE_M } else { REAR_CLEARANCE_M };
+        let phase = if p.backup_m > 0.0 && self.rear_clear(rear) {
+            Recovery { phase: RecoveryPhase::BackUp, until_s: now_s + p.backup_m / BACKUP_SPEED, full: false }
         } else {
-            Recovery { phase: RecoveryPhase::Spin, until_s: now_s + p.spin_s }
+            Recovery { phase: RecoveryPhase::Spin, until_s: now_s + p.spin_s, full: repeat }
         };
         self.recovery = Some(phase);
         self.recover(now_s, odom_from_robot)
@@ -128,19 +145,20 @@ impl Controller {
         self.last_look_s = Some(now_s);
         self.looks += 1;
         self.tracker.clear_path();
-        self.recovery = Some(Recovery { phase: RecoveryPhase::Look, until_s: now_s + p.look_s });
+        self.recovery = Some(Recovery { phase: RecoveryPhase::Look, until_s: now_s + p.look_s, full: false });
         true
     }
 
-    /// Whether the last scan shows nothing within 0.3 m of the strip the footprint backs into.
-    fn rear_clear(&self) -> bool {
+    /// Whether the last scan shows nothing within `margin` of the strip the footprint backs
+    /// into.
+    fn rear_clear(&self, margin: f64) -> bool {
         let field = self.tracker.obstacles();
         let (rear, half_width) = self.rear_extent;
         let reach = rear + self.planner.backup_m + 0.2;
         let mut x = rear;
         while x <= reach {
             for y in [-half_width, 0.0, half_width] {
-                if field.distance_at(-x, y) < 0.3 {
+                if field.distance_at(-x, y) < margin {
                     return false;
                 }
             }
@@ -171,6 +189,7 @@ mod tests {
     use crate::Profile;
     use crate::control::Choice;
     use vltgs_core::{Path2, Point2, PointCloud};
+    use vltgs_dwa::Footprint;
 
     #[test]
     fn a_stall_backs_up_spins_towards_the_goal_then_plans_afresh() {
@@ -202,6 +221,42 @@ mod tests {
         assert!(c.current().is_none() && c.advice().is_none(), "it plans afresh");
         assert_eq!(c.recoveries(), 1, "with nothing tracked or picked since, no second one");
         assert!(commands[start - 1].v > 0.0, "it was driving the path before");
+    }
+
+    #[test]
+    fn a_recovery_where_the_last_one_started_backs_up_closer_to_what_is_behind() {
+        // Wedged: a wall just ahead, a wall 0.15 m past the strip a back-up would sweep, the
+        // goal straight ahead. The first recovery may not back up (0.3 m needed) and its spin
+        // towards the goal ends at once; the second, at the same spot, backs up (0.05 m).
+        let profile = Profile::husky();
+        let dwa = profile.dwa_config();
+        let Footprint::Rectangle { front, rear, .. } = dwa.footprint else { panic!("the Husky is a rectangle") };
+        let lidar_from_robot = dwa.lidar.robot_from_lidar.inverse();
+        let z = (0.5 - dwa.lidar.lidar_height) as f32;
+        let mut points = Vec::new();
+        for k in -5..=5 {
+            let y = f64::from(k) * 0.1;
+            for x in [front + 0.05, -(rear + profile.planner.backup_m + 0.2 + 0.15)] {
+                let q = lidar_from_robot.transform_point(&Point2::new(x, y));
+                points.push(vltgs_core::LidarPoint::xyz(q.x as f32, q.y as f32, z));
+            }
+        }
+        let scan = PointCloud::new(points);
+        let mut c = Controller::new(&profile).unwrap();
+        c.goal_odom = Some(Point2::new(20.0, 0.0));
+        let path = Path2::from_xy(&[(1.0, 0.0), (2.0, 0.0), (5.0, 0.0)]).unwrap();
+        let mut first_backup = None;
+        for k in 0..600 {
+            if c.current().is_none() && c.recovery().is_none() {
+                c.apply(&Choice::picked(path.clone())).unwrap(); // the selector answers again
+            }
+            c.tick(k as f64 * 0.05, Pose2::IDENTITY, &scan).unwrap();
+            if first_backup.is_none() && c.recovery() == Some(RecoveryPhase::BackUp) {
+                first_backup = Some(c.recoveries());
+            }
+        }
+        // The first recovery's spin ended in the tick it started; the second backed up.
+        assert_eq!(first_backup, Some(2));
     }
 
     #[test]

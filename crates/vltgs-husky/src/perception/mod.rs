@@ -9,7 +9,7 @@ use vltgs_candidates::{CandidateBuffer, ClearanceConfig, ShortlistConfig, keep_c
 use vltgs_core::{CandidateId, GeoFix, LocalTangentPlane, Path2, Point2, PointCloud, Pose2, Twist2};
 use vltgs_cvae::Generator;
 use vltgs_dwa::{Footprint, LidarFilter, ObstacleField, ObstacleMemory};
-use vltgs_overlay::{CameraModel, InViewOverlay, Overlay, OverlayRenderer, encode_jpeg};
+use vltgs_overlay::{CameraModel, InViewOverlay, InsetStyle, Overlay, OverlayRenderer, encode_jpeg};
 use vltgs_vlm::{ImageData, PromptTemplate, SelectionQuery};
 use vltgs_walkable::LearnedSelector;
 
@@ -119,6 +119,19 @@ pub enum Offer {
     /// do not look at the image (MTG's shortest-to-goal rule). Out-of-view numbers are not on
     /// the image, so do not use this with a VLM.
     All,
+    /// Every pooled candidate, each drawn where a VLM can see it: those in view on the camera
+    /// image, numbered 0..m, the others top-down in a panel beside it, numbered m..n
+    /// ([`vltgs_overlay::OverlayRenderer::render_with_inset`]); the prompt says so
+    /// ([`vltgs_vlm::INSET_NOTE`]). The profile's `selector.inset`.
+    Inset,
+}
+
+impl Offer {
+    /// What `profile` offers a selector that reads the image: [`Offer::Inset`] when
+    /// `selector.inset` is on, else [`Offer::InView`].
+    pub fn for_profile(profile: &Profile) -> Offer {
+        if profile.selector.inset { Offer::Inset } else { Offer::InView }
+    }
 }
 
 /// The generator, the candidate pool and the overlay renderer.
@@ -186,7 +199,7 @@ impl Perception {
         let renderer =
             OverlayRenderer::new(profile.camera_model()?).with_max_width(profile.camera.overlay_max_width)?;
         Perception {
-            offer: Offer::InView,
+            offer: Offer::for_profile(profile),
             generator,
             camera_max_age_s: profile.watchdog.camera_max_age_s,
             buffer: CandidateBuffer::new(profile.buffer_config())?,
@@ -346,6 +359,12 @@ impl Perception {
                 (overlay, shown)
             }
             Offer::All => (self.draw(frame.image.as_deref(), &paths, None)?, (0..paths.len()).collect()),
+            Offer::Inset => {
+                let InViewOverlay { overlay, shown } = self.with_renderer(frame.image.as_deref(), |r, image| {
+                    Ok(r.render_with_inset(image, &paths, None, &InsetStyle::default())?)
+                })?;
+                (overlay, shown)
+            }
         };
         let jpeg = encode_jpeg(&overlay.image, self.jpeg_quality)?;
         // The selector sees 0..m without gaps; `shown` maps its answer back to the pool.
@@ -357,7 +376,11 @@ impl Perception {
                 goal_distance_m: candidates[k].goal_distance,
             })
             .collect();
-        let instruction = self.prompt.render(&query_candidates);
+        let mut instruction = self.prompt.render(&query_candidates);
+        if self.offer == Offer::Inset {
+            instruction.push(' ');
+            instruction.push_str(vltgs_vlm::INSET_NOTE);
+        }
         let data = ImageData::new(jpeg.bytes.clone(), jpeg.mime)?;
         let query = SelectionQuery::new(data, query_candidates, instruction)?;
         // this frame's own mask (made in `generate` when the frame had its image then)

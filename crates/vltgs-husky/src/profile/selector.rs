@@ -30,6 +30,10 @@ pub struct SelectorProfile {
     /// The walkable-ground model's weight file (`vltgs walkable-train`'s `walkable.bpk`) for the
     /// learned selector and fallback; empty: the weights shipped in `vltgs-walkable`.
     pub walkable_weights: String,
+    /// Shows the selector the candidates that are out of the camera's view too, top-down in a
+    /// panel beside the image and numbered after those in view ([`crate::Offer::Inset`]);
+    /// off: only those in view are offered ([`crate::Offer::InView`]).
+    pub inset: bool,
 }
 
 /// What `selector.fallback` names.
@@ -54,6 +58,7 @@ impl Default for SelectorProfile {
             max_answer_age_s: 10.0,
             fallback: SelectorFallback::Learned,
             walkable_weights: String::new(),
+            inset: false,
         }
     }
 }
