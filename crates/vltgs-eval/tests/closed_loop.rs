@@ -46,7 +46,9 @@ fn bad_settings_are_refused_by_name() {
 fn mtg_is_offered_every_candidate_and_vltgs_only_those_in_view_or_with_the_inset_all_drawn() {
     let profile = Profile::husky();
     let generator = Arc::new(vltgs_cvae::Generator::embedded().unwrap());
-    for offer in [Offer::All, Offer::InView, Offer::Inset] {
+    let half_fov = 0.5 * profile.camera_model().unwrap().intrinsics().hfov();
+    let mut panels = [0usize; 2];
+    for offer in [Offer::All, Offer::InView, Offer::Inset, Offer::InsetWhenGoalHidden] {
         let all = offer == Offer::All;
         let mut world = vltgs_sim::generate(ScenarioKind::Corner, 0, &WorldConfig::default()).unwrap();
         cut_route(&mut world, 6.0).unwrap();
@@ -63,6 +65,19 @@ fn mtg_is_offered_every_candidate_and_vltgs_only_those_in_view_or_with_the_inset
         assert!(!rec.decisions.is_empty());
         for d in &rec.decisions {
             let p = &d.prepared;
+            let hidden = p.goal.y.atan2(p.goal.x).abs() > half_fov;
+            let offer = match offer {
+                Offer::InsetWhenGoalHidden if hidden => {
+                    panels[0] += 1;
+                    Offer::Inset
+                }
+                Offer::InsetWhenGoalHidden => {
+                    panels[1] += 1;
+                    assert_eq!(p.overlay.image.width(), 640, "no panel while the goal is in view");
+                    Offer::InView
+                }
+                other => other,
+            };
             match offer {
                 Offer::All => assert_eq!(p.shown, (0..p.candidates.len()).collect::<Vec<_>>()),
                 Offer::InView => {
@@ -79,6 +94,7 @@ fn mtg_is_offered_every_candidate_and_vltgs_only_those_in_view_or_with_the_inset
                     assert_eq!(p.overlay.image.width(), p.overlay.image.height() + 640, "the panel beside the image");
                     assert!(p.query.instruction().ends_with(vltgs_vlm::INSET_NOTE));
                 }
+                Offer::InsetWhenGoalHidden => unreachable!("mapped above"),
             }
             assert_eq!(p.query.candidates().len(), p.shown.len());
         }
@@ -89,6 +105,8 @@ fn mtg_is_offered_every_candidate_and_vltgs_only_those_in_view_or_with_the_inset
             assert!(out_of_view, "no decision had a candidate out of view: the check shows nothing");
         }
     }
+    // This short route keeps its goal in view; husky's scene_and_goal test hides it.
+    assert!(panels[1] > 0, "{panels:?}");
 }
 
 #[test]

@@ -55,6 +55,26 @@ fn a_metric_goal_is_taken_in_the_odometry_frame() {
 }
 
 #[test]
+fn the_inset_when_the_goal_is_hidden_is_drawn_only_for_a_goal_outside_the_view() {
+    let mut scene = fixture("crosswalk");
+    let frame = scene.replay.sense(0.0).unwrap().frame.unwrap();
+    let mut profile = Profile::husky();
+    profile.selector.inset = true;
+    profile.selector.inset_when_goal_hidden = true;
+    assert_eq!(vltgs_husky::Offer::for_profile(&profile), vltgs_husky::Offer::InsetWhenGoalHidden);
+    let mut p =
+        Perception::new(Arc::new(vltgs_cvae::Generator::embedded().unwrap()), &profile, Default::default()).unwrap();
+    p.push(&frame).unwrap();
+    let ahead = p.prepare(&frame, Point2::new(15.0, 0.0)).unwrap();
+    assert_eq!(ahead.overlay.image.dimensions(), (640, 360), "the goal in view: no panel");
+    assert!(!ahead.query.instruction().contains(vltgs_vlm::INSET_NOTE));
+    let behind = p.prepare(&frame, Point2::new(-15.0, 3.0)).unwrap();
+    assert_eq!(behind.overlay.image.dimensions(), (640 + 360, 360), "the goal behind: the panel beside");
+    assert!(behind.query.instruction().ends_with(vltgs_vlm::INSET_NOTE));
+    assert_eq!(behind.shown.len(), behind.candidates.len(), "every candidate offered");
+}
+
+#[test]
 fn late_answers_keep_the_current_path_or_fall_back() {
     let mut scene = fixture("crosswalk");
     let frame = scene.replay.sense(0.0).unwrap().frame.unwrap();

@@ -33,7 +33,7 @@ pub struct DecisionTrace {
     pub generated: usize,
     /// Candidates in the pool after dedup.
     pub pooled: usize,
-    /// Candidates offered to the selector (in view; all for `Offer::All` and `Offer::Inset`).
+    /// Candidates offered to the selector (in view; all for `Offer::All` and with the inset).
     pub offered: usize,
     /// Some offered candidate ends at least [`PROGRESS_MARGIN_M`] closer to the goal.
     pub offered_progress: bool,

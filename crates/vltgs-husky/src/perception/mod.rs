@@ -124,13 +124,22 @@ pub enum Offer {
     /// ([`vltgs_overlay::OverlayRenderer::render_with_inset`]); the prompt says so
     /// ([`vltgs_vlm::INSET_NOTE`]). The profile's `selector.inset`.
     Inset,
+    /// [`Offer::Inset`] for a frame whose goal lies outside the camera's horizontal field of
+    /// view (where the way to it may be a turn the camera cannot see), else [`Offer::InView`].
+    /// The profile's `selector.inset` with `selector.inset_when_goal_hidden`.
+    InsetWhenGoalHidden,
 }
 
 impl Offer {
     /// What `profile` offers a selector that reads the image: [`Offer::Inset`] when
-    /// `selector.inset` is on, else [`Offer::InView`].
+    /// `selector.inset` is on ([`Offer::InsetWhenGoalHidden`] with
+    /// `selector.inset_when_goal_hidden`), else [`Offer::InView`].
     pub fn for_profile(profile: &Profile) -> Offer {
-        if profile.selector.inset { Offer::Inset } else { Offer::InView }
+        match (profile.selector.inset, profile.selector.inset_when_goal_hidden) {
+            (false, _) => Offer::InView,
+            (true, false) => Offer::Inset,
+            (true, true) => Offer::InsetWhenGoalHidden,
+        }
     }
 }
 
@@ -353,18 +362,24 @@ impl Perception {
         let pool = self.buffer.candidates(frame.stamp_s, &frame.odom_from_robot)?;
         let candidates = pool.shortlist(goal, &self.shortlist)?;
         let paths: Vec<Path2> = candidates.iter().map(|c| c.path.clone()).collect();
+        let half_fov = 0.5 * self.renderer.camera().intrinsics().hfov();
+        let inset = match self.offer {
+            Offer::Inset => true,
+            Offer::InsetWhenGoalHidden => goal.y.atan2(goal.x).abs() > half_fov,
+            Offer::InView | Offer::All => false,
+        };
         let (overlay, shown) = match self.offer {
-            Offer::InView => {
-                let InViewOverlay { overlay, shown } = self.draw_in_view(frame.image.as_deref(), &paths, None)?;
-                (overlay, shown)
-            }
-            Offer::All => (self.draw(frame.image.as_deref(), &paths, None)?, (0..paths.len()).collect()),
-            Offer::Inset => {
+            _ if inset => {
                 let InViewOverlay { overlay, shown } = self.with_renderer(frame.image.as_deref(), |r, image| {
                     Ok(r.render_with_inset(image, &paths, None, &InsetStyle::default())?)
                 })?;
                 (overlay, shown)
             }
+            Offer::InView | Offer::Inset | Offer::InsetWhenGoalHidden => {
+                let InViewOverlay { overlay, shown } = self.draw_in_view(frame.image.as_deref(), &paths, None)?;
+                (overlay, shown)
+            }
+            Offer::All => (self.draw(frame.image.as_deref(), &paths, None)?, (0..paths.len()).collect()),
         };
         let jpeg = encode_jpeg(&overlay.image, self.jpeg_quality)?;
         // The selector sees 0..m without gaps; `shown` maps its answer back to the pool.
@@ -377,7 +392,7 @@ impl Perception {
             })
             .collect();
         let mut instruction = self.prompt.render(&query_candidates);
-        if self.offer == Offer::Inset {
+        if inset {
             instruction.push(' ');
             instruction.push_str(vltgs_vlm::INSET_NOTE);
         }

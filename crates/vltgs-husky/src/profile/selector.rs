@@ -34,6 +34,9 @@ pub struct SelectorProfile {
     /// panel beside the image and numbered after those in view ([`crate::Offer::Inset`]);
     /// off: only those in view are offered ([`crate::Offer::InView`]).
     pub inset: bool,
+    /// With `inset`: draw the panel (and offer what it shows) only for frames whose goal lies
+    /// outside the camera's horizontal field of view ([`crate::Offer::InsetWhenGoalHidden`]).
+    pub inset_when_goal_hidden: bool,
 }
 
 /// What `selector.fallback` names.
@@ -59,6 +62,7 @@ impl Default for SelectorProfile {
             fallback: SelectorFallback::Learned,
             walkable_weights: String::new(),
             inset: false,
+            inset_when_goal_hidden: false,
         }
     }
 }
