@@ -9,9 +9,9 @@
 use image::{Rgb, RgbImage};
 use nalgebra::{Point2, Vector3};
 use vltgs_core::Path2;
-use vltgs_core::draw::{Anchor, Stroke, disc, fill_polygon, ink_size, polyline, ringed_disc, text};
+use vltgs_core::draw::{Anchor, Stroke, fill_polygon, polyline, text};
 
-use crate::overlay::{InViewOverlay, Label};
+use crate::overlay::{InViewOverlay, Label, LabelSpec, draw_labels, label_radius};
 use crate::{CameraModel, Overlay, OverlayError, OverlayRenderer};
 
 /// How the top-down panel looks and what it covers.
@@ -169,7 +169,6 @@ impl OverlayRenderer {
         selected: Option<usize>,
         first: usize,
     ) -> Vec<Label> {
-        let side = img.width();
         let style = self.style();
         // Thinner than on the camera image: the panel is small and paths cross near the robot.
         let color = |j: usize| if Some(j) == selected { style.selected_color } else { style.color_of(first + j) };
@@ -194,37 +193,28 @@ impl OverlayRenderer {
             polyline(img, &pixels[j], &stroke(j));
         }
         let texts: Vec<String> = (0..paths.len()).map(|j| (style.first_number + first + j).to_string()).collect();
-        let radius = |j: usize| {
-            let (tw, th) = ink_size(&texts[j], style.font_size);
-            f64::from(tw.max(th) * 0.5 + style.label_padding + style.label_ring)
-        };
-        // Labels at the paths' ends, placed in the panel's own coordinates.
-        let wanted: Vec<(Point2<f64>, f64)> = (0..paths.len())
-            .map(|j| {
-                let end = pixels[j].last().copied().unwrap_or(panel.centre);
-                (end, radius(j))
+        // Labels at the paths' ends, placed in the panel's own pixels.
+        let specs: Vec<LabelSpec<'_>> = (0..paths.len())
+            .map(|j| LabelSpec {
+                anchor: pixels[j].last().copied().unwrap_or(panel.centre),
+                text: &texts[j],
+                stroke: stroke(j),
             })
             .collect();
-        let centres = crate::labels::place(&wanted, side, side, f64::from(style.label_gap));
-        let mut labels = Vec::with_capacity(paths.len());
-        for (j, (&c, &(anchor, r))) in centres.iter().zip(&wanted).enumerate() {
-            if (c - anchor).norm() > r {
-                let leader = Stroke { width: (style.line_width * 0.5).max(1.0), ..stroke(j) };
-                polyline(img, &[anchor, c], &leader);
-            }
-            disc(img, c, r as f32 + style.outline_width, style.outline_color);
-            ringed_disc(img, c, r as f32, style.label_fill, style.label_ring, color(j));
-            text(img, &texts[j], style.font_size, c, Anchor::Centre, style.label_text);
-            labels.push(Label {
+        let centres = draw_labels(img, style, &specs);
+        specs
+            .iter()
+            .zip(centres)
+            .enumerate()
+            .map(|(j, (spec, c))| Label {
                 candidate: first + j,
                 number: style.first_number + first + j,
                 selected: Some(j) == selected,
                 center: Some(c),
-                anchor: Some(anchor),
-                radius: r,
-            });
-        }
-        labels
+                anchor: Some(spec.anchor),
+                radius: label_radius(spec.text, style),
+            })
+            .collect()
     }
 }
 

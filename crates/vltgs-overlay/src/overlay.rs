@@ -111,17 +111,19 @@ pub fn draw_overlay(
     }
 
     let texts: Vec<String> = (0..candidates.len()).map(|k| (style.first_number + k).to_string()).collect();
-    let radius = |k: usize| {
-        let (tw, th) = ink_size(&texts[k], style.font_size);
-        f64::from(tw.max(th) * 0.5 + style.label_padding + style.label_ring)
-    };
     // The selection claims its spot first, then candidates by number.
     let mut priority: Vec<usize> = selected.into_iter().collect();
     priority.extend((0..candidates.len()).filter(|&k| Some(k) != selected));
     let visible: Vec<usize> = priority.into_iter().filter(|&k| projected[k].label_anchor.is_some()).collect();
-    let wanted: Vec<(Point2<f64>, f64)> =
-        visible.iter().map(|&k| (projected[k].label_anchor.expect("filtered on is_some"), radius(k))).collect();
-    let centers = crate::labels::place(&wanted, i.width, i.height, f64::from(style.label_gap));
+    let specs: Vec<LabelSpec<'_>> = visible
+        .iter()
+        .map(|&k| LabelSpec {
+            anchor: projected[k].label_anchor.expect("filtered on is_some"),
+            text: &texts[k],
+            stroke: stroke(k),
+        })
+        .collect();
+    let centers = draw_labels(img, style, &specs);
 
     let mut labels: Vec<Label> = (0..candidates.len())
         .map(|k| Label {
@@ -130,23 +132,47 @@ pub fn draw_overlay(
             selected: Some(k) == selected,
             center: None,
             anchor: projected[k].label_anchor,
-            radius: radius(k),
+            radius: label_radius(&texts[k], style),
         })
         .collect();
-    // Leaders first, so that no leader crosses a disc drawn earlier.
-    for (&k, (c, &(anchor, r))) in visible.iter().zip(centers.iter().zip(&wanted)) {
+    for (&k, c) in visible.iter().zip(centers) {
+        labels[k].center = Some(c);
+    }
+    Ok(labels)
+}
+
+/// One numbered label to place and draw: the point of its path it belongs to, its number and
+/// the path's stroke (the disc's ring and the leader take its colour).
+pub(crate) struct LabelSpec<'a> {
+    pub(crate) anchor: Point2<f64>,
+    pub(crate) text: &'a str,
+    pub(crate) stroke: Stroke,
+}
+
+/// The radius of the disc that holds the number `text`, pixels.
+pub(crate) fn label_radius(text: &str, style: &OverlayStyle) -> f64 {
+    let (tw, th) = ink_size(text, style.font_size);
+    f64::from(tw.max(th) * 0.5 + style.label_padding + style.label_ring)
+}
+
+/// Places `specs` (in priority order) inside `img` and off each other, and draws them: every
+/// leader (from the anchor to a disc moved off it) first, so that no leader crosses a disc,
+/// then the discs, the first on top. Gives each label's centre.
+pub(crate) fn draw_labels(img: &mut RgbImage, style: &OverlayStyle, specs: &[LabelSpec<'_>]) -> Vec<Point2<f64>> {
+    let wanted: Vec<(Point2<f64>, f64)> = specs.iter().map(|s| (s.anchor, label_radius(s.text, style))).collect();
+    let centers = crate::labels::place(&wanted, img.width(), img.height(), f64::from(style.label_gap));
+    for (spec, (c, &(anchor, r))) in specs.iter().zip(centers.iter().zip(&wanted)) {
         if (c - anchor).norm() > r {
-            let leader = Stroke { width: (style.line_width * 0.5).max(1.0), ..stroke(k) };
+            let leader = Stroke { width: (style.line_width * 0.5).max(1.0), ..spec.stroke };
             polyline(img, &[anchor, *c], &leader);
         }
     }
-    for (&k, (c, &(_, r))) in visible.iter().zip(centers.iter().zip(&wanted)).rev() {
+    for (spec, (c, &(_, r))) in specs.iter().zip(centers.iter().zip(&wanted)).rev() {
         disc(img, *c, r as f32 + style.outline_width, style.outline_color);
-        ringed_disc(img, *c, r as f32, style.label_fill, style.label_ring, color(k));
-        text(img, &texts[k], style.font_size, *c, Anchor::Centre, style.label_text);
-        labels[k].center = Some(*c);
+        ringed_disc(img, *c, r as f32, style.label_fill, style.label_ring, spec.stroke.color);
+        text(img, spec.text, style.font_size, *c, Anchor::Centre, style.label_text);
     }
-    Ok(labels)
+    centers
 }
 
 /// Writes `text` in a dark bar across the top of `img` (`height` pixels tall), in the overlay's

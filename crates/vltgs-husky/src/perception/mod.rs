@@ -368,18 +368,17 @@ impl Perception {
             Offer::InsetWhenGoalHidden => goal.y.atan2(goal.x).abs() > half_fov,
             Offer::InView | Offer::All => false,
         };
-        let (overlay, shown) = match self.offer {
-            _ if inset => {
-                let InViewOverlay { overlay, shown } = self.with_renderer(frame.image.as_deref(), |r, image| {
-                    Ok(r.render_with_inset(image, &paths, None, &InsetStyle::default())?)
-                })?;
-                (overlay, shown)
-            }
-            Offer::InView | Offer::Inset | Offer::InsetWhenGoalHidden => {
-                let InViewOverlay { overlay, shown } = self.draw_in_view(frame.image.as_deref(), &paths, None)?;
-                (overlay, shown)
-            }
-            Offer::All => (self.draw(frame.image.as_deref(), &paths, None)?, (0..paths.len()).collect()),
+        let image = frame.image.as_deref();
+        let (overlay, shown) = if inset {
+            let InViewOverlay { overlay, shown } = self.with_renderer(image, |r, image| {
+                Ok(r.render_with_inset(image, &paths, None, &InsetStyle::default())?)
+            })?;
+            (overlay, shown)
+        } else if self.offer == Offer::All {
+            (self.draw(image, &paths, None)?, (0..paths.len()).collect())
+        } else {
+            let InViewOverlay { overlay, shown } = self.draw_in_view(image, &paths, None)?;
+            (overlay, shown)
         };
         let jpeg = encode_jpeg(&overlay.image, self.jpeg_quality)?;
         // The selector sees 0..m without gaps; `shown` maps its answer back to the pool.
