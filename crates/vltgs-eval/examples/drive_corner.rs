@@ -21,7 +21,7 @@ fn main() -> Result<()> {
         latency: Duration::from_secs(2),
         max_time: max,
         goal_radius: 1.0,
-        offer: vltgs_husky::Offer::InView,
+        offer: vltgs_husky::Offer::for_profile(&profile),
         operator: false,
         learned: None,
     };

@@ -150,7 +150,7 @@ fn short_routes_are_driven_scored_and_drawn_for_every_method() {
 
 #[test]
 fn the_closed_loop_oracle_arrives_on_a_short_corner_route_and_answers_in_drawn_numbers() {
-    use vltgs_eval::closed_loop::{GroundTruthOracle, route_pick};
+    use vltgs_eval::closed_loop::{GroundTruthOracle, progress_pick};
     use vltgs_husky::FrameSelector;
 
     let profile = Profile::husky();
@@ -190,7 +190,8 @@ fn the_closed_loop_oracle_arrives_on_a_short_corner_route_and_answers_in_drawn_n
         answered += 1;
     }
     assert!(answered >= 2, "{answered} answers");
-    // route_pick itself: a candidate list in another order gives the same path.
+    // progress_pick itself (the default ranking): a candidate list in another order gives the
+    // same path.
     let d = rec.decisions.iter().find(|d| d.prepared.shown.len() >= 2).expect("a frame with two offered candidates");
     let offered: Vec<_> = d.prepared.shown.iter().map(|&k| d.prepared.candidates[k].path.clone()).collect();
     let reversed: Vec<_> = offered.iter().rev().cloned().collect();
@@ -200,8 +201,8 @@ fn the_closed_loop_oracle_arrives_on_a_short_corner_route_and_answers_in_drawn_n
     let robot_from_world = world_from_robot.inverse();
     let reference =
         vltgs_core::Path2::new(route.iter().skip(1).map(|p| robot_from_world.transform_point(p)).collect()).unwrap();
-    let a = route_pick(&offered, &reference, &map).unwrap().unwrap();
-    let b = route_pick(&reversed, &reference, &map).unwrap().unwrap();
+    let a = progress_pick(&offered, &reference, &map).unwrap().unwrap();
+    let b = progress_pick(&reversed, &reference, &map).unwrap().unwrap();
     assert_eq!(offered[a], reversed[b]);
 }
 

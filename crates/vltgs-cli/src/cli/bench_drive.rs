@@ -50,10 +50,11 @@ pub struct BenchDriveArgs {
     /// interventions (protocol b, the paper's: an operator puts the robot back on the route).
     #[arg(long, default_value = "no-help")]
     protocol: String,
-    /// How the ground-truth oracle ranks: route (traversability, then progress along the
-    /// route), progress (progress along the route less the metres off it and off walkable
-    /// ground, one cost) or frechet (traversability, then Fréchet distance: the oracle before issue 32).
-    #[arg(long, default_value = "route")]
+    /// How the ground-truth oracle ranks: progress (progress along the route less the metres
+    /// off it and off walkable ground, one cost), route (traversability, then progress along
+    /// the route: the default until 24 December) or frechet (traversability, then Fréchet
+    /// distance: the oracle before issue 32).
+    #[arg(long, default_value = "progress")]
     oracle_ranking: String,
     /// A robot profile TOML (default: the Husky).
     #[arg(long)]

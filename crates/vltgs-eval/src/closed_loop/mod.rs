@@ -146,12 +146,14 @@ pub enum Protocol {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum OracleRanking {
-    /// Traversability, then progress along the remaining route ([`route_pick`]).
-    #[default]
+    /// Traversability, then progress along the remaining route ([`route_pick`]): the default
+    /// until 24 December; a path wholly on walkable ground beats one that turns the route's
+    /// corner over a metre of grass, and on the corner route that led into a dead end.
     Route,
     /// Progress along the remaining route less the metres off it and off walkable ground, in
     /// one cost ([`progress_pick`]): a path that goes back along a walkable sidewalk does not
-    /// beat one that turns the route's corner over a kerb ramp.
+    /// beat one that turns the route's corner over a kerb ramp. The default.
+    #[default]
     Progress,
     /// Traversability, then Fréchet distance to the route (Table I's
     /// [`vltgs_metrics::oracle_pick`]; the closed-loop oracle before issue 32).
@@ -160,7 +162,7 @@ pub enum OracleRanking {
 
 impl Default for DriveSettings {
     /// 2 s latency (the paper's VLM: 2-4 s), 1 m goal radius, 3 x the route at top speed + 30 s,
-    /// no help, the route-progress oracle.
+    /// no help, the oracle ranking by progress along the route in one cost.
     fn default() -> Self {
         DriveSettings {
             latency_s: 2.0,
@@ -168,7 +170,7 @@ impl Default for DriveSettings {
             time_factor: 3.0,
             time_margin_s: 30.0,
             protocol: Protocol::NoHelp,
-            oracle: OracleRanking::Route,
+            oracle: OracleRanking::Progress,
         }
     }
 }

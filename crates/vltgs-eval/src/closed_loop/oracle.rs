@@ -13,13 +13,16 @@ use vltgs_husky::{FrameSelector, Prepared};
 use super::{OracleRanking, progress_along};
 
 /// **Ground truth, for the benchmark's ceiling only.** Picks, among the candidates drawn on the
-/// camera image (the live loop's offer, numbered as drawn), the one that keeps to semantically
-/// traversable ground and gets furthest along the remaining route: among the candidates within
-/// [`TRAVERSABILITY_TOLERANCE`] of the best traversability, the one whose end lies furthest
-/// along the human-like reference route from the robot's pose, less twice its distance from
-/// that route. Ranking by Fréchet distance alone (Table I's [`vltgs_metrics::oracle_pick`])
-/// prefers a short path that hugs the route's first metres over one that follows it round a
-/// corner, and in closed loop did not arrive. It uses the simulator's semantic map and route
+/// camera image (the live loop's offer, numbered as drawn), the one that gets furthest along
+/// the human-like reference route from the robot's pose at the least cost: its end's progress
+/// along the route, less twice its end's distance from the route and [`OFF_WALKABLE_COST`]
+/// times its metres off semantically traversable ground ([`progress_pick`], by default; the
+/// rankings of [`OracleRanking`] are the others). Ranking traversability first
+/// ([`route_pick`], the default until 24 December) kept a path wholly on walkable ground over
+/// one turning the route's corner across a metre of grass, into a dead end (corner seed 12:
+/// 110 s, against 34 s ranking in one cost). Ranking by Fréchet distance alone (Table I's
+/// [`vltgs_metrics::oracle_pick`]) prefers a short path that hugs the route's first metres
+/// over one that follows it round a corner, and in closed loop did not arrive. It uses the simulator's semantic map and route
 /// planner; no robot has either, and rows that use it say "oracle".
 ///
 /// It reads the prepared frame's odometry pose as the world pose, which holds for
@@ -35,10 +38,10 @@ impl GroundTruthOracle {
     /// The oracle of `world` (a copy of the world the robot drives in, goal included), scoring
     /// on the benchmark's robot-frame maps ([`MapSpec::default`]).
     pub fn new(world: World) -> Self {
-        GroundTruthOracle { world, spec: MapSpec::default(), ranking: OracleRanking::Route }
+        GroundTruthOracle { world, spec: MapSpec::default(), ranking: OracleRanking::default() }
     }
 
-    /// Ranks by `ranking` ([`OracleRanking::Route`] by default).
+    /// Ranks by `ranking` ([`OracleRanking::Progress`] by default).
     pub fn with_ranking(mut self, ranking: OracleRanking) -> Self {
         self.ranking = ranking;
         self

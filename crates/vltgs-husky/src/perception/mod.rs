@@ -112,7 +112,9 @@ impl TrajectoryGenerator for Generator {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub enum Offer {
     /// Those in the camera's view, numbered 0..m as drawn: what an image-based selector (a
-    /// VLM) can see, and what the live loop offers.
+    /// VLM) can see on the camera image, and what the live loop offers with `[selector]
+    /// inset = false` (the paper's offer; the Husky profile's default is
+    /// [`Offer::InsetWhenGoalHidden`]).
     #[default]
     InView,
     /// Every pooled candidate, numbered 0..n in goal order, in view or not: for selectors that

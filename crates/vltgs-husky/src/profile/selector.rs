@@ -32,10 +32,13 @@ pub struct SelectorProfile {
     pub walkable_weights: String,
     /// Shows the selector the candidates that are out of the camera's view too, top-down in a
     /// panel beside the image and numbered after those in view ([`crate::Offer::Inset`]);
-    /// off: only those in view are offered ([`crate::Offer::InView`]).
+    /// off: only those in view are offered ([`crate::Offer::InView`]). On by default (with
+    /// `inset_when_goal_hidden`) since 24 December: in closed loop it brings the robot round
+    /// corners the camera cannot see (docs/BENCHMARK.md, "Out of view: an inset").
     pub inset: bool,
     /// With `inset`: draw the panel (and offer what it shows) only for frames whose goal lies
-    /// outside the camera's horizontal field of view ([`crate::Offer::InsetWhenGoalHidden`]).
+    /// outside the camera's horizontal field of view ([`crate::Offer::InsetWhenGoalHidden`]);
+    /// on by default (drawn always, the panel cost interventions where the goal was in view).
     pub inset_when_goal_hidden: bool,
 }
 
@@ -61,8 +64,8 @@ impl Default for SelectorProfile {
             max_answer_age_s: 10.0,
             fallback: SelectorFallback::Learned,
             walkable_weights: String::new(),
-            inset: false,
-            inset_when_goal_hidden: false,
+            inset: true,
+            inset_when_goal_hidden: true,
         }
     }
 }
@@ -84,5 +87,14 @@ mod tests {
         let setup = crate::selector_setup(&p).unwrap();
         assert_eq!(setup.selector.name(), "learned");
         assert!(setup.learned.is_some());
+    }
+
+    #[test]
+    fn the_husky_offers_the_inset_only_while_the_goal_is_out_of_view() {
+        assert_eq!(crate::Offer::for_profile(&Profile::husky()), crate::Offer::InsetWhenGoalHidden);
+        let p = Profile::from_toml_str("[selector]\ninset_when_goal_hidden = false\n").unwrap();
+        assert_eq!(crate::Offer::for_profile(&p), crate::Offer::Inset);
+        let p = Profile::from_toml_str("[selector]\ninset = false\n").unwrap();
+        assert_eq!(crate::Offer::for_profile(&p), crate::Offer::InView);
     }
 }
