@@ -22,8 +22,9 @@ use super::{OracleRanking, progress_along};
 /// one turning the route's corner across a metre of grass, into a dead end (corner seed 12:
 /// 110 s, against 34 s ranking in one cost). Ranking by Fréchet distance alone (Table I's
 /// [`vltgs_metrics::oracle_pick`]) prefers a short path that hugs the route's first metres
-/// over one that follows it round a corner, and in closed loop did not arrive. It uses the simulator's semantic map and route
-/// planner; no robot has either, and rows that use it say "oracle".
+/// over one that follows it round a corner, and in closed loop did not arrive. It uses the
+/// simulator's semantic map and route planner; no robot has either, and rows that use it say
+/// "oracle".
 ///
 /// It reads the prepared frame's odometry pose as the world pose, which holds for
 /// [`vltgs_husky::sim::SimRobot`] (its odometry frame is the world frame).
