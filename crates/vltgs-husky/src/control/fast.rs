@@ -80,8 +80,15 @@ impl Controller {
             }
         }
         let robot_from_odom = g.odom_from_robot.inverse();
-        let tracked = self.current.as_ref().and_then(|c| remaining(c, &robot_from_odom));
-        let advice = self.advice.as_ref().and_then(|c| remaining(c, &robot_from_odom).map(|p| (p, now_s - c.stamp_s)));
+        // With `drop_passed_picks`, a path whose rest ends behind the robot is neither tracked
+        // nor advice: the robot has driven past its turn.
+        let keep = |p: &Path2| !(self.planner.drop_passed_picks && ends_behind(p));
+        let tracked = self.current.as_ref().and_then(|c| remaining(c, &robot_from_odom)).filter(|p| keep(p));
+        let advice = self
+            .advice
+            .as_ref()
+            .and_then(|c| remaining(c, &robot_from_odom).map(|p| (p, now_s - c.stamp_s)))
+            .filter(|(p, _)| keep(p));
         let mut paths = g.paths.clone();
         let tracked_at = tracked.as_ref().map(|p| {
             paths.push(p.clone());
@@ -133,6 +140,11 @@ impl Controller {
         self.current = Some(choice);
         Ok(())
     }
+}
+
+/// Whether `path` (robot frame) ends behind the robot.
+fn ends_behind(path: &Path2) -> bool {
+    path.last().is_some_and(|end| end.x < 0.0)
 }
 
 /// Waypoints every 0.5 m from the robot to `goal` (robot frame), the goal last.
@@ -251,6 +263,39 @@ mod replan_tests {
         let r = c.replan(&g, goal, 60.0).unwrap();
         assert!(matches!(r, Replan::Switched { .. }), "{r:?}");
         assert_eq!(c.current().map(|x| x.path.clone()), Some(bend(10.0)));
+    }
+
+    #[test]
+    fn a_pick_whose_rest_ends_behind_the_robot_is_dropped_when_the_profile_says_so() {
+        // The pick turned right 2 m ahead of where it was asked; the robot has driven 3 m on,
+        // so what is left of it ends 1 m behind, 6 m to the right.
+        let turn = Path2::from_xy(&[(1.0, 0.0), (2.0, 0.0), (2.0, -2.0), (2.0, -4.0), (2.0, -6.0)]).unwrap();
+        let pick = Choice {
+            stamp_s: 1.0,
+            odom_from_robot: Pose2::IDENTITY,
+            id: CandidateId::new(0),
+            candidate: CandidateId::new(0),
+            path: turn,
+            source: ChoiceSource::Selector,
+        };
+        let goal = Point2::new(30.0, -25.0);
+        let ahead = |odom_from_robot: Pose2| {
+            let mut g = generation(vec![bend(0.0)], &[]);
+            g.odom_from_robot = odom_from_robot;
+            g.stamp_s = 2.0;
+            g
+        };
+        let moved = Pose2::new(3.0, 0.0, 0.0);
+        for (drop, tracked_after) in [(false, Some(ChoiceSource::Selector)), (true, Some(ChoiceSource::Planner))] {
+            let mut profile = Profile::husky();
+            profile.planner.drop_passed_picks = drop;
+            let mut c = Controller::new(&profile).unwrap();
+            c.apply(&pick).unwrap();
+            c.replan(&ahead(moved), goal, 2.0).unwrap();
+            assert_eq!(c.current().map(|x| x.source), tracked_after, "drop_passed_picks = {drop}");
+        }
+        assert!(ends_behind(&Path2::from_xy(&[(1.0, 0.0), (-0.5, -3.0)]).unwrap()));
+        assert!(!ends_behind(&bend(-10.0)));
     }
 
     #[test]

@@ -72,6 +72,12 @@ pub struct PlannerProfile {
     /// finds off the pavement (`vltgs_walkable`; only when the perception has the model, i.e.
     /// `selector.provider = "learned"` or a VLM with the learned fallback; 0: no term).
     pub walkable_weight: f64,
+    /// Drops the selector's pick, as advice and as the tracked path, once what remains of it
+    /// ends behind the robot: a sharp turn the robot drove past during the answer's latency,
+    /// which it could follow only by turning round (found on campus seed 13, where the DWA
+    /// turned the other way round and left the walk). Off by default until measured in both
+    /// protocols (docs/BENCHMARK.md, "What is left").
+    pub drop_passed_picks: bool,
 }
 
 impl Default for PlannerProfile {
@@ -98,6 +104,7 @@ impl Default for PlannerProfile {
             look_s: 4.0,
             look_after_s: 5.0,
             walkable_weight: 0.0,
+            drop_passed_picks: false,
         }
     }
 }
