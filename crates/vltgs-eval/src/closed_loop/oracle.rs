@@ -113,14 +113,8 @@ pub const TRAVERSABILITY_TOLERANCE: f64 = 0.05;
 /// # Errors
 /// An empty candidate path, a map the metrics refuse.
 pub fn route_pick(candidates: &[Path2], reference: &Path2, map: &GridMap) -> Result<Option<usize>, MetricsError> {
-    let route: Vec<Point2> = std::iter::once(Point2::origin()).chain(reference.points().iter().copied()).collect();
-    let mut scored = Vec::with_capacity(candidates.len());
-    for path in candidates {
-        let trav = traversability(path, map)?;
-        let end = path.last().ok_or(MetricsError::EmptyPath { which: "candidate" })?;
-        let along = progress_along(&route, &end) - 2.0 * point_polyline_distance(&end, &route);
-        scored.push((trav, along));
-    }
+    let route = from_robot(reference);
+    let scored = candidates.iter().map(|path| trav_and_along(path, &route, map)).collect::<Result<Vec<_>, _>>()?;
     let best_trav = scored.iter().map(|s| s.0).fold(f64::NEG_INFINITY, f64::max);
     Ok(scored
         .iter()
@@ -131,6 +125,19 @@ pub fn route_pick(candidates: &[Path2], reference: &Path2, map: &GridMap) -> Res
             _ => Some((i, s.1)),
         })
         .map(|(i, _)| i))
+}
+
+/// The route from the robot, its origin first (`reference` excludes it).
+fn from_robot(reference: &Path2) -> Vec<Point2> {
+    std::iter::once(Point2::origin()).chain(reference.points().iter().copied()).collect()
+}
+
+/// What both rankings read of `path`: its semantic traversability, and how far its end lies
+/// along `route` less twice its end's distance from it.
+fn trav_and_along(path: &Path2, route: &[Point2], map: &GridMap) -> Result<(f64, f64), MetricsError> {
+    let trav = traversability(path, map)?;
+    let end = path.last().ok_or(MetricsError::EmptyPath { which: "candidate" })?;
+    Ok((trav, progress_along(route, &end) - 2.0 * point_polyline_distance(&end, route)))
 }
 
 /// What a metre of path off semantically traversable ground costs in [`progress_pick`], in
@@ -145,15 +152,12 @@ pub const OFF_WALKABLE_COST: f64 = 4.0;
 /// # Errors
 /// An empty candidate path, a map the metrics refuse.
 pub fn progress_pick(candidates: &[Path2], reference: &Path2, map: &GridMap) -> Result<Option<usize>, MetricsError> {
-    let route: Vec<Point2> = std::iter::once(Point2::origin()).chain(reference.points().iter().copied()).collect();
+    let route = from_robot(reference);
     let mut best: Option<(usize, f64)> = None;
     for (i, path) in candidates.iter().enumerate() {
-        let trav = traversability(path, map)?;
-        let end = path.last().ok_or(MetricsError::EmptyPath { which: "candidate" })?;
+        let (trav, along) = trav_and_along(path, &route, map)?;
         let length = (path.points()[0] - Point2::origin()).norm() + path.length();
-        let score = progress_along(&route, &end)
-            - 2.0 * point_polyline_distance(&end, &route)
-            - OFF_WALKABLE_COST * (1.0 - trav) * length;
+        let score = along - OFF_WALKABLE_COST * (1.0 - trav) * length;
         if best.is_none_or(|(_, b)| score > b) {
             best = Some((i, score));
         }
