@@ -30,6 +30,8 @@ fn plan_writes_the_decision_log() {
         "/vltgs/prompt",
         "/vltgs/raw_answer",
         "/vltgs/latency/selector",
+        "/vltgs/planner",
+        "/vltgs/planner_path",
         "/cmd_vel",
     ] {
         assert!(topics.iter().any(|x| x == t), "{t} missing from {topics:?}");

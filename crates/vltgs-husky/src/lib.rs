@@ -29,7 +29,7 @@ pub use profile::{
 };
 pub use robot::{ReplayRobot, Robot, Sensed};
 pub use runner::{
-    Collect, DecisionRecord, FrameSelector, Jitter, LoopConfig, LoopReport, LoopSink, NoSink, ThreadedSink, TickRecord,
-    run_realtime, run_simulated,
+    Collect, DecisionRecord, FrameSelector, Jitter, LoopConfig, LoopReport, LoopSink, NoSink, ReplanRecord,
+    ThreadedSink, TickRecord, run_realtime, run_simulated,
 };
 pub use selection::{SelectorSetup, build_selector, learned_selector, selector_setup};

@@ -12,6 +12,8 @@
 //! | `/vltgs/selected_candidate` | `std_msgs/Int32`: the same candidate's index in the goal-ordered pool (-1: none) | each decision |
 //! | `/vltgs/prompt`, `/vltgs/raw_answer`, `/vltgs/outcome` | `std_msgs/String` | each decision |
 //! | `/vltgs/latency/selector`, `/vltgs/latency/generator` | `std_msgs/Float64`, seconds | each decision |
+//! | `/vltgs/planner` | `std_msgs/String`: the fast planner's switch ([`ReplanRecord::summary`]: who won, its score, the tracked path's and the pick's) | each switch, on a LiDAR frame |
+//! | `/vltgs/planner_path` | `nav_msgs/Path` (`base_link` of the LiDAR frame): what is tracked from the switch on | each switch |
 //! | `/cmd_vel` (the profile's topic) | `geometry_msgs/Twist` or `TwistStamped` | each control cycle |
 //! | `/vltgs/fault` | `std_msgs/String`: `stop: CAUSE` when a watchdog brakes the robot, `clear: CAUSE` when it resumes | each fault |
 //! | `/vltgs/recovery` | `std_msgs/String`: `start: PHASE` (back up, spin towards the goal) or `end: PHASE (planning afresh)` when progress stalled | each phase change |
@@ -32,7 +34,7 @@ use vltgs_io::tf::{BASE_FRAME, CAMERA_FRAME, TF_STATIC_TOPIC, TF_TOPIC};
 use crate::HuskyError;
 use crate::control::Outcome;
 use crate::extrinsics::Extrinsics;
-use crate::runner::{DecisionRecord, LoopSink, TickRecord};
+use crate::runner::{DecisionRecord, LoopSink, ReplanRecord, TickRecord};
 use crate::watchdog::{DroppedRecord, FaultRecord};
 use vltgs_io::msg::{Float64Msg, Int32Msg, StringMsg};
 
@@ -166,6 +168,18 @@ impl LoopSink for DecisionLog {
         Ok(())
     }
 
+    fn replan(&mut self, r: &ReplanRecord) -> Result<(), HuskyError> {
+        let t = secs_ns(self.start_ns, r.now_s);
+        let frame_t = secs_ns(self.start_ns, r.choice.stamp_s);
+        let path = PathMsg::from_path2(&r.choice.path, Header::new(frame_t, BASE_FRAME));
+        let w = self.w()?;
+        // The LiDAR frame's odometry, so that the path has its place in Foxglove's 3D panel.
+        w.write(TF_TOPIC, frame_t, &vltgs_io::tf::odometry_message(frame_t, &r.choice.odom_from_robot))?;
+        w.write("/vltgs/planner_path", t, &path)?;
+        w.write("/vltgs/planner", t, &StringMsg { data: r.summary() })?;
+        Ok(())
+    }
+
     fn tick(&mut self, r: &TickRecord) -> Result<(), HuskyError> {
         let t = secs_ns(self.start_ns, r.now_s);
         if r.recovery != self.recovery {
@@ -237,5 +251,61 @@ mod tests {
         assert!(faults[1].1.data.starts_with("clear: odometry"));
         let drops = rec.read_topic::<StringMsg>("/vltgs/dropped").unwrap();
         assert_eq!(drops[0].1.data, "/points: 3 dropped (7 in all): no x");
+    }
+
+    #[test]
+    fn the_planners_switches_are_in_the_log() {
+        use vltgs_candidates::planner::ScoredPath;
+        use vltgs_core::{CandidateId, Path2, Pose2};
+
+        use crate::{Choice, ChoiceSource, Replan};
+
+        let scored = |index: usize, total: f64, advice_m: f64| ScoredPath {
+            index,
+            total,
+            progress_m: 5.0,
+            clearance_m: 1.5,
+            consistency_m: 0.0,
+            advice_m,
+            rejected: false,
+        };
+        // Paths 0-2 of the generation, the tracked path (3) and the selector's pick (4): path 2 won.
+        let scores = vec![
+            scored(0, 1.0, 2.0),
+            scored(1, 2.0, 1.0),
+            scored(2, 4.25, 0.5),
+            scored(3, 3.0, 1.0),
+            scored(4, 4.0, 0.0),
+        ];
+        let replan =
+            Replan::Switched { source: ChoiceSource::Planner, scores, tracked_at: Some(3), advice_at: Some(4) };
+        let choice = Choice {
+            stamp_s: 1.5,
+            odom_from_robot: Pose2::new(2.0, 1.0, 0.3),
+            id: CandidateId::new(2),
+            candidate: CandidateId::new(2),
+            path: Path2::from_xy(&[(1.0, 0.0), (2.0, 0.5)]).unwrap(),
+            source: ChoiceSource::Planner,
+        };
+        let record = ReplanRecord { now_s: 1.6, choice, generated: 3, replan };
+        let text = "planner: path 2 of 3 (score 4.25, progress 5.0 m, clearance 1.5 m); tracked 3.00; pick 4.00 (0.5 m from the winner)";
+        assert_eq!(record.summary(), text);
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("log.mcap");
+        let mut log = DecisionLog::create(&path, 0, "/cmd_vel", false).unwrap();
+        log.replan(&record).unwrap();
+        log.finish().unwrap();
+        let rec = Recording::open(&path).unwrap();
+        let lines = rec.read_topic::<StringMsg>("/vltgs/planner").unwrap();
+        assert_eq!(lines.len(), 1);
+        assert_eq!(lines[0].0, 1_600_000_000);
+        assert_eq!(lines[0].1.data, text);
+        let paths = rec.read_topic::<PathMsg>("/vltgs/planner_path").unwrap();
+        assert_eq!(paths[0].1.poses.len(), 2);
+        assert_eq!(
+            (paths[0].1.header.stamp.sec, paths[0].1.header.stamp.nanosec),
+            (1, 500_000_000),
+            "its LiDAR frame's stamp"
+        );
     }
 }

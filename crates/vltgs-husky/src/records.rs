@@ -10,7 +10,7 @@ use vltgs_dwa::TrackStatus;
 use vltgs_vlm::{Selection, VlmError};
 
 use crate::HuskyError;
-use crate::control::Outcome;
+use crate::control::{Choice, ChoiceSource, Outcome, Replan};
 use crate::perception::Prepared;
 
 /// One selection, from the frame to what it did.
@@ -44,10 +44,70 @@ pub struct TickRecord {
     pub work: Duration,
 }
 
+/// One switch of the fast planner ([`crate::Controller::replan`]): on a LiDAR frame, another
+/// path than the one tracked scored best, or the robot began heading for the goal.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReplanRecord {
+    /// Loop time, seconds.
+    pub now_s: f64,
+    /// What is tracked from now on (robot frame of its generation).
+    pub choice: Choice,
+    /// How many of the scored paths were the generation's own (the rest: the tracked path and
+    /// the selector's pick).
+    pub generated: usize,
+    /// The switch as the planner reported it ([`Replan::Switched`]).
+    pub replan: Replan,
+}
+
+impl ReplanRecord {
+    /// One line: who won, with which score, against the path it replaced and the selector's
+    /// pick, e.g. `planner: path 3 of 5 (score 6.10, progress 6.8 m, clearance 1.4 m); tracked
+    /// 4.90; pick 5.20 (2.0 m from the winner)` (a path the planner rejected, an obstacle too
+    /// near it, scores `rejected`).
+    pub fn summary(&self) -> String {
+        let Replan::Switched { source, scores, tracked_at, advice_at } = &self.replan else {
+            return "no switch".into();
+        };
+        let who = match source {
+            ChoiceSource::Goal => return "goal: heading for the goal (the scan shows the way free)".into(),
+            ChoiceSource::Selector => "selector's pick",
+            ChoiceSource::Planner => "planner",
+            ChoiceSource::Fallback => "fallback",
+        };
+        let score = |i: usize| {
+            scores.get(i).filter(|s| !s.rejected).map_or("rejected".to_string(), |s| format!("{:.2}", s.total))
+        };
+        let won = self.choice.id.index();
+        let mut text = match scores.get(won) {
+            Some(s) if won < self.generated => format!(
+                "{who}: path {won} of {} (score {:.2}, progress {:.1} m, clearance {:.1} m)",
+                self.generated, s.total, s.progress_m, s.clearance_m
+            ),
+            Some(s) => format!(
+                "{who} (score {:.2}, progress {:.1} m, clearance {:.1} m)",
+                s.total, s.progress_m, s.clearance_m
+            ),
+            None => who.to_string(),
+        };
+        if let Some(t) = tracked_at {
+            text.push_str(&format!("; tracked {}", score(*t)));
+        }
+        if let Some(a) = advice_at.filter(|&a| a != won) {
+            let away = scores.get(won).map_or(0.0, |s| s.advice_m);
+            text.push_str(&format!("; pick {} ({away:.1} m from the winner)", score(a)));
+        }
+        text
+    }
+}
+
 /// Observes a run (logs, pictures, checks). Every method has an empty default.
 pub trait LoopSink {
     /// A selection came back (or failed) and was resolved.
     fn decision(&mut self, _record: &DecisionRecord) -> Result<(), HuskyError> {
+        Ok(())
+    }
+    /// The fast planner switched paths on a LiDAR frame.
+    fn replan(&mut self, _record: &ReplanRecord) -> Result<(), HuskyError> {
         Ok(())
     }
     /// A control cycle ran.
@@ -73,6 +133,8 @@ pub struct Collect {
     pub ticks: Vec<TickRecord>,
     /// Every decision.
     pub decisions: Vec<DecisionRecord>,
+    /// Every switch of the fast planner.
+    pub replans: Vec<ReplanRecord>,
     /// Every fault start and clearance.
     pub faults: Vec<FaultRecord>,
     /// Every drop record.
@@ -84,6 +146,10 @@ pub struct Collect {
 impl LoopSink for Collect {
     fn decision(&mut self, record: &DecisionRecord) -> Result<(), HuskyError> {
         self.decisions.push(record.clone());
+        Ok(())
+    }
+    fn replan(&mut self, record: &ReplanRecord) -> Result<(), HuskyError> {
+        self.replans.push(record.clone());
         Ok(())
     }
     fn tick(&mut self, record: &TickRecord) -> Result<(), HuskyError> {

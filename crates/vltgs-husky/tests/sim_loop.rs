@@ -6,8 +6,8 @@ use std::time::Duration;
 use vltgs_core::Twist2;
 use vltgs_husky::sim::SimRobot;
 use vltgs_husky::{
-    Collect, Controller, Goal, GoalResolver, HuskyError, LoopConfig, Perception, Profile, Robot, Sensed, run_realtime,
-    run_simulated,
+    ChoiceSource, Collect, Controller, Goal, GoalResolver, HuskyError, LoopConfig, Perception, Profile, Robot, Sensed,
+    run_realtime, run_simulated,
 };
 use vltgs_sim::{ScenarioKind, WorldConfig};
 use vltgs_vlm::Heuristic;
@@ -57,6 +57,17 @@ fn the_simulated_robot_moves_under_the_loops_commands() {
     // robot moved.
     assert!(rec.ticks.iter().filter(|t| t.now_s >= 0.2 + 1e-9).all(|t| t.tracking.is_some()));
     assert!(report.switches >= 1, "the planner chose a path");
+    // Every switch reaches the sink, with what is tracked from then on.
+    assert_eq!(rec.replans.len(), report.switches);
+    let first = &rec.replans[0];
+    assert!((first.now_s - 0.2).abs() < 1e-9, "first switch at {:.2} s", first.now_s);
+    assert_eq!(first.choice.source, ChoiceSource::Planner);
+    assert!(first.choice.id.index() < first.generated, "{}", first.summary());
+    assert!(
+        first.summary().starts_with(&format!("planner: path {} of ", first.choice.id.index())),
+        "{}",
+        first.summary()
+    );
     assert!(robot.distance() > 0.5, "drove {:.2} m", robot.distance());
     assert!((robot.pose().translation() - start).norm() > 0.5);
 }

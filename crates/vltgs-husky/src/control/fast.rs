@@ -23,8 +23,12 @@ pub enum Replan {
         /// tracked again) or the approach to the goal.
         source: ChoiceSource,
         /// The scores of this cycle: the generation's paths, then the tracked path and the
-        /// selector's pick when there were any.
+        /// selector's pick when there were any (empty for the approach to the goal).
         scores: Vec<ScoredPath>,
+        /// Where in `scores` the tracked path is, if it was scored.
+        tracked_at: Option<usize>,
+        /// Where in `scores` the selector's pick is, if it was scored.
+        advice_at: Option<usize>,
     },
 }
 
@@ -75,7 +79,12 @@ impl Controller {
                 return Ok(if already {
                     Replan::Kept
                 } else {
-                    Replan::Switched { source: ChoiceSource::Goal, scores: Vec::new() }
+                    Replan::Switched {
+                        source: ChoiceSource::Goal,
+                        scores: Vec::new(),
+                        tracked_at: None,
+                        advice_at: None,
+                    }
                 });
             }
         }
@@ -130,7 +139,7 @@ impl Controller {
         let source = if Some(pick) == advice_at { ChoiceSource::Selector } else { ChoiceSource::Planner };
         let path = paths.swap_remove(pick);
         self.track(g, path, CandidateId::new(pick), source)?;
-        Ok(Replan::Switched { source, scores })
+        Ok(Replan::Switched { source, scores, tracked_at, advice_at })
     }
 
     /// Tracks `path` (robot frame of `g`) from now on; the selector's advice stays.

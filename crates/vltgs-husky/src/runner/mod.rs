@@ -26,7 +26,7 @@ use crate::HuskyError;
 use crate::control::{Controller, Outcome, resolve};
 use crate::perception::{Goal, GoalResolver, Prepared};
 use crate::profile::WatchdogProfile;
-pub use crate::records::{Collect, DecisionRecord, LoopSink, NoSink, TickRecord};
+pub use crate::records::{Collect, DecisionRecord, LoopSink, NoSink, ReplanRecord, TickRecord};
 
 use crate::robot::Robot;
 use crate::watchdog::{Tick, Watchdog};

@@ -11,7 +11,7 @@ use vltgs_core::{Point2, Twist2};
 use vltgs_vlm::{AsyncSelection, Selector, VlmError};
 
 use super::jitter::JitterMeter;
-use super::{Guard, LoopConfig, LoopReport, LoopSink, Steer, TickRecord, control_tick, stop_after};
+use super::{Guard, LoopConfig, LoopReport, LoopSink, ReplanRecord, Steer, TickRecord, control_tick, stop_after};
 use crate::HuskyError;
 use crate::control::{Controller, Replan};
 use crate::perception::{Generation, GoalResolver, Perception, Prepared, SensorFrame};
@@ -247,7 +247,14 @@ impl<'r, 's> RealtimeLoop<'r, 's> {
             self.guard.watchdog.perception_answered();
             match msg {
                 FromPerception::Generated(g, goal) => match self.controller.replan(&g, goal, now_s) {
-                    Ok(Replan::Switched { .. }) => self.report.switches += 1,
+                    Ok(replan @ Replan::Switched { .. }) => {
+                        self.report.switches += 1;
+                        if let Some(choice) = self.controller.current() {
+                            let record =
+                                ReplanRecord { now_s, choice: choice.clone(), generated: g.paths.len(), replan };
+                            self.sink.replan(&record)?;
+                        }
+                    }
                     Ok(_) => {}
                     Err(e) => self.sink.perception_error(g.stamp_s, &e),
                 },

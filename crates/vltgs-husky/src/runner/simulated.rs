@@ -8,7 +8,7 @@ use std::time::Duration;
 
 use vltgs_vlm::{Selection, Selector, VlmError};
 
-use super::{Guard, LoopConfig, LoopReport, LoopSink, Steer, TickRecord, control_tick, stop_after};
+use super::{Guard, LoopConfig, LoopReport, LoopSink, ReplanRecord, Steer, TickRecord, control_tick, stop_after};
 use crate::HuskyError;
 use crate::control::{Controller, Replan};
 use crate::perception::{GoalResolver, Perception, Prepared};
@@ -68,6 +68,7 @@ pub fn run_simulated(
                     break Err(e);
                 }
             }
+            let mut switched = None;
             if let Some(mut frame) = tick.frame.clone() {
                 let planning = controller.plans();
                 let result = goal.in_robot_frame(&frame).and_then(|g| {
@@ -77,8 +78,13 @@ pub fn run_simulated(
                     }
                     // With the planner on, every LiDAR frame is generated on and re-scored.
                     let generation = perception.generate(&frame)?;
-                    if planning && let Replan::Switched { .. } = controller.replan(&generation, g, now_s)? {
-                        report.switches += 1;
+                    if planning {
+                        let replan = controller.replan(&generation, g, now_s)?;
+                        if let (Replan::Switched { .. }, Some(choice)) = (&replan, controller.current()) {
+                            report.switches += 1;
+                            let generated = generation.paths.len();
+                            switched = Some(ReplanRecord { now_s, choice: choice.clone(), generated, replan });
+                        }
                     }
                     // A generation enters the pool only when a selection cycle starts (Algorithm 1),
                     // or as often as the profile's `candidates.pool_period_s` asks.
@@ -111,6 +117,11 @@ pub fn run_simulated(
                     Ok(None) => {}
                     Err(e) => sink.perception_error(frame.stamp_s, &e),
                 }
+            }
+            if let Some(r) = switched
+                && let Err(e) = sink.replan(&r)
+            {
+                break Err(e);
             }
             if pending.as_ref().is_some_and(|(_, _, at)| now_s + 1e-9 >= *at) {
                 let Some((p, result, _)) = pending.take() else { unreachable!("checked just above") };

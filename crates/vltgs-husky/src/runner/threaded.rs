@@ -6,10 +6,11 @@ use std::thread::JoinHandle;
 use crossbeam_channel::{Receiver, Sender, TrySendError};
 
 use crate::HuskyError;
-use crate::records::{DecisionRecord, DroppedRecord, FaultRecord, LoopSink, TickRecord};
+use crate::records::{DecisionRecord, DroppedRecord, FaultRecord, LoopSink, ReplanRecord, TickRecord};
 
 enum Record {
     Decision(DecisionRecord),
+    Replan(Box<ReplanRecord>),
     Tick(TickRecord),
     PerceptionError(f64, String),
     Fault(FaultRecord),
@@ -50,6 +51,7 @@ impl<S: LoopSink + Send + 'static> ThreadedSink<S> {
                 for record in rx {
                     let r = match record {
                         Record::Decision(r) => inner.decision(&r),
+                        Record::Replan(r) => inner.replan(&r),
                         Record::Tick(r) => inner.tick(&r),
                         Record::PerceptionError(stamp_s, e) => {
                             let e = HuskyError::Recording { what: format!("frame at {stamp_s:.3} s"), reason: e };
@@ -116,6 +118,9 @@ impl<S: LoopSink + Send + 'static> ThreadedSink<S> {
 impl<S: LoopSink + Send + 'static> LoopSink for ThreadedSink<S> {
     fn decision(&mut self, record: &DecisionRecord) -> Result<(), HuskyError> {
         self.send(Record::Decision(record.clone()))
+    }
+    fn replan(&mut self, record: &ReplanRecord) -> Result<(), HuskyError> {
+        self.send(Record::Replan(Box::new(record.clone())))
     }
     fn tick(&mut self, record: &TickRecord) -> Result<(), HuskyError> {
         self.send(Record::Tick(*record))
