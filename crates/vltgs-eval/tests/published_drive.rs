@@ -55,7 +55,8 @@ fn a_published_drive_reruns_to_its_record() {
 
 #[test]
 fn a_published_drive_with_interventions_reruns_to_its_record() {
-    // MTG on the crossing: five interventions, each a put-back by the simulated operator (the
-    // same drive on the machines of 22 and 24 December).
+    // MTG on the crossing: four interventions, each a put-back by the simulated operator. One
+    // spot 1 m on would have had the footprint on an obstacle: the operator puts it down
+    // farther on, where it stands clear (until then it counted a fifth intervention at once).
     check(RESULTS_B, Protocol::Interventions, "crosswalk", 5, &DriveMethod::MtgHeuristic);
 }

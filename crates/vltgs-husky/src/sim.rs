@@ -78,7 +78,9 @@ pub struct SimRobot {
 
 /// An operator's intervention (the paper's real-robot protocol): after a failure the robot is
 /// put back on the reference route, [`INTERVENTION_AHEAD_M`] past the point nearest to where it
-/// failed, facing along the route, and the drive goes on.
+/// failed (or, where the footprint would touch an obstacle or the centre be off traversable
+/// ground there, at the first place up to [`INTERVENTION_SEARCH_M`] farther on where it stands
+/// clear), facing along the route, and the drive goes on.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Intervention {
     /// Loop time, seconds.
@@ -92,6 +94,31 @@ pub struct Intervention {
 /// How far past the nearest route point the operator puts the robot, metres: on the spot
 /// itself the same obstacle or edge would often fail it again at once.
 pub const INTERVENTION_AHEAD_M: f64 = 1.0;
+/// How much farther along the route the operator looks for a place where the robot stands
+/// clear, metres, in steps of [`INTERVENTION_STEP_M`].
+pub const INTERVENTION_SEARCH_M: f64 = 5.0;
+/// See [`INTERVENTION_SEARCH_M`].
+pub const INTERVENTION_STEP_M: f64 = 0.25;
+
+/// The pose `s` metres along `route` (world frame), facing along it; `None` for a route without
+/// length.
+fn pose_along(route: &[Point2], s: f64) -> Option<Pose2> {
+    let mut walked = 0.0;
+    for w in route.windows(2) {
+        let ab = w[1] - w[0];
+        let len = ab.norm();
+        if len > 1e-12 && walked + len >= s - 1e-9 {
+            let p = w[0] + ab * ((s - walked) / len).clamp(0.0, 1.0);
+            return Some(Pose2::new(p.x, p.y, ab.y.atan2(ab.x)));
+        }
+        walked += len;
+    }
+    // Past the end: the last segment with a length, at its end.
+    route.windows(2).rev().find(|w| (w[1] - w[0]).norm() > 1e-12).map(|w| {
+        let ab = w[1] - w[0];
+        Pose2::new(w[1].x, w[1].y, ab.y.atan2(ab.x))
+    })
+}
 
 impl SimRobot {
     /// The robot at the world's start pose, arriving with the world's approach velocities; a
@@ -153,26 +180,23 @@ impl SimRobot {
             }
             walked += len;
         }
-        let target = (best_s + INTERVENTION_AHEAD_M).min(walked);
-        let (mut s, mut to) = (0.0, self.pose);
-        for w in route.windows(2) {
-            let ab = w[1] - w[0];
-            let len = ab.norm();
-            if len > 1e-12 && s + len >= target - 1e-9 {
-                let p = w[0] + ab * ((target - s) / len).clamp(0.0, 1.0);
-                to = Pose2::new(p.x, p.y, ab.y.atan2(ab.x));
-                break;
-            }
-            s += len;
-        }
+        // The first place from INTERVENTION_AHEAD_M on where the robot stands clear, as a person
+        // would put it down: the route may pass a wall or a bed's edge closer than the
+        // footprint's half-width, and a robot put down touching it fails again at once.
+        let steps = (INTERVENTION_SEARCH_M / INTERVENTION_STEP_M).round() as usize;
+        let along =
+            |k: usize| pose_along(route, (best_s + INTERVENTION_AHEAD_M + k as f64 * INTERVENTION_STEP_M).min(walked));
+        let first = along(0).unwrap_or(self.pose);
+        let to = (0..=steps).filter_map(along).find(|&pose| self.stands_clear(pose)).unwrap_or(first);
         self.interventions.push(Intervention { at_s: self.now_s, failure, to });
         self.pose = to;
         self.command = Twist2::ZERO;
         // What the sensors held describes the place before: start afresh, standing still.
         self.scans.clear();
         self.velocities.iter_mut().for_each(|v| *v = Twist2::ZERO);
-        self.in_collision = false;
-        self.off_ground = false;
+        // Where no clear place was found, what the operator put it down on is no new failure.
+        self.in_collision = self.touches(to);
+        self.off_ground = !self.world.is_traversable(&to.translation());
         self.stuck = false;
         self.progress_mark = (self.now_s, to.translation());
         self.relocated = true;
@@ -220,13 +244,23 @@ impl SimRobot {
         &self.trace
     }
 
-    fn footprint_points(&self) -> impl Iterator<Item = Point2> + '_ {
+    fn footprint_points(&self, pose: Pose2) -> impl Iterator<Item = Point2> + '_ {
         let (l, w) = (self.footprint.0 / 2.0, self.footprint.1 / 2.0);
         (0..5).flat_map(move |i| (0..3).map(move |j| (i, j))).map(move |(i, j)| {
             let x = -l + 2.0 * l * i as f64 / 4.0;
             let y = -w + 2.0 * w * j as f64 / 2.0;
-            self.pose.transform_point(&Point2::new(x, y))
+            pose.transform_point(&Point2::new(x, y))
         })
+    }
+
+    /// Whether the footprint at `pose` touches ground that is not geometrically traversable.
+    fn touches(&self, pose: Pose2) -> bool {
+        self.footprint_points(pose).any(|p| !self.world.is_geometrically_traversable(&p))
+    }
+
+    /// Whether the robot at `pose` fails nothing: footprint clear, centre on traversable ground.
+    fn stands_clear(&self, pose: Pose2) -> bool {
+        !self.touches(pose) && self.world.is_traversable(&pose.translation())
     }
 
     fn check(&mut self) {
@@ -240,7 +274,7 @@ impl SimRobot {
 
     fn check_failures(&mut self) {
         let here = self.pose.translation();
-        let hit = self.footprint_points().any(|p| !self.world.is_geometrically_traversable(&p));
+        let hit = self.touches(self.pose);
         if hit && !self.in_collision {
             self.failures.push(DriveFailure::Collision { at_s: self.now_s, position: here });
         }
@@ -333,5 +367,52 @@ impl Robot for SimRobot {
 
     fn camera_image(&mut self) -> Result<Option<Arc<RgbImage>>, HuskyError> {
         Ok(Some(Arc::new(self.world.render(&self.pose))))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use vltgs_sim::{ScenarioKind, WorldConfig};
+
+    use super::*;
+
+    #[test]
+    fn the_pose_along_a_route_faces_along_it_and_stops_at_its_end() {
+        let route = [Point2::new(0.0, 0.0), Point2::new(2.0, 0.0), Point2::new(2.0, 3.0)];
+        let p = pose_along(&route, 3.0).unwrap();
+        assert!((p.translation() - Point2::new(2.0, 1.0)).norm() < 1e-12);
+        assert!((p.theta - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        let end = pose_along(&route, 99.0).unwrap();
+        assert!((end.translation() - Point2::new(2.0, 3.0)).norm() < 1e-12);
+        assert!(pose_along(&[Point2::new(1.0, 1.0), Point2::new(1.0, 1.0)], 0.5).is_none());
+    }
+
+    #[test]
+    fn the_operator_puts_the_robot_down_where_it_stands_clear() {
+        let world = vltgs_sim::generate(ScenarioKind::Corner, 1, &WorldConfig::default()).unwrap();
+        let start = world.start_pose().translation();
+        let mut robot = SimRobot::new(world, [0.99, 0.67], 1.0);
+        // A straight route, along +x, from a place where the robot touches something 1 m on
+        // (where the operator used to put it down) to one where it stands clear within the
+        // search: found by scanning the world.
+        let touching_ahead = |b: Point2| robot.touches(Pose2::new(b.x + INTERVENTION_AHEAD_M, b.y, 0.0));
+        let clear_within = |b: Point2| {
+            (1..=(INTERVENTION_SEARCH_M / INTERVENTION_STEP_M) as usize)
+                .any(|k| robot.stands_clear(Pose2::new(b.x + INTERVENTION_AHEAD_M + k as f64 * 0.25, b.y, 0.0)))
+        };
+        let b = (-80..80)
+            .flat_map(|i| (-80..80).map(move |j| start + vltgs_core::Vector2::new(0.5 * i as f64, 0.5 * j as f64)))
+            .find(|&b| touching_ahead(b) && clear_within(b))
+            .expect("a place with an obstacle just ahead and clear ground behind it");
+        let route = vec![b, b + vltgs_core::Vector2::new(20.0, 0.0)];
+        robot = robot.with_operator(route);
+        robot.pose = Pose2::new(b.x, b.y, 0.0);
+        robot.intervene(DriveFailure::Collision { at_s: 0.0, position: b });
+        let to = robot.interventions()[0].to;
+        assert_eq!(robot.pose(), to);
+        assert!(robot.stands_clear(to), "put down at {to:?}");
+        assert!(to.x > b.x + INTERVENTION_AHEAD_M && to.x <= b.x + INTERVENTION_AHEAD_M + INTERVENTION_SEARCH_M + 1e-9);
+        assert!((to.y - b.y).abs() < 1e-12 && to.theta.abs() < 1e-12);
+        assert!(!robot.in_collision && !robot.off_ground);
     }
 }

@@ -109,7 +109,7 @@ pub fn table_markdown(summaries: &[MethodSummary], settings: &DriveSettings) -> 
         match settings.protocol {
             super::Protocol::NoHelp => "protocol (a), no help (a failure is counted and the drive goes on)",
             super::Protocol::Interventions =>
-                "protocol (b), the paper's (after each failure a simulated operator puts the robot back on the reference route, 1 m past the nearest point, facing along it: interventions = failures other than timeouts)",
+                "protocol (b), the paper's (after each failure a simulated operator puts the robot back on the reference route, 1 m past the nearest point or the first place up to 5 m on where it stands clear, facing along it: interventions = failures other than timeouts)",
         },
         settings.latency_s,
         settings.goal_radius_m,
