@@ -103,7 +103,12 @@ impl Controller {
             paths.push(p.clone());
             paths.len() - 1
         });
-        let advice_at = advice.as_ref().map(|(p, _)| {
+        // With `score_pick_once`, while the pick itself is tracked it is scored as the tracked
+        // path only (it still steers through the advice term).
+        let pick_tracked = self.planner.score_pick_once
+            && tracked.is_some()
+            && self.current.as_ref().is_some_and(|c| c.source == ChoiceSource::Selector);
+        let advice_at = advice.as_ref().filter(|_| !pick_tracked).map(|(p, _)| {
             paths.push(p.clone());
             paths.len() - 1
         });
@@ -305,6 +310,33 @@ mod replan_tests {
         }
         assert!(ends_behind(&Path2::from_xy(&[(1.0, 0.0), (-0.5, -3.0)]).unwrap()));
         assert!(!ends_behind(&bend(-10.0)));
+    }
+
+    #[test]
+    fn with_score_pick_once_a_tracked_pick_is_not_scored_twice() {
+        // The pick runs straight into a post 3 m ahead: tracked, it is rejected, and the
+        // planner switches to the left bend. Scored once (tracked) or twice (tracked and advice).
+        let pick = Choice {
+            stamp_s: 1.0,
+            odom_from_robot: Pose2::IDENTITY,
+            id: CandidateId::new(0),
+            candidate: CandidateId::new(0),
+            path: bend(0.0),
+            source: ChoiceSource::Selector,
+        };
+        let post: Vec<Point2> = (-2..=2).map(|k| Point2::new(3.0, 0.1 * k as f64)).collect();
+        let goal = Point2::new(30.0, 10.0);
+        for (once, scored) in [(false, 3), (true, 2)] {
+            let mut profile = Profile::husky();
+            profile.planner.score_pick_once = once;
+            let mut c = Controller::new(&profile).unwrap();
+            c.apply(&pick).unwrap();
+            let r = c.replan(&generation(vec![bend(10.0)], &post), goal, 1.2).unwrap();
+            let Replan::Switched { source, scores, tracked_at, advice_at } = r else { panic!("{r:?}") };
+            assert_eq!(source, ChoiceSource::Planner, "score_pick_once = {once}");
+            assert_eq!((scores.len(), tracked_at), (scored, Some(1)), "score_pick_once = {once}");
+            assert_eq!(advice_at, (!once).then_some(2));
+        }
     }
 
     #[test]

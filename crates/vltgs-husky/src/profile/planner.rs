@@ -78,6 +78,12 @@ pub struct PlannerProfile {
     /// turned the other way round and left the walk). Off by default until measured in both
     /// protocols (docs/BENCHMARK.md, "What is left").
     pub drop_passed_picks: bool,
+    /// While the robot tracks the selector's pick, the pick is not scored a second time beside
+    /// its tracked copy: the two are cut at different waypoints as the robot drives on, and
+    /// where one was rejected and the other not they took turns winning, a new track every
+    /// LiDAR frame (seen in the decision log's `/vltgs/planner`, campus seed 13). Off by
+    /// default until every row is republished with it (docs/BENCHMARK.md, "What is left").
+    pub score_pick_once: bool,
 }
 
 impl Default for PlannerProfile {
@@ -105,6 +111,7 @@ impl Default for PlannerProfile {
             look_after_s: 5.0,
             walkable_weight: 0.0,
             drop_passed_picks: false,
+            score_pick_once: false,
         }
     }
 }
