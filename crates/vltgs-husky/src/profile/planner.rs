@@ -81,8 +81,9 @@ pub struct PlannerProfile {
     /// While the robot tracks the selector's pick, the pick is not scored a second time beside
     /// its tracked copy: the two are cut at different waypoints as the robot drives on, and
     /// where one was rejected and the other not they took turns winning, a new track every
-    /// LiDAR frame (seen in the decision log's `/vltgs/planner`, campus seed 13). Off by
-    /// default until every row is republished with it (docs/BENCHMARK.md, "What is left").
+    /// LiDAR frame (seen in the decision log's `/vltgs/planner`, campus seed 13). On by
+    /// default since 25 December: fewer failures and interventions for every method in both
+    /// protocols (docs/BENCHMARK.md, "Scoring the tracked pick once").
     pub score_pick_once: bool,
 }
 
@@ -111,7 +112,7 @@ impl Default for PlannerProfile {
             look_after_s: 5.0,
             walkable_weight: 0.0,
             drop_passed_picks: false,
-            score_pick_once: false,
+            score_pick_once: true,
         }
     }
 }
