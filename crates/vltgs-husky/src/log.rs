@@ -287,7 +287,7 @@ mod tests {
             path: Path2::from_xy(&[(1.0, 0.0), (2.0, 0.5)]).unwrap(),
             source: ChoiceSource::Planner,
         };
-        let record = ReplanRecord { now_s: 1.6, choice, generated: 3, replan };
+        let record = ReplanRecord { now_s: 1.6, choice, replan };
         let text = "planner: path 2 of 3 (score 4.25, progress 5.0 m, clearance 1.5 m); tracked 3.00; pick 4.00 (0.5 m from the winner)";
         assert_eq!(record.summary(), text);
         let dir = tempfile::tempdir().unwrap();

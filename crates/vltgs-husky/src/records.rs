@@ -52,9 +52,6 @@ pub struct ReplanRecord {
     pub now_s: f64,
     /// What is tracked from now on (robot frame of its generation).
     pub choice: Choice,
-    /// How many of the scored paths were the generation's own (the rest: the tracked path and
-    /// the selector's pick).
-    pub generated: usize,
     /// The switch as the planner reported it ([`Replan::Switched`]).
     pub replan: Replan,
 }
@@ -78,10 +75,11 @@ impl ReplanRecord {
             scores.get(i).filter(|s| !s.rejected).map_or("rejected".to_string(), |s| format!("{:.2}", s.total))
         };
         let won = self.choice.id.index();
+        let generated = self.replan.generated();
         let mut text = match scores.get(won) {
-            Some(s) if won < self.generated => format!(
+            Some(s) if won < generated => format!(
                 "{who}: path {won} of {} (score {:.2}, progress {:.1} m, clearance {:.1} m)",
-                self.generated, s.total, s.progress_m, s.clearance_m
+                generated, s.total, s.progress_m, s.clearance_m
             ),
             Some(s) => format!(
                 "{who} (score {:.2}, progress {:.1} m, clearance {:.1} m)",

@@ -397,8 +397,9 @@ mod tests {
         // search: found by scanning the world.
         let touching_ahead = |b: Point2| robot.touches(Pose2::new(b.x + INTERVENTION_AHEAD_M, b.y, 0.0));
         let clear_within = |b: Point2| {
-            (1..=(INTERVENTION_SEARCH_M / INTERVENTION_STEP_M) as usize)
-                .any(|k| robot.stands_clear(Pose2::new(b.x + INTERVENTION_AHEAD_M + k as f64 * 0.25, b.y, 0.0)))
+            (1..=(INTERVENTION_SEARCH_M / INTERVENTION_STEP_M) as usize).any(|k| {
+                robot.stands_clear(Pose2::new(b.x + INTERVENTION_AHEAD_M + k as f64 * INTERVENTION_STEP_M, b.y, 0.0))
+            })
         };
         let b = (-80..80)
             .flat_map(|i| (-80..80).map(move |j| start + vltgs_core::Vector2::new(0.5 * i as f64, 0.5 * j as f64)))

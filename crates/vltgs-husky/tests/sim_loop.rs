@@ -62,7 +62,7 @@ fn the_simulated_robot_moves_under_the_loops_commands() {
     let first = &rec.replans[0];
     assert!((first.now_s - 0.2).abs() < 1e-9, "first switch at {:.2} s", first.now_s);
     assert_eq!(first.choice.source, ChoiceSource::Planner);
-    assert!(first.choice.id.index() < first.generated, "{}", first.summary());
+    assert!(first.choice.id.index() < first.replan.generated(), "{}", first.summary());
     assert!(
         first.summary().starts_with(&format!("planner: path {} of ", first.choice.id.index())),
         "{}",

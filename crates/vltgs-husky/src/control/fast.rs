@@ -32,6 +32,17 @@ pub enum Replan {
     },
 }
 
+impl Replan {
+    /// How many of a switch's scores are the generation's own paths: they come first, before
+    /// the tracked path and the selector's pick (0 for the approach to the goal and no switch).
+    pub fn generated(&self) -> usize {
+        match self {
+            Replan::Switched { scores, tracked_at, advice_at, .. } => tracked_at.or(*advice_at).unwrap_or(scores.len()),
+            Replan::Off | Replan::Kept => 0,
+        }
+    }
+}
+
 /// Clearance the way to the goal needs before the robot heads for it, metres more than the
 /// planner's contact distance.
 const APPROACH_EXTRA_CLEARANCE_M: f64 = 0.2;

@@ -250,8 +250,7 @@ impl<'r, 's> RealtimeLoop<'r, 's> {
                     Ok(replan @ Replan::Switched { .. }) => {
                         self.report.switches += 1;
                         if let Some(choice) = self.controller.current() {
-                            let record =
-                                ReplanRecord { now_s, choice: choice.clone(), generated: g.paths.len(), replan };
+                            let record = ReplanRecord { now_s, choice: choice.clone(), replan };
                             self.sink.replan(&record)?;
                         }
                     }

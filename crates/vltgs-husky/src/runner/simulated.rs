@@ -82,8 +82,7 @@ pub fn run_simulated(
                         let replan = controller.replan(&generation, g, now_s)?;
                         if let (Replan::Switched { .. }, Some(choice)) = (&replan, controller.current()) {
                             report.switches += 1;
-                            let generated = generation.paths.len();
-                            switched = Some(ReplanRecord { now_s, choice: choice.clone(), generated, replan });
+                            switched = Some(ReplanRecord { now_s, choice: choice.clone(), replan });
                         }
                     }
                     // A generation enters the pool only when a selection cycle starts (Algorithm 1),
